@@ -1,0 +1,108 @@
+cmake_minimum_required(VERSION 3.18)
+project(graspd VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GRASPD_BUILD_TESTS "Build the C++ tests (ctest)" ON)
+option(GRASPD_BUILD_CLI "Build graspd_cli" ON)
+option(GRASPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPD_PYTHON "Building the Python wheel (installs the library next to the package)" OFF)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(assimp REQUIRED)
+find_package(tinyxml2 QUIET CONFIG)
+if(NOT TARGET tinyxml2::tinyxml2)
+  find_path(TINYXML2_INCLUDE_DIR tinyxml2.h REQUIRED)
+  find_library(TINYXML2_LIBRARY tinyxml2 REQUIRED)
+  add_library(tinyxml2::tinyxml2 UNKNOWN IMPORTED)
+  set_target_properties(tinyxml2::tinyxml2 PROPERTIES IMPORTED_LOCATION "${TINYXML2_LIBRARY}"
+                        INTERFACE_INCLUDE_DIRECTORIES "${TINYXML2_INCLUDE_DIR}")
+endif()
+
+if(GRASPD_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+set(GRASPD_SOURCES
+  cpp/src/common/parallel.cpp
+  cpp/src/mesh/mesh.cpp
+  cpp/src/sdf/grid_build.cpp
+  cpp/src/sdf/grid_io.cpp
+  cpp/src/kinematics/urdf.cpp
+  cpp/src/kinematics/hand_model.cpp
+  cpp/src/kinematics/fk.cpp
+  cpp/src/contact/hand_contact.cpp
+  cpp/src/capi/capi.cpp)
+
+# Internal static library: tests link it to reach the C++ internals.
+add_library(graspd_core STATIC ${GRASPD_SOURCES})
+target_include_directories(graspd_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/src>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
+target_link_libraries(graspd_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
+target_compile_definitions(graspd_core PUBLIC GRASPD_BUILDING_LIBRARY)
+set_target_properties(graspd_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_options(graspd_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+
+# The shared library: only the C ABI (GRASPD_API) is exported.
+add_library(graspd SHARED ${GRASPD_SOURCES})
+add_library(graspd::graspd ALIAS graspd)
+target_include_directories(graspd
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
+target_link_libraries(graspd PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
+target_compile_definitions(graspd PRIVATE GRASPD_BUILDING_LIBRARY)
+set_target_properties(graspd PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+target_compile_options(graspd PRIVATE -Wall -Wextra -Wno-unused-parameter)
+
+if(GRASPD_BUILD_CLI)
+  add_executable(graspd_cli cpp/cli/graspd_cli.cpp)
+  target_link_libraries(graspd_cli PRIVATE graspd)
+  if(GRASPD_PYTHON)
+    set_target_properties(graspd_cli PROPERTIES INSTALL_RPATH "$ORIGIN")
+  else()
+    set_target_properties(graspd_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  endif()
+endif()
+
+include(GNUInstallDirs)
+if(GRASPD_PYTHON)
+  # scikit-build-core: the library and CLI go inside the Python package.
+  install(TARGETS graspd LIBRARY DESTINATION graspd RUNTIME DESTINATION graspd)
+  if(GRASPD_BUILD_CLI)
+    install(TARGETS graspd_cli RUNTIME DESTINATION graspd)
+  endif()
+else()
+  install(TARGETS graspd EXPORT graspdTargets
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY cpp/include/graspd DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  if(GRASPD_BUILD_CLI)
+    install(TARGETS graspd_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
+  include(CMakePackageConfigHelpers)
+  install(EXPORT graspdTargets NAMESPACE graspd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspd)
+  configure_package_config_file(cmake/graspdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/graspdConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspd)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/graspdConfigVersion.cmake
+    COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/graspdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/graspdConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/graspd)
+endif()
+
+if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
+  enable_testing()
+  foreach(t test_sdf test_kinematics test_contact test_capi)
+    add_executable(${t} tests_cpp/${t}.cpp)
+    target_link_libraries(${t} PRIVATE graspd_core)
+    add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endforeach()
+endif()

@@ -1,0 +1,306 @@
+/*
+ * graspd C ABI: differentiable contact-rich grasp synthesis (Grasp'D).
+ *
+ * Rules that hold for every function below:
+ *  - Every function returns a graspd_status; GRASPD_OK (0) is success. On failure
+ *    graspd_last_error() returns a message for the calling thread (valid until the
+ *    next graspd call on that thread). Outputs are left untouched on failure unless
+ *    stated otherwise. No C++ exception crosses this boundary, nothing aborts.
+ *  - Handles are opaque. A graspd_hand and a graspd_sdf are immutable after
+ *    creation and may be shared by any number of threads. *_destroy(NULL) is a no-op.
+ *  - Arrays are row-major double (unless stated), sized by explicit counts. Shapes
+ *    and units are given as "points (n x 3) [m]". Poses are in the object frame.
+ *  - A base pose is 7 doubles: position (x, y, z) [m] then quaternion (x, y, z, w).
+ *    The quaternion need not be unit: it is normalised inside, and its adjoint is
+ *    the gradient with respect to the unnormalised value (see docs/kinematics.md).
+ *  - Adjoint functions (suffix _adj) follow Warp's order: primal inputs, then one
+ *    adj_ output per differentiable input (accumulated with +=, so zero them first),
+ *    then the incoming adjoints of the outputs.
+ */
+#ifndef GRASPD_GRASPD_H
+#define GRASPD_GRASPD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#if defined(_WIN32)
+#if defined(GRASPD_BUILDING_LIBRARY)
+#define GRASPD_API __declspec(dllexport)
+#else
+#define GRASPD_API __declspec(dllimport)
+#endif
+#else
+#define GRASPD_API __attribute__((visibility("default")))
+#endif
+
+#define GRASPD_VERSION_MAJOR 0
+#define GRASPD_VERSION_MINOR 1
+#define GRASPD_VERSION_PATCH 0
+/* MAJOR * 10000 + MINOR * 100 + PATCH */
+#define GRASPD_VERSION_NUMBER \
+  (GRASPD_VERSION_MAJOR * 10000 + GRASPD_VERSION_MINOR * 100 + GRASPD_VERSION_PATCH)
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Status codes. Values are pinned and never renumbered. */
+typedef enum graspd_status {
+  GRASPD_OK = 0,
+  GRASPD_ERR_INVALID_ARGUMENT = 1, /* null pointer, wrong size, out-of-range option */
+  GRASPD_ERR_IO = 2,               /* file missing, unreadable, unwritable */
+  GRASPD_ERR_PARSE = 3,            /* malformed URDF / XML / grid file */
+  GRASPD_ERR_INVALID_MODEL = 4,    /* URDF structure: missing link, cycle, unknown base_link */
+  GRASPD_ERR_INVALID_MESH = 5,     /* empty, degenerate or volume-less mesh */
+  GRASPD_ERR_NON_FINITE = 6,       /* NaN or inf in an input */
+  GRASPD_ERR_OUT_OF_MEMORY = 7,
+  GRASPD_ERR_INTERNAL = 8
+} graspd_status;
+
+/* Message of the last failure on this thread ("" if none). Never NULL. */
+GRASPD_API const char* graspd_last_error(void);
+/* Runtime version as GRASPD_VERSION_NUMBER; compare with the header's. */
+GRASPD_API int graspd_version(void);
+GRASPD_API const char* graspd_version_string(void);
+/* Number of OpenMP threads used by batched calls (0 = OpenMP default). */
+GRASPD_API graspd_status graspd_set_num_threads(int n);
+GRASPD_API int graspd_get_num_threads(void);
+
+/* ======================================================================== */
+/* Object signed distance grids                                              */
+/* ======================================================================== */
+typedef struct graspd_sdf graspd_sdf;
+
+typedef struct graspd_sdf_info {
+  int64_t dims[3];        /* nodes along x, y, z */
+  double origin[3];       /* position of node (0,0,0) [m] */
+  double spacing;         /* node spacing h [m] (cubic cells) */
+  double bbox_min[3];     /* bounding box of the source mesh [m] */
+  double bbox_max[3];
+  int64_t num_vertices;   /* of the source mesh (0 for loaded grids without mesh) */
+  int64_t num_faces;
+  double unreliable_line_fraction; /* share of sign rays that crossed the surface an odd
+                                      number of times (holes); 0 for watertight meshes */
+  double min_value;       /* smallest grid value [m] (negative inside) */
+  double max_value;
+} graspd_sdf_info;
+
+/*
+ * Build a grid from a triangle mesh: vertices (nv x 3) [m], faces (nf x 3) int32
+ * vertex indices. The grid spans the mesh bounding box padded by `padding` [m],
+ * with `resolution` cells along the longest axis (cubic cells). Distances are exact
+ * within 2 cells of the surface and over-estimate by at most sqrt(3) cells beyond;
+ * signs come from ray-parity votes along the three axes (docs/sdf.md).
+ */
+GRASPD_API graspd_status graspd_sdf_create_from_arrays(const double* vertices, int64_t nv,
+                                                       const int32_t* faces, int64_t nf,
+                                                       int64_t resolution, double padding,
+                                                       graspd_sdf** out);
+/* Same, from a mesh file read with assimp (OBJ, STL, PLY, DAE, ...), vertices times `scale`. */
+GRASPD_API graspd_status graspd_sdf_create_from_file(const char* path, double scale,
+                                                     int64_t resolution, double padding,
+                                                     graspd_sdf** out);
+GRASPD_API graspd_status graspd_sdf_load(const char* path, graspd_sdf** out);
+GRASPD_API graspd_status graspd_sdf_save(const graspd_sdf* sdf, const char* path);
+GRASPD_API void graspd_sdf_destroy(graspd_sdf* sdf);
+GRASPD_API graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_info* out);
+/* Copy grid values (dims[2] x dims[1] x dims[0], x fastest) [m] into out. */
+GRASPD_API graspd_status graspd_sdf_get_values(const graspd_sdf* sdf, float* out, int64_t count);
+
+/*
+ * phi(x) - r and its gradient at points (n x 3) [m]: trilinear interpolation inside
+ * the grid; outside, phi(clamp(x)) + |x - clamp(x)| (paper sec. 3.2). r [m] is the
+ * coarse-to-fine level-set offset (the surface is phi = r). phi (n) [m]; grad (n x 3)
+ * may be NULL.
+ */
+GRASPD_API graspd_status graspd_sdf_query(const graspd_sdf* sdf, const double* points,
+                                          int64_t n, double r, double* phi, double* grad);
+/* Adjoint: adj_points (n x 3) += dL/dpoints given adj_phi (n) and adj_grad (n x 3, or NULL). */
+GRASPD_API graspd_status graspd_sdf_query_adj(const graspd_sdf* sdf, const double* points,
+                                              int64_t n, double r, double* adj_points,
+                                              const double* adj_phi, const double* adj_grad);
+
+/* ======================================================================== */
+/* Hands from URDF                                                           */
+/* ======================================================================== */
+typedef struct graspd_hand graspd_hand;
+
+typedef enum graspd_geometry { GRASPD_GEOMETRY_COLLISION = 0, GRASPD_GEOMETRY_VISUAL = 1 } graspd_geometry;
+typedef enum graspd_joint_type {
+  GRASPD_JOINT_FIXED = 0,
+  GRASPD_JOINT_REVOLUTE = 1,
+  GRASPD_JOINT_CONTINUOUS = 2,
+  GRASPD_JOINT_PRISMATIC = 3
+} graspd_joint_type;
+
+typedef struct graspd_hand_options {
+  const char* base_link;     /* root of the hand subtree; NULL or "" = URDF root */
+  int geometry;              /* graspd_geometry: link geometry used for points and SDFs */
+  int64_t n_points;          /* surface contact points over all links (>= 0) */
+  uint64_t seed;             /* seed of the deterministic point sampling */
+  const char* package_dirs;  /* directories for package:// URIs, separated by ':' or ';'
+                                (NULL = none; ROS_PACKAGE_PATH is always searched too) */
+  int64_t link_sdf_resolution; /* cells on the longest axis of each link grid (0 = 24) */
+} graspd_hand_options;
+
+/* Fill options with defaults: collision geometry, 3000 points, seed 0. */
+GRASPD_API void graspd_hand_options_default(graspd_hand_options* opts);
+GRASPD_API graspd_status graspd_hand_create_from_urdf(const char* urdf_path,
+                                                      const graspd_hand_options* opts,
+                                                      graspd_hand** out);
+/* Same from URDF text; relative mesh paths resolve against base_dir (may be NULL). */
+GRASPD_API graspd_status graspd_hand_create_from_urdf_string(const char* urdf_xml,
+                                                             const char* base_dir,
+                                                             const graspd_hand_options* opts,
+                                                             graspd_hand** out);
+GRASPD_API void graspd_hand_destroy(graspd_hand* hand);
+
+/* Sizes: links (in topological order, root first), movable non-mimic joints (= dofs),
+ * all joints (one per non-root link), contact points. */
+GRASPD_API graspd_status graspd_hand_get_sizes(const graspd_hand* hand, int64_t* num_links,
+                                               int64_t* num_dofs, int64_t* num_joints,
+                                               int64_t* num_points);
+GRASPD_API const char* graspd_hand_name(const graspd_hand* hand);
+/* Name of link i; NULL if out of range. */
+GRASPD_API const char* graspd_hand_link_name(const graspd_hand* hand, int64_t i);
+/* Parent link index of link i (-1 for the root). */
+GRASPD_API graspd_status graspd_hand_link_parent(const graspd_hand* hand, int64_t i, int64_t* out);
+/* Name of dof j (movable non-mimic joints in URDF order); NULL if out of range. */
+GRASPD_API const char* graspd_hand_dof_name(const graspd_hand* hand, int64_t j);
+/* Limits of the dofs (num_dofs each) [rad or m]; continuous joints give -inf / +inf. */
+GRASPD_API graspd_status graspd_hand_dof_limits(const graspd_hand* hand, double* lower, double* upper);
+
+typedef struct graspd_joint_info {
+  const char* name;
+  int type;                /* graspd_joint_type */
+  int64_t child_link;      /* index of the link this joint moves */
+  int64_t parent_link;
+  int64_t dof;             /* index into q driving it, -1 for fixed */
+  double multiplier;       /* joint value = multiplier * q[dof] + offset (mimic; 1, 0 otherwise) */
+  double offset;
+  int is_mimic;
+  double axis[3];          /* unit axis in the joint frame */
+  double lower, upper;     /* URDF limits of this joint */
+} graspd_joint_info;
+/* Joint i, i in [0, num_joints); strings live as long as the hand. */
+GRASPD_API graspd_status graspd_hand_joint_info(const graspd_hand* hand, int64_t i,
+                                                graspd_joint_info* out);
+
+/* Contact points in their link frames: points (np x 3) [m], normals (np x 3) outward
+ * unit, links (np) link index. Any output may be NULL. */
+GRASPD_API graspd_status graspd_hand_contact_points(const graspd_hand* hand, double* points,
+                                                    double* normals, int32_t* links);
+/* Link geometry mesh in the link frame (collision or visual as chosen at creation):
+ * first call with vertices = faces = NULL to get the counts. */
+GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t link,
+                                               double* vertices, int64_t* nv,
+                                               int32_t* faces, int64_t* nf);
+
+/*
+ * Forward kinematics, batched over B configurations (OpenMP over the batch):
+ * base (B x 7), q (B x num_dofs) -> link poses (B x num_links x 4 x 4), row-major
+ * homogeneous transforms from link frame to object frame.
+ */
+GRASPD_API graspd_status graspd_hand_link_poses(const graspd_hand* hand, int64_t B,
+                                                const double* base, const double* q,
+                                                double* poses);
+/* Adjoint: adj_base (B x 7) +=, adj_q (B x num_dofs) +=, given adj_poses (B x nl x 4 x 4). */
+GRASPD_API graspd_status graspd_hand_link_poses_adj(const graspd_hand* hand, int64_t B,
+                                                    const double* base, const double* q,
+                                                    double* adj_base, double* adj_q,
+                                                    const double* adj_poses);
+/* Contact points in the object frame: points (B x np x 3) [m], normals (B x np x 3) or NULL. */
+GRASPD_API graspd_status graspd_hand_points_world(const graspd_hand* hand, int64_t B,
+                                                  const double* base, const double* q,
+                                                  double* points, double* normals);
+GRASPD_API graspd_status graspd_hand_points_world_adj(const graspd_hand* hand, int64_t B,
+                                                      const double* base, const double* q,
+                                                      double* adj_base, double* adj_q,
+                                                      const double* adj_points,
+                                                      const double* adj_normals);
+
+/* ======================================================================== */
+/* Contact forces (paper eqs. 3-6)                                           */
+/* ======================================================================== */
+typedef struct graspd_contact_params {
+  double k_n;   /* normal stiffness [N/m] (1e6) */
+  double k_f;   /* friction stiffness [N s/m] (1e8) */
+  double mu;    /* Coulomb friction coefficient (0.8) */
+  double alpha; /* leaky-gradient factor in [0, 1] (0.1): share of the normal-force
+                   gradient passed through contacts that are not touching */
+  double r;     /* level-set offset of the coarse-to-fine smoothing [m] (0) */
+} graspd_contact_params;
+
+GRASPD_API void graspd_contact_params_default(graspd_contact_params* p);
+
+/*
+ * Force on the object from each hand point: points (n x 3) [m] in the object frame,
+ * velocities (n x 3) [m/s] of the object relative to the hand at each point (NULL =
+ * zero), -> forces (n x 3) [N]; phi (n) [m] (phi - r at each point) may be NULL.
+ *   d = phi(x) - r, n = grad phi / |grad phi|
+ *   f_n = k_n min(d, 0) n
+ *   f_t = -min(k_f |v_t|, mu |f_n|) v_t / |v_t|,  v_t = v - (v.n) n
+ */
+GRASPD_API graspd_status graspd_contact_forces(const graspd_sdf* sdf,
+                                               const graspd_contact_params* params,
+                                               const double* points, const double* velocities,
+                                               int64_t n, double* forces, double* phi);
+/* Adjoint with the leaky normal-force gradient: adj_points, adj_velocities (n x 3,
+ * may be NULL) +=, given adj_forces (n x 3). With alpha = 0 it is the exact gradient. */
+GRASPD_API graspd_status graspd_contact_forces_adj(const graspd_sdf* sdf,
+                                                   const graspd_contact_params* params,
+                                                   const double* points,
+                                                   const double* velocities, int64_t n,
+                                                   double* adj_points, double* adj_velocities,
+                                                   const double* adj_forces);
+/* Net wrench about `center` (3) [m]: (force [N], torque [N m]) = (sum f, sum (x - c) x f). */
+GRASPD_API graspd_status graspd_wrench(const double* points, const double* forces, int64_t n,
+                                       const double* center, double* wrench);
+GRASPD_API graspd_status graspd_wrench_adj(const double* points, const double* forces,
+                                           int64_t n, const double* center, double* adj_points,
+                                           double* adj_forces, const double* adj_wrench);
+
+/*
+ * Fused hand -> contact pipeline, batched over B configurations: FK of the contact
+ * points, SDF query, forces, and the net wrench about the object origin.
+ * base (B x 7), q (B x num_dofs); twist (B x 6, NULL = zero): object linear velocity
+ * [m/s] and angular velocity [rad/s] about the object origin, the hand static, so the
+ * relative velocity at x is v + w x x. Outputs: forces (B x np x 3) or NULL,
+ * wrench (B x 6) or NULL, phi (B x np) or NULL.
+ */
+GRASPD_API graspd_status graspd_hand_contact(const graspd_hand* hand, const graspd_sdf* sdf,
+                                             const graspd_contact_params* params, int64_t B,
+                                             const double* base, const double* q,
+                                             const double* twist, double* forces,
+                                             double* wrench, double* phi);
+/* Adjoint of graspd_hand_contact: adj_base (B x 7) +=, adj_q (B x num_dofs) +=, given
+ * adj_forces (B x np x 3, or NULL) and adj_wrench (B x 6, or NULL). If forces_out is not
+ * NULL the forward forces (B x np x 3) are written too (one pass does both). */
+GRASPD_API graspd_status graspd_hand_contact_adj(const graspd_hand* hand, const graspd_sdf* sdf,
+                                                 const graspd_contact_params* params, int64_t B,
+                                                 const double* base, const double* q,
+                                                 const double* twist, double* adj_base,
+                                                 double* adj_q, const double* adj_forces,
+                                                 const double* adj_wrench, double* forces_out);
+
+/*
+ * Hand self-collision (paper L_inter): for every pair of links (a, b) that are not
+ * neighbours (parent/child, after merging links joined by fixed joints), the contact
+ * points of a are tested against the SDF grid of b. Returns the penalty
+ * energy = sum_i (k_n min(phi_b(x_i), 0))^2 / 2 [N^2] for each of B configurations.
+ */
+GRASPD_API graspd_status graspd_hand_self_collision(const graspd_hand* hand, double k_n, int64_t B,
+                                                    const double* base, const double* q,
+                                                    double* energy);
+GRASPD_API graspd_status graspd_hand_self_collision_adj(const graspd_hand* hand, double k_n,
+                                                        int64_t B, const double* base,
+                                                        const double* q, double* adj_base,
+                                                        double* adj_q, const double* adj_energy);
+/* Number of link pairs checked for self-collision, and the pairs (npairs x 2) (may be NULL). */
+GRASPD_API graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs,
+                                                     int32_t* pairs);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* GRASPD_GRASPD_H */

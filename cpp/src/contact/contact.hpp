@@ -1,0 +1,77 @@
+// Penalty contact forces with leaky gradient and Coulomb friction (paper eqs. 3-6),
+// forward and adjoint side by side, per point.
+#pragma once
+#include "common/math.hpp"
+#include "graspd/graspd.h"
+#include "sdf/grid.hpp"
+
+namespace graspd {
+
+struct ContactParams {
+  double k_n = 1e6, k_f = 1e8, mu = 0.8, alpha = 0.1, r = 0;
+};
+ContactParams to_params(const graspd_contact_params* p);  // validates
+
+// Force on the object from a hand point at x [m] with object-relative velocity v.
+// Returns f; writes d = phi(x) - r.
+inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                          double* d_out) {
+  Vec3 gr;
+  const double d = sdf_eval(g, x, gr, nullptr) - P.r;
+  if (d_out) *d_out = d;
+  const double ng = gr.norm();
+  if (d >= 0 || !(ng > 1e-12)) return Vec3::Zero();  // no normal force, so no friction
+  const Vec3 n = gr / ng;
+  const Vec3 fn = P.k_n * d * n;
+  const Vec3 vt = v - v.dot(n) * n;
+  const double st = vt.norm();
+  const double cap = -P.mu * P.k_n * d;
+  Vec3 ft;
+  if (P.k_f * st <= cap) ft = -P.k_f * vt;
+  else ft = -(cap / st) * vt;
+  return fn + ft;
+}
+
+// Adjoint of contact_force: adj_x, adj_v += given adj_f. The normal-force path
+// uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
+inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f) {
+  Vec3 gr;
+  Mat3 H;
+  const double d = sdf_eval(g, x, gr, &H) - P.r;
+  const double ng = gr.norm();
+  if (!(ng > 1e-12)) return;
+  const Vec3 n = gr / ng;
+  if (d >= 0) {
+    // Only the leaked normal-force gradient: d f_n = k_n alpha dd n (m = 0, no dn term).
+    if (P.alpha != 0) adj_x += (P.alpha * P.k_n * adj_f.dot(n)) * gr;
+    return;
+  }
+  const double m = d;
+  // normal force f_n = k_n m n
+  double gm = P.k_n * adj_f.dot(n);
+  Vec3 gn = P.k_n * m * adj_f;
+  // friction
+  const double vn = v.dot(n);
+  const Vec3 vt = v - vn * n;
+  const double st = vt.norm();
+  const double cap = -P.mu * P.k_n * m;
+  Vec3 gvt;
+  if (P.k_f * st <= cap) {
+    gvt = -P.k_f * adj_f;
+  } else {
+    const Vec3 u = vt / st;
+    const double gcap = -adj_f.dot(u);
+    const Vec3 gu = -cap * adj_f;
+    gvt = (gu - u * u.dot(gu)) / st;
+    gm += -P.mu * P.k_n * gcap;
+  }
+  const double gvt_n = gvt.dot(n);
+  if (adj_v) *adj_v += gvt - gvt_n * n;
+  gn += -gvt_n * v - vn * gvt;
+  // n = gr / |gr|
+  const Vec3 ggr = (gn - n * n.dot(gn)) / ng;
+  adj_x += gm * gr + H * ggr;
+}
+
+}  // namespace graspd

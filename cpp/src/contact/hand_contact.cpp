@@ -1,0 +1,118 @@
+#include "contact/hand_contact.hpp"
+
+namespace graspd {
+
+void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
+                  const double* q, const double* twist, double* forces, double* wrench, double* phi,
+                  HandWork& w) {
+  w.resize(h.num_links());
+  fk_link_poses(h, base, q, w.poses.data());
+  const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
+  const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
+  Vec3 fsum = Vec3::Zero(), tsum = Vec3::Zero();
+  for (int l = 0; l < h.num_links(); ++l) {
+    const Pose& T = w.poses[l];
+    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
+      const Vec3 x = T.apply(h.point_local[i]);
+      const Vec3 v = v0 + om.cross(x);
+      double d;
+      const Vec3 f = contact_force(g, P, x, v, &d);
+      if (forces) store3(forces + 3 * i, f);
+      if (phi) phi[i] = d;
+      fsum += f;
+      tsum += x.cross(f);
+    }
+  }
+  if (wrench) {
+    store3(wrench, fsum);
+    store3(wrench + 3, tsum);
+  }
+}
+
+void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
+                      const double* q, const double* twist, double* adj_base, double* adj_q,
+                      const double* adj_forces, const double* adj_wrench, double* forces_out,
+                      HandWork& w) {
+  w.resize(h.num_links());
+  fk_link_poses(h, base, q, w.poses.data());
+  const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
+  const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
+  const Vec3 aF = adj_wrench ? Vec3(adj_wrench[0], adj_wrench[1], adj_wrench[2]) : Vec3::Zero();
+  const Vec3 aT = adj_wrench ? Vec3(adj_wrench[3], adj_wrench[4], adj_wrench[5]) : Vec3::Zero();
+  for (int l = 0; l < h.num_links(); ++l) {
+    const Pose& T = w.poses[l];
+    Vec3 Fl = Vec3::Zero(), Ml = Vec3::Zero();
+    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
+      const Vec3 x = T.apply(h.point_local[i]);
+      const Vec3 v = v0 + om.cross(x);
+      Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
+      Vec3 gx = Vec3::Zero();
+      if (adj_wrench || forces_out) {
+        const Vec3 f = contact_force(g, P, x, v, nullptr);
+        if (forces_out) store3(forces_out + 3 * i, f);
+        // wrench = (sum f, sum x x f)
+        gf += aF + aT.cross(x);
+        gx += f.cross(aT);
+      }
+      Vec3 gv = Vec3::Zero();
+      adj_contact_force(g, P, x, v, gx, &gv, gf);
+      gx += gv.cross(om);  // v = v0 + w x x
+      Fl += gx;
+      Ml += x.cross(gx);
+    }
+    w.F[l] = Fl;
+    w.M[l] = Ml;
+  }
+  adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
+}
+
+namespace {
+// Points of link a in the frame of link b: y = R_b^T (x - p_b).
+template <typename Visit>
+void for_each_pair_point(const HandModel& h, const std::vector<Pose>& poses, Visit visit) {
+  for (const auto& pr : h.collision_pairs) {
+    const int a = pr.first, b = pr.second;
+    const SdfGrid& g = *h.link_sdf[b];
+    const Pose& Ta = poses[a];
+    const Pose& Tb = poses[b];
+    const Mat3 RbT = Tb.R.transpose();
+    for (int i = h.link_point_begin[a]; i < h.link_point_begin[a + 1]; ++i) {
+      const Vec3 x = Ta.apply(h.point_local[i]);
+      visit(a, b, g, x, RbT * (x - Tb.p), Tb);
+    }
+  }
+}
+}  // namespace
+
+double hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q, HandWork& w) {
+  w.resize(h.num_links());
+  fk_link_poses(h, base, q, w.poses.data());
+  double e = 0;
+  for_each_pair_point(h, w.poses, [&](int, int, const SdfGrid& g, const Vec3&, const Vec3& y, const Pose&) {
+    Vec3 gr;
+    const double d = sdf_eval(g, y, gr, nullptr);
+    if (d < 0) e += 0.5 * (k_n * d) * (k_n * d);
+  });
+  return e;
+}
+
+void adj_hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q,
+                             double* adj_base, double* adj_q, double adj_energy, HandWork& w) {
+  w.resize(h.num_links());
+  fk_link_poses(h, base, q, w.poses.data());
+  for_each_pair_point(h, w.poses, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
+    Vec3 gr;
+    const double d = sdf_eval(g, y, gr, nullptr);
+    if (d >= 0) return;
+    // dE/dx (world) = adj_energy k_n^2 d R_b grad_b(y); moving link b by (dp, dw)
+    // moves y as if x moved by -(dp + dw x (x - p_b)).
+    const Vec3 gx = (adj_energy * k_n * k_n * d) * (Tb.R * gr);
+    w.F[a] += gx;
+    w.M[a] += x.cross(gx);
+    w.F[b] -= gx;
+    w.M[b] -= x.cross(gx);
+  });
+  adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
+}
+
+}  // namespace graspd

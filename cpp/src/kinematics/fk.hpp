@@ -1,0 +1,31 @@
+// Forward kinematics of a HandModel and its reverse-mode adjoint.
+//
+// Adjoints flow through per-link *spatial adjoints* in the object frame:
+//   F[l] = dL/dp_l                      (force-like, 3)
+//   M[l] = m_l + p_l x F[l]             (moment about the object origin, 3)
+// where m_l is the axial vector of dL/dR_l (dR = [w]x R). Point, normal and pose
+// adjoints are first turned into (F, M) per link, then one backward sweep over the
+// tree gives dL/dq and dL/dbase: a revolute joint with world axis a through o gets
+// a . (M_sub - o x F_sub), a prismatic one a . F_sub.
+#pragma once
+#include "kinematics/hand_model.hpp"
+
+namespace graspd {
+
+// base (7): position + quaternion (x, y, z, w), q (nd) -> poses (nl).
+void fk_link_poses(const HandModel& h, const double* base, const double* q, Pose* poses);
+
+// Consumes F, M (nl each; overwritten with subtree sums) and accumulates into
+// adj_base (7) and adj_q (nd).
+void adj_fk_link_poses(const HandModel& h, const double* base, const double* q, const Pose* poses,
+                       Vec3* F, Vec3* M, double* adj_base, double* adj_q);
+
+// Spatial adjoint contributions of a point attached to a link at world position x
+// with world adjoint g, and of a direction n with adjoint gn.
+inline void accumulate_point_adjoint(const Vec3& x, const Vec3& g, Vec3& F, Vec3& M) {
+  F += g;
+  M += x.cross(g);
+}
+inline void accumulate_direction_adjoint(const Vec3& n, const Vec3& gn, Vec3& M) { M += n.cross(gn); }
+
+}  // namespace graspd

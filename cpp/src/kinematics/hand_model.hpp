@@ -1,0 +1,70 @@
+// The immutable hand model built from a URDF subtree: kinematic tree, link
+// geometry, surface contact points, per-link SDFs and self-collision pairs.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/math.hpp"
+#include "kinematics/urdf.hpp"
+#include "mesh/mesh.hpp"
+#include "sdf/grid.hpp"
+
+namespace graspd {
+
+struct HandJoint {              // the joint that moves link (index + 1)
+  std::string name;
+  UrdfJoint::Type type = UrdfJoint::Fixed;
+  Pose origin;                  // joint frame in the parent link frame
+  Vec3 axis = Vec3::UnitX();    // unit, joint frame (== child link frame)
+  int dof = -1;                 // index into q, -1 for fixed joints
+  double multiplier = 1, offset = 0;  // value = multiplier * q[dof] + offset
+  bool is_mimic = false;
+  double lower = 0, upper = 0;  // URDF limits of this joint
+};
+
+struct HandOptions {
+  std::string base_link;        // empty = URDF root
+  bool visual = false;          // geometry: collision (false) or visual (true)
+  int64_t n_points = 3000;
+  uint64_t seed = 0;
+  std::vector<std::string> package_dirs;
+  int64_t link_sdf_resolution = 24;
+};
+
+struct HandModel {
+  std::string name;
+  // Links in topological order (root first): link_parent[i] < i for i > 0.
+  std::vector<std::string> link_names;  // (nl)
+  std::vector<int> link_parent;         // (nl), -1 for the root
+  std::vector<HandJoint> joints;        // (nl - 1): joints[i - 1] moves link i
+  std::vector<TriMesh> link_mesh;       // (nl) geometry in the link frame (may be empty)
+  std::vector<std::unique_ptr<SdfGrid>> link_sdf;  // (nl) or null
+  // Degrees of freedom: movable, non-mimic joints in URDF order.
+  std::vector<std::string> dof_names;   // (nd)
+  std::vector<double> dof_lower, dof_upper;  // (nd) [rad or m]
+  // Contact points, grouped by link (point_link is non-decreasing).
+  std::vector<Vec3> point_local;        // (np) [m] in link frames
+  std::vector<Vec3> point_normal;       // (np) outward unit normals, link frames
+  std::vector<int> point_link;          // (np)
+  std::vector<int> link_point_begin;    // (nl + 1): points of link l are [begin[l], begin[l+1])
+  std::vector<std::pair<int, int>> collision_pairs;  // (a, b): points of a against SDF of b
+
+  int num_links() const { return int(link_names.size()); }
+  int num_dofs() const { return int(dof_names.size()); }
+  int num_points() const { return int(point_local.size()); }
+  double joint_value(int link, const double* q) const {
+    const HandJoint& j = joints[link - 1];
+    return j.dof < 0 ? 0.0 : j.multiplier * q[j.dof] + j.offset;
+  }
+};
+
+// Builds the model; urdf_dir resolves relative mesh paths.
+std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& urdf_dir,
+                                      const HandOptions& opts);
+
+// package://pkg/rest, file://path, absolute or relative (to urdf_dir) paths -> file path.
+std::string resolve_uri(const std::string& uri, const std::string& urdf_dir,
+                        const std::vector<std::string>& package_dirs);
+
+}  // namespace graspd

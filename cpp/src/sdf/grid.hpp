@@ -1,0 +1,93 @@
+// Object signed distance grid: storage, query (forward + adjoint), build, save/load.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/math.hpp"
+#include "mesh/mesh.hpp"
+
+namespace graspd {
+
+struct SdfGrid {
+  int64_t dims[3] = {0, 0, 0};  // nodes along x, y, z (each >= 2)
+  Vec3 origin = Vec3::Zero();   // position of node (0, 0, 0) [m]
+  double h = 0;                 // node spacing [m]
+  std::vector<float> values;    // (dims[2] x dims[1] x dims[0]) signed distance [m], x fastest
+  Vec3 bbox_min = Vec3::Zero(), bbox_max = Vec3::Zero();  // source mesh bounds [m]
+  int64_t num_vertices = 0, num_faces = 0;
+  double unreliable_line_fraction = 0;
+
+  int64_t index(int64_t i, int64_t j, int64_t k) const { return (k * dims[1] + j) * dims[0] + i; }
+  Vec3 node(int64_t i, int64_t j, int64_t k) const { return origin + h * Vec3(double(i), double(j), double(k)); }
+};
+
+// Build from a mesh (see docs/sdf.md for the method and its error bound).
+SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding);
+
+void save_sdf(const SdfGrid& g, const std::string& path);
+SdfGrid load_sdf(const std::string& path);
+
+// phi(x) (without offset), its gradient and optionally its Hessian. Inside the grid:
+// trilinear interpolation; outside: phi(clamp(x)) + |x - clamp(x)|.
+inline double sdf_eval(const SdfGrid& g, const Vec3& x, Vec3& grad, Mat3* hess) {
+  double t[3], e[3];
+  int64_t c[3];
+  bool in[3];
+  double dist2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double u = (x[k] - g.origin[k]) / g.h;
+    const double umax = double(g.dims[k] - 1);
+    const double uc = u < 0 ? 0 : (u > umax ? umax : u);
+    in[k] = (u >= 0 && u <= umax);
+    e[k] = (u - uc) * g.h;
+    dist2 += e[k] * e[k];
+    int64_t ci = static_cast<int64_t>(uc);
+    if (ci > g.dims[k] - 2) ci = g.dims[k] - 2;
+    c[k] = ci;
+    t[k] = uc - double(ci);
+  }
+  const int64_t sx = 1, sy = g.dims[0], sz = g.dims[0] * g.dims[1];
+  const float* v = g.values.data() + g.index(c[0], c[1], c[2]);
+  const double c000 = v[0], c100 = v[sx], c010 = v[sy], c110 = v[sx + sy];
+  const double c001 = v[sz], c101 = v[sx + sz], c011 = v[sy + sz], c111 = v[sx + sy + sz];
+  const double tx = t[0], ty = t[1], tz = t[2];
+  // Interpolate along x, then y, then z.
+  const double c00 = c000 + tx * (c100 - c000), c10 = c010 + tx * (c110 - c010);
+  const double c01 = c001 + tx * (c101 - c001), c11 = c011 + tx * (c111 - c011);
+  const double c0 = c00 + ty * (c10 - c00), c1 = c01 + ty * (c11 - c01);
+  const double T = c0 + tz * (c1 - c0);
+  // Partial derivatives with respect to t (cell units).
+  const double ax0 = c100 - c000, ax1 = c110 - c010, ax2 = c101 - c001, ax3 = c111 - c011;
+  const double dx0 = ax0 + ty * (ax1 - ax0), dx1 = ax2 + ty * (ax3 - ax2);
+  const double Tx = dx0 + tz * (dx1 - dx0);
+  const double Ty = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00));
+  const double Tz = c1 - c0;
+  const double inv_h = 1.0 / g.h;
+  grad = Vec3(in[0] ? Tx * inv_h : 0, in[1] ? Ty * inv_h : 0, in[2] ? Tz * inv_h : 0);
+  double phi = T;
+  const double dist = std::sqrt(dist2);
+  if (dist > 0) {
+    phi += dist;
+    for (int k = 0; k < 3; ++k) grad[k] += e[k] / dist;
+  }
+  if (hess) {
+    const double inv_h2 = inv_h * inv_h;
+    const double Txy = (ax1 - ax0) + tz * ((ax3 - ax2) - (ax1 - ax0));
+    const double Txz = dx1 - dx0;
+    const double Tyz = (c11 - c01) - (c10 - c00);
+    Mat3& H = *hess;
+    H.setZero();
+    if (in[0] && in[1]) H(0, 1) = H(1, 0) = Txy * inv_h2;
+    if (in[0] && in[2]) H(0, 2) = H(2, 0) = Txz * inv_h2;
+    if (in[1] && in[2]) H(1, 2) = H(2, 1) = Tyz * inv_h2;
+    if (dist > 0) {
+      for (int j = 0; j < 3; ++j)
+        for (int k = 0; k < 3; ++k)
+          if (!in[j] && !in[k]) H(j, k) += ((j == k ? 1.0 : 0.0) - e[j] * e[k] / dist2) / dist;
+    }
+  }
+  return phi;
+}
+
+}  // namespace graspd

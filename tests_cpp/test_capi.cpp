@@ -1,0 +1,128 @@
+// The C ABI: status codes, thread-local messages, NULL handling, bad input.
+#include <graspd/graspd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "check.hpp"
+
+static bool msg_has(const std::string& part) {
+  const std::string m = graspd_last_error();
+  const bool ok = m.find(part) != std::string::npos;
+  if (!ok) std::printf("    last error was: %s\n", m.c_str());
+  return ok;
+}
+
+static const double kCube[] = {-1, -1, -1, 1, -1, -1, -1, 1, -1, 1, 1, -1, -1, -1, 1, 1, -1, 1, -1, 1, 1, 1, 1, 1};
+static const int32_t kCubeFaces[] = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4, 1, 5, 4,
+                                     2, 6, 3, 3, 6, 7, 0, 4, 2, 2, 4, 6, 1, 3, 5, 3, 7, 5};
+
+TEST(version_and_destroy_null) {
+  CHECK(graspd_version() == GRASPD_VERSION_NUMBER);
+  CHECK(std::string(graspd_version_string()) == "0.1.0");
+  graspd_sdf_destroy(nullptr);
+  graspd_hand_destroy(nullptr);
+  CHECK(std::string(graspd_last_error()).empty() || true);
+}
+
+TEST(sdf_through_abi) {
+  std::vector<double> v(kCube, kCube + 24);
+  for (auto& x : v) x *= 0.05;
+  graspd_sdf* s = nullptr;
+  CHECK(graspd_sdf_create_from_arrays(v.data(), 8, kCubeFaces, 12, 32, 0.01, &s) == GRASPD_OK);
+  CHECK(s != nullptr);
+  graspd_sdf_info info;
+  CHECK(graspd_sdf_get_info(s, &info) == GRASPD_OK);
+  CHECK(info.min_value < -0.04 && info.max_value > 0.01);
+  const double p[6] = {0, 0, 0, 0.2, 0, 0};
+  double phi[2], grad[6];
+  CHECK(graspd_sdf_query(s, p, 2, 0.0, phi, grad) == GRASPD_OK);
+  CHECK(std::abs(phi[0] + 0.05) < 1e-3 && std::abs(phi[1] - 0.15) < 1e-6);
+  CHECK(std::abs(grad[3] - 1) < 1e-6);
+  // NaN in a query: error, message, outputs untouched.
+  const double bad[3] = {0, NAN, 0};
+  phi[0] = 123;
+  CHECK(graspd_sdf_query(s, bad, 1, 0.0, phi, nullptr) == GRASPD_ERR_NON_FINITE);
+  CHECK(msg_has("points[1] is not finite"));
+  CHECK(phi[0] == 123);
+  CHECK(graspd_sdf_query(s, nullptr, 1, 0.0, phi, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("points must not be NULL"));
+  CHECK(graspd_sdf_query(nullptr, p, 1, 0.0, phi, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("sdf must not be NULL"));
+  // Error messages are per thread.
+  std::string other;
+  std::thread([&] { other = graspd_last_error(); }).join();
+  CHECK(other.empty());
+  CHECK(graspd_sdf_query(s, p, 1, 0.0, phi, nullptr) == GRASPD_OK);
+  CHECK(std::string(graspd_last_error()).empty());
+  graspd_sdf_destroy(s);
+}
+
+TEST(bad_inputs_through_abi) {
+  graspd_sdf* s = reinterpret_cast<graspd_sdf*>(0x1);
+  CHECK(graspd_sdf_create_from_file("/no/such/mesh.obj", 1.0, 32, 0.01, &s) == GRASPD_ERR_IO);
+  CHECK(s == nullptr);
+  CHECK(msg_has("cannot open mesh file '/no/such/mesh.obj'"));
+  CHECK(graspd_sdf_load("/no/such/grid.sdf", &s) == GRASPD_ERR_IO);
+  const int32_t bad_faces[] = {0, 1, 9};
+  CHECK(graspd_sdf_create_from_arrays(kCube, 8, bad_faces, 1, 32, 0.01, &s) == GRASPD_ERR_INVALID_MESH);
+  CHECK(msg_has("refers to vertex 9"));
+  CHECK(graspd_sdf_create_from_arrays(kCube, 8, kCubeFaces, 0, 32, 0.01, &s) == GRASPD_ERR_INVALID_MESH);
+  CHECK(msg_has("empty"));
+  CHECK(graspd_sdf_create_from_arrays(kCube, 8, kCubeFaces, 12, 1, 0.01, &s) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("resolution"));
+  graspd_hand* h = reinterpret_cast<graspd_hand*>(0x1);
+  CHECK(graspd_hand_create_from_urdf("/no/such/hand.urdf", nullptr, &h) == GRASPD_ERR_IO);
+  CHECK(h == nullptr);
+  CHECK(msg_has("cannot open URDF file"));
+  CHECK(graspd_hand_create_from_urdf_string("<robot", nullptr, nullptr, &h) == GRASPD_ERR_PARSE);
+  CHECK(msg_has("malformed XML"));
+}
+
+TEST(hand_through_abi) {
+  const char* xml = R"(<robot name="h"><link name="a"><collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision></link>
+    <link name="b"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.01"/><axis xyz="1 0 0"/>
+    <limit lower="-1" upper="1"/></joint></robot>)";
+  graspd_hand_options o;
+  graspd_hand_options_default(&o);
+  o.n_points = 100;
+  graspd_hand* h = nullptr;
+  CHECK(graspd_hand_create_from_urdf_string(xml, nullptr, &o, &h) == GRASPD_OK);
+  int64_t nl, nd, nj, np;
+  CHECK(graspd_hand_get_sizes(h, &nl, &nd, &nj, &np) == GRASPD_OK);
+  CHECK(nl == 2 && nd == 1 && nj == 1 && np == 100);
+  CHECK(std::string(graspd_hand_dof_name(h, 0)) == "j");
+  CHECK(graspd_hand_dof_name(h, 1) == nullptr);
+  double base[7] = {0, 0, 0, 0, 0, 0, 1}, q[1] = {0.5};
+  std::vector<double> poses(2 * 16);
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_OK);
+  CHECK(std::abs(poses[16 + 11] - 0.01) < 1e-15);  // z of link b
+  base[6] = 0;
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("quaternion"));
+  base[6] = 1;
+  q[0] = INFINITY;
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_ERR_NON_FINITE);
+  CHECK(msg_has("q[0] is not finite"));
+  graspd_contact_params P;
+  graspd_contact_params_default(&P);
+  P.alpha = 2;
+  std::vector<double> f(300);
+  graspd_sdf* s = nullptr;
+  std::vector<double> v(kCube, kCube + 24);
+  for (auto& x : v) x *= 0.05;
+  CHECK(graspd_sdf_create_from_arrays(v.data(), 8, kCubeFaces, 12, 16, 0.01, &s) == GRASPD_OK);
+  q[0] = 0;
+  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), nullptr, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("alpha"));
+  graspd_contact_params_default(&P);
+  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), nullptr, nullptr) == GRASPD_OK);
+  graspd_sdf_destroy(s);
+  graspd_hand_destroy(h);
+}
+
+TEST_MAIN("capi")

@@ -1,0 +1,216 @@
+// Contact forces (adj_contact_force), the fused hand pipeline (adj_hand_contact)
+// and self-collision (adj_hand_self_collision) against central finite differences.
+#include <cstdio>
+
+#include "check.hpp"
+#include "common/rng.hpp"
+#include "contact/hand_contact.hpp"
+
+using namespace graspd;
+
+static const SdfGrid& object_grid() {
+  static const SdfGrid g = build_sdf(make_sphere(0.04, 3), 40, 0.01);
+  return g;
+}
+
+static Vec3 rand_vec(Rng& rng, double s) {
+  return Vec3((2 * rng.uniform() - 1) * s, (2 * rng.uniform() - 1) * s, (2 * rng.uniform() - 1) * s);
+}
+
+TEST(normal_force_and_friction_laws) {
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  const Vec3 x(0, 0, 0.039);  // 1 mm inside the top of the sphere
+  double d;
+  const Vec3 f0 = contact_force(g, P, x, Vec3::Zero(), &d);
+  CHECK(d < 0);
+  CHECK_NEAR(f0.norm(), -P.k_n * d, 1e-9 * P.k_n);
+  CHECK(f0.z() < 0);  // pushes the object away from the hand point (down, into the object)
+  // Slow sliding: viscous regime f_t = -k_f v_t.
+  const Vec3 slow(1e-8, 0, 0);
+  const Vec3 ft_slow = contact_force(g, P, x, slow, nullptr) - f0;
+  Vec3 gr;
+  sdf_eval(g, x, gr, nullptr);
+  const Vec3 n = gr.normalized();
+  CHECK(((ft_slow + P.k_f * (slow - slow.dot(n) * n)).norm()) < 1e-9);
+  // Fast sliding: Coulomb cap mu |f_n|.
+  const Vec3 fast(0.5, 0, 0);
+  const Vec3 ft_fast = contact_force(g, P, x, fast, nullptr) - f0;
+  CHECK_NEAR(ft_fast.norm(), P.mu * f0.norm(), 1e-6 * f0.norm());
+  CHECK(ft_fast.x() < 0);
+  // Outside: no force at all.
+  CHECK(contact_force(g, P, Vec3(0, 0, 0.06), fast, &d).norm() == 0 && d > 0);
+  // The level-set offset r moves the surface outward.
+  P.r = 0.03;
+  CHECK(contact_force(g, P, Vec3(0, 0, 0.06), Vec3::Zero(), &d).norm() > 0 && d < 0);
+}
+
+// Exact gradient (alpha = 0) against finite differences, both friction regimes.
+TEST(adj_contact_force) {
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0;
+  P.r = 0.002;
+  Rng rng(21);
+  double worst = 0;
+  int tested = 0;
+  for (int trial = 0; trial < 400 && tested < 200; ++trial) {
+    const Vec3 x = Vec3(rand_vec(rng, 1.0)).normalized() * (0.04 + 0.004 * (rng.uniform() - 0.7));
+    const Vec3 v = rand_vec(rng, trial % 2 ? 1e-6 : 0.3);  // viscous or Coulomb regime
+    double d;
+    contact_force(g, P, x, v, &d);
+    if (d > -1e-5) continue;  // the kink of min(d, 0) is not smooth
+    ++tested;
+    const Vec3 w = rand_vec(rng, 1.0);
+    Vec3 ax = Vec3::Zero(), av = Vec3::Zero();
+    adj_contact_force(g, P, x, v, ax, &av, w);
+    auto L = [&](const std::vector<double>& p) {
+      return w.dot(contact_force(g, P, Vec3(p[0], p[1], p[2]), Vec3(p[3], p[4], p[5]), nullptr));
+    };
+    const double err = check::fd_relative_error(L, {x[0], x[1], x[2], v[0], v[1], v[2]},
+                                                {ax[0], ax[1], ax[2], av[0], av[1], av[2]}, 1e-9);
+    worst = std::max(worst, err);
+  }
+  std::printf("    adj_contact_force: %d points, max relative error %.3g\n", tested, worst);
+  CHECK(tested >= 100);
+  CHECK(worst < 1e-6);
+}
+
+// Leaky gradient: outside the surface the adjoint is alpha k_n (w . n) grad phi.
+TEST(adj_contact_force_leak) {
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0.25;
+  const Vec3 x(0.0113, 0.0217, 0.0431);  // not on a cell face
+  Vec3 gr;
+  const double d = sdf_eval(g, x, gr, nullptr);
+  CHECK(d > 0);
+  const Vec3 w(0.3, -0.2, 0.9);
+  Vec3 ax = Vec3::Zero(), av = Vec3::Zero();
+  adj_contact_force(g, P, x, Vec3(0.1, 0, 0), ax, &av, w);
+  // FD of phi gives grad phi independently.
+  std::vector<double> fd(3);
+  const double eps = 1e-7;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 xp = x, xm = x;
+    xp[k] += eps;
+    xm[k] -= eps;
+    Vec3 t;
+    fd[k] = (sdf_eval(g, xp, t, nullptr) - sdf_eval(g, xm, t, nullptr)) / (2 * eps);
+  }
+  const Vec3 gfd(fd[0], fd[1], fd[2]);
+  const Vec3 expect = P.alpha * P.k_n * w.dot(gfd.normalized()) * gfd;
+  CHECK_MSG((ax - expect).norm() <= 1e-6 * expect.norm(), std::to_string(ax.norm()) + " vs " + std::to_string(expect.norm()) + " d " + std::to_string(d));
+  CHECK(av.norm() == 0);
+  P.alpha = 0;
+  Vec3 ax0 = Vec3::Zero();
+  adj_contact_force(g, P, x, Vec3(0.1, 0, 0), ax0, nullptr, w);
+  CHECK(ax0.norm() == 0);
+}
+
+static const char* kFinger = R"(<robot name="finger">
+  <link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.06 0.06 0.02"/></geometry></collision></link>
+  <link name="p1"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.015 0.015 0.04"/></geometry></collision></link>
+  <link name="p2"><collision><origin xyz="0 0 0.015"/><geometry><cylinder radius="0.008" length="0.03"/></geometry></collision></link>
+  <link name="p3"><collision><origin xyz="0 0 0.01"/><geometry><sphere radius="0.009"/></geometry></collision></link>
+  <link name="s"><collision><geometry><box size="0.01 0.03 0.01"/></geometry></collision></link>
+  <joint name="a" type="revolute"><parent link="palm"/><child link="p1"/><origin xyz="0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-2" upper="2"/></joint>
+  <joint name="b" type="revolute"><parent link="p1"/><child link="p2"/><origin xyz="0 0 0.04"/><axis xyz="0 1 0"/><limit lower="-2" upper="2"/></joint>
+  <joint name="c" type="revolute"><parent link="p2"/><child link="p3"/><origin xyz="0 0 0.03"/><axis xyz="0 1 0"/><limit lower="-2" upper="2"/>
+    <mimic joint="b" multiplier="0.8"/></joint>
+  <joint name="d" type="prismatic"><parent link="palm"/><child link="s"/><origin xyz="-0.02 0 0.01"/><axis xyz="1 0 0"/><limit lower="-0.01" upper="0.02"/></joint>
+</robot>)";
+
+static std::unique_ptr<HandModel> finger(int64_t n) {
+  HandOptions o;
+  o.n_points = n;
+  o.link_sdf_resolution = 16;
+  return build_hand(parse_urdf(kFinger, "finger.urdf"), "", o);
+}
+
+// Composition points -> forces -> wrench through FK: L = w_f . forces + w_w . wrench.
+TEST(adj_hand_contact) {
+  auto h = finger(400);
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0;
+  P.r = 0.004;
+  const int nd = h->num_dofs(), np = h->num_points();
+  Rng rng(31);
+  double worst = 0;
+  int tried = 0;
+  HandWork w;
+  for (int trial = 0; trial < 12; ++trial) {
+    // Palm above the sphere, fingers curled over it: many points penetrate.
+    std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.052 + 0.004 * rng.uniform(),
+                             0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 1.0};
+    x[3] += 1.0;  // flip: fingers point down towards the object
+    x[6] = 0.05;
+    for (int d = 0; d < nd; ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
+    const double twist[6] = {0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5), -0.01, 0.1, -0.2, 0.05};
+    std::vector<double> wf(3 * np), ww(6), phi(np);
+    for (auto& v : wf) v = 2 * rng.uniform() - 1;
+    for (auto& v : ww) v = 2 * rng.uniform() - 1;
+    hand_contact(*h, g, P, x.data(), x.data() + 7, twist, nullptr, nullptr, phi.data(), w);
+    int inside = 0;
+    bool near_kink = false;
+    for (double p : phi) {
+      inside += p < 0;
+      near_kink |= std::abs(p) < 1e-6;
+    }
+    if (inside < 5 || near_kink) continue;
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<double> f(3 * np), wr(6);
+      HandWork ww_;
+      hand_contact(*h, g, P, v.data(), v.data() + 7, twist, f.data(), wr.data(), nullptr, ww_);
+      double s = 0;
+      for (int i = 0; i < 3 * np; ++i) s += wf[i] * f[i];
+      for (int i = 0; i < 6; ++i) s += ww[i] * wr[i];
+      return s;
+    };
+    std::vector<double> an(7 + nd, 0.0);
+    adj_hand_contact(*h, g, P, x.data(), x.data() + 7, twist, an.data(), an.data() + 7, wf.data(), ww.data(), nullptr, w);
+    const double err = check::fd_relative_error(L, x, an, 1e-9);
+    worst = std::max(worst, err);
+  }
+  std::printf("    adj_hand_contact: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 4);
+  CHECK(worst < 1e-6);
+}
+
+TEST(adj_hand_self_collision) {
+  auto h = finger(600);
+  CHECK(!h->collision_pairs.empty());
+  const int nd = h->num_dofs();
+  const double k_n = 1e3;
+  Rng rng(41);
+  double worst = 0;
+  int tried = 0;
+  HandWork w;
+  for (int trial = 0; trial < 40 && tried < 6; ++trial) {
+    std::vector<double> x = {0.1, -0.2, 0.3, 0.2, 0.1, -0.3, 0.9};
+    // Fold the finger back onto the palm and the slider so links interpenetrate.
+    x.push_back(-1.2 - 0.8 * rng.uniform());
+    x.push_back(-1.0 - rng.uniform());
+    x.push_back(0.02 * rng.uniform());
+    const double e = hand_self_collision(*h, k_n, x.data(), x.data() + 7, w);
+    if (e <= 0) continue;
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      HandWork ww;
+      return hand_self_collision(*h, k_n, v.data(), v.data() + 7, ww);
+    };
+    std::vector<double> an(7 + nd, 0.0);
+    adj_hand_self_collision(*h, k_n, x.data(), x.data() + 7, an.data(), an.data() + 7, 1.0, w);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+  }
+  std::printf("    adj_hand_self_collision: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+  // The rest pose (straight finger) does not collide.
+  std::vector<double> rest = {0, 0, 0, 0, 0, 0, 1, 0, 0, 0};
+  CHECK(hand_self_collision(*h, k_n, rest.data(), rest.data() + 7, w) == 0);
+}
+
+TEST_MAIN("contact")

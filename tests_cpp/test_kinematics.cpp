@@ -1,0 +1,251 @@
+// URDF parsing, hand building and forward kinematics; adj_fk_link_poses through
+// link poses, contact points and normals against central finite differences.
+#include <cstdio>
+
+#include "check.hpp"
+#include "common/error.hpp"
+#include "common/rng.hpp"
+#include "kinematics/fk.hpp"
+
+using namespace graspd;
+
+// Every joint type, mimic joints (one chained through another), all primitive shapes.
+static const char* kHand = R"(<?xml version="1.0"?>
+<robot name="testhand">
+  <link name="world_mount"/>
+  <link name="palm"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.08 0.02 0.06"/></geometry></collision></link>
+  <link name="f1"><collision><origin xyz="0 0 0.02" rpy="0.1 0 0"/><geometry><cylinder radius="0.01" length="0.04"/></geometry></collision></link>
+  <link name="f2"><collision><geometry><sphere radius="0.012"/></geometry></collision></link>
+  <link name="slider"><collision><geometry><box size="0.02 0.02 0.01"/></geometry></collision></link>
+  <link name="tip"><collision><geometry><sphere radius="0.008"/></geometry></collision></link>
+  <link name="m1"><collision><origin xyz="0 0 0.015"/><geometry><box size="0.015 0.015 0.03"/></geometry></collision></link>
+  <link name="m2"><collision><origin xyz="0 0 0.01"/><geometry><box size="0.012 0.012 0.02"/></geometry></collision></link>
+  <joint name="mount" type="fixed"><parent link="world_mount"/><child link="palm"/><origin xyz="0.1 0 0" rpy="0 0.3 0"/></joint>
+  <joint name="j1" type="revolute"><parent link="palm"/><child link="f1"/>
+    <origin xyz="0.03 0 0.05" rpy="0.2 -0.1 0.4"/><axis xyz="0 1 0.5"/><limit lower="-1" upper="1.5"/></joint>
+  <joint name="j2" type="continuous"><parent link="f1"/><child link="f2"/><origin xyz="0 0 0.04"/><axis xyz="1 0 0"/></joint>
+  <joint name="slide" type="prismatic"><parent link="palm"/><child link="slider"/>
+    <origin xyz="-0.03 0 0.05" rpy="0 0 0.7"/><axis xyz="0 0 1"/><limit lower="0" upper="0.04"/></joint>
+  <joint name="tipj" type="fixed"><parent link="f2"/><child link="tip"/><origin xyz="0 0.01 0.02"/></joint>
+  <joint name="mj1" type="revolute"><parent link="palm"/><child link="m1"/>
+    <origin xyz="0 0.02 0.06" rpy="0 0 -0.3"/><axis xyz="1 0 0"/><limit lower="-2" upper="2"/>
+    <mimic joint="j1" multiplier="-0.5" offset="0.1"/></joint>
+  <joint name="mj2" type="revolute"><parent link="m1"/><child link="m2"/>
+    <origin xyz="0 0 0.03"/><axis xyz="0 1 0"/><limit lower="-2" upper="2"/>
+    <mimic joint="mj1" multiplier="2.0" offset="-0.2"/></joint>
+</robot>)";
+
+static std::unique_ptr<HandModel> load(const char* xml, const std::string& base = "", int64_t n = 300) {
+  HandOptions o;
+  o.base_link = base;
+  o.n_points = n;
+  return build_hand(parse_urdf(xml, "test.urdf"), "", o);
+}
+
+static std::vector<double> random_base(Rng& rng) {
+  return {rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5,
+          2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1};
+}
+
+TEST(structure) {
+  auto h = load(kHand);
+  CHECK(h->num_links() == 8);
+  CHECK(h->link_names[0] == "world_mount");
+  CHECK(h->num_dofs() == 3);  // j1, j2, slide; mj1 and mj2 are mimic
+  CHECK(h->dof_names[0] == "j1" && h->dof_names[1] == "j2" && h->dof_names[2] == "slide");
+  CHECK(std::isinf(h->dof_lower[1]) && std::isinf(h->dof_upper[1]));
+  for (int l = 1; l < h->num_links(); ++l) CHECK(h->link_parent[l] < l);
+  // mj2 = 2 * (-0.5 q + 0.1) - 0.2 = -q + 0
+  for (const auto& j : h->joints)
+    if (j.name == "mj2") {
+      CHECK(j.is_mimic && j.dof == 0);
+      CHECK_NEAR(j.multiplier, -1.0, 1e-15);
+      CHECK_NEAR(j.offset, 0.0, 1e-15);
+    }
+  CHECK(h->num_points() == 300);
+  for (int i = 1; i < h->num_points(); ++i) CHECK(h->point_link[i] >= h->point_link[i - 1]);
+  // Neighbours are skipped: palm-f1 (parent/child) is not a pair, f1-m1 is.
+  bool palm_f1 = false, f1_m1 = false;
+  auto idx = [&](const std::string& n) { return int(std::find(h->link_names.begin(), h->link_names.end(), n) - h->link_names.begin()); };
+  for (auto& p : h->collision_pairs) {
+    if (p.first == idx("palm") && p.second == idx("f1")) palm_f1 = true;
+    if (p.first == idx("f1") && p.second == idx("m1")) f1_m1 = true;
+  }
+  CHECK(!palm_f1 && f1_m1);
+  // f2 and tip are one body (fixed joint): no pair between them.
+  for (auto& p : h->collision_pairs) CHECK(!(p.first == idx("tip") && p.second == idx("f2")));
+}
+
+TEST(points_are_deterministic_and_on_surface) {
+  auto a = load(kHand, "", 500), b = load(kHand, "", 500);
+  CHECK(a->point_local == b->point_local);
+  HandOptions o;
+  o.n_points = 500;
+  o.seed = 7;
+  auto c = build_hand(parse_urdf(kHand, "t"), "", o);
+  CHECK(c->point_local != a->point_local);
+  // Points on the sphere link lie on its surface with radial normals.
+  for (int i = 0; i < a->num_points(); ++i)
+    if (a->link_names[a->point_link[i]] == "f2") {
+      CHECK(std::abs(a->point_local[i].norm() - 0.012) < 1e-3);
+      CHECK(a->point_normal[i].dot(a->point_local[i].normalized()) > 0.95);
+    }
+}
+
+TEST(fk_single_revolute) {
+  const char* xml = R"(<robot name="r"><link name="a"/><link name="b"/>
+    <joint name="j" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3"/></joint></robot>)";
+  auto h = load(xml, "", 0);
+  std::vector<Pose> poses(2);
+  const double base[7] = {1, 2, 3, 0, 0, 0, 2};  // unnormalised identity quaternion
+  const double q[1] = {M_PI / 2};
+  fk_link_poses(*h, base, q, poses.data());
+  CHECK((poses[1].p - Vec3(1, 2, 3.1)).norm() < 1e-15);
+  CHECK((poses[1].R * Vec3::UnitX() - Vec3::UnitY()).norm() < 1e-15);
+}
+
+TEST(fk_prismatic_and_base_subtree) {
+  auto full = load(kHand, "", 0);
+  auto sub = load(kHand, "palm", 0);
+  CHECK(sub->num_links() == 7 && sub->link_names[0] == "palm");
+  CHECK(sub->num_dofs() == 3);
+  // With base_link, the subtree's link poses equal the full model's relative to palm.
+  Rng rng(5);
+  const std::vector<double> base = random_base(rng);
+  const double q[3] = {0.3, -1.2, 0.02};
+  std::vector<Pose> pf(full->num_links()), ps(sub->num_links());
+  const double ident[7] = {0, 0, 0, 0, 0, 0, 1};
+  fk_link_poses(*full, ident, q, pf.data());
+  fk_link_poses(*sub, base.data(), q, ps.data());
+  const Pose palm_inv = pf[1].inverse();
+  const Pose b0 = ps[0];
+  for (int l = 0; l < sub->num_links(); ++l) {
+    const Pose rel = b0 * (palm_inv * pf[l + 1]);
+    CHECK((rel.p - ps[l].p).norm() < 1e-14 && (rel.R - ps[l].R).norm() < 1e-14);
+  }
+}
+
+// adj_fk_link_poses from a random linear function of all link poses.
+TEST(adj_fk_link_poses) {
+  auto h = load(kHand, "", 0);
+  const int nl = h->num_links(), nd = h->num_dofs();
+  Rng rng(11);
+  double worst = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> x = random_base(rng);
+    for (int d = 0; d < nd; ++d) x.push_back(2 * rng.uniform() - 1);
+    std::vector<Mat3> GR(nl);
+    std::vector<Vec3> Gp(nl);
+    for (int l = 0; l < nl; ++l) {
+      GR[l] = Mat3::Random();
+      Gp[l] = Vec3::Random();
+    }
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<Pose> P(nl);
+      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
+      double s = 0;
+      for (int l = 0; l < nl; ++l) s += (GR[l].cwiseProduct(P[l].R)).sum() + Gp[l].dot(P[l].p);
+      return s;
+    };
+    std::vector<Pose> P(nl);
+    fk_link_poses(*h, x.data(), x.data() + 7, P.data());
+    std::vector<Vec3> F(nl), M(nl);
+    for (int l = 0; l < nl; ++l) {
+      F[l] = Gp[l];
+      M[l] = rotation_adjoint_axial(P[l].R, GR[l]) + P[l].p.cross(Gp[l]);
+    }
+    std::vector<double> an(7 + nd, 0.0);
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-6));
+  }
+  std::printf("    adj_fk_link_poses: max relative error %.3g\n", worst);
+  CHECK(worst < 1e-6);
+}
+
+// Points and normals (accumulate_point_adjoint / accumulate_direction_adjoint).
+TEST(adj_fk_points_and_normals) {
+  auto h = load(kHand, "", 200);
+  const int nl = h->num_links(), nd = h->num_dofs(), np = h->num_points();
+  Rng rng(12);
+  double worst = 0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<double> x = random_base(rng);
+    for (int d = 0; d < nd; ++d) x.push_back(2 * rng.uniform() - 1);
+    std::vector<Vec3> gx(np), gn(np);
+    for (int i = 0; i < np; ++i) {
+      gx[i] = Vec3::Random();
+      gn[i] = Vec3::Random();
+    }
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<Pose> P(nl);
+      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
+      double s = 0;
+      for (int i = 0; i < np; ++i) {
+        const Pose& T = P[h->point_link[i]];
+        s += gx[i].dot(T.apply(h->point_local[i])) + gn[i].dot(T.R * h->point_normal[i]);
+      }
+      return s;
+    };
+    std::vector<Pose> P(nl);
+    fk_link_poses(*h, x.data(), x.data() + 7, P.data());
+    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
+    for (int i = 0; i < np; ++i) {
+      const Pose& T = P[h->point_link[i]];
+      accumulate_point_adjoint(T.apply(h->point_local[i]), gx[i], F[h->point_link[i]], M[h->point_link[i]]);
+      accumulate_direction_adjoint(T.R * h->point_normal[i], gn[i], M[h->point_link[i]]);
+    }
+    std::vector<double> an(7 + nd, 0.0);
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-6));
+  }
+  std::printf("    adj_fk points+normals: max relative error %.3g\n", worst);
+  CHECK(worst < 1e-6);
+}
+
+static std::string model_error(const std::string& xml, const std::string& base = "") {
+  try {
+    load(xml.c_str(), base, 10);
+  } catch (const Error& e) {
+    return std::to_string(int(e.status())) + ":" + e.what();
+  }
+  return "no error";
+}
+
+TEST(bad_urdfs_have_clear_errors) {
+  auto has = [](const std::string& s, const std::string& part) {
+    const bool ok = s.find(part) != std::string::npos;
+    if (!ok) std::printf("    message was: %s\n", s.c_str());
+    return ok;
+  };
+  CHECK(has(model_error("<robot name='x'><link name='a'>"), "malformed XML"));
+  CHECK(has(model_error("<notrobot/>"), "no <robot>"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><joint name='j' type='fixed'><parent link='a'/>"
+                        "<child link='zz'/></joint></robot>"),
+            "child link 'zz', which does not exist"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><link name='b'/>"
+                        "<joint name='j1' type='fixed'><parent link='a'/><child link='b'/></joint>"
+                        "<joint name='j2' type='fixed'><parent link='b'/><child link='a'/></joint></robot>"),
+            "cycle"));
+  CHECK(has(model_error(kHand, "nope"), "base_link 'nope' is not a link"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><link name='b'/>"
+                        "<joint name='j' type='floating'><parent link='a'/><child link='b'/></joint></robot>"),
+            "type 'floating'"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><link name='b'/>"
+                        "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><limit lower='0' upper='1'/>"
+                        "<mimic joint='ghost'/></joint></robot>"),
+            "mimics joint 'ghost'"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><link name='b'/>"
+                        "<joint name='j' type='revolute'><parent link='a'/><child link='b'/><origin xyz='0 nan 0'/>"
+                        "<limit lower='0' upper='1'/></joint></robot>"),
+            "not finite"));
+  CHECK(has(model_error("<robot name='x'><link name='a'><visual><geometry><box size='1 1 1'/></geometry></visual>"
+                        "<collision><geometry><mesh filename='package://nopkg/m.stl'/></geometry></collision></link></robot>"),
+            "package 'nopkg' not found"));
+  CHECK(has(model_error("<robot name='x'><link name='a'><collision><geometry><mesh filename='/no/such/file.stl'/>"
+                        "</geometry></collision></link></robot>"),
+            "cannot open mesh file"));
+  CHECK(has(model_error("<robot name='x'><link name='a'/><link name='b'/></robot>"), "2 root links"));
+}
+
+TEST_MAIN("kinematics")

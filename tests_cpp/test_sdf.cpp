@@ -1,0 +1,196 @@
+// Object SDF grids: accuracy against analytic SDFs, sign robustness, query and
+// its adjoint (adj_sdf_query, via sdf_eval's Hessian) against finite differences.
+#include <cstdio>
+#include <filesystem>
+
+#include "check.hpp"
+#include "common/error.hpp"
+#include "common/rng.hpp"
+#include "mesh/triangle_distance.hpp"
+#include "sdf/grid.hpp"
+
+using namespace graspd;
+
+static double box_sdf(const Vec3& p, const Vec3& half) {
+  const Vec3 q = p.cwiseAbs() - half;
+  return q.cwiseMax(0.0).norm() + std::min(q.maxCoeff(), 0.0);
+}
+
+static double sdf_at(const SdfGrid& g, const Vec3& x) {
+  Vec3 gr;
+  return sdf_eval(g, x, gr, nullptr);
+}
+
+TEST(box_matches_analytic) {
+  const Vec3 size(0.08, 0.05, 0.03);
+  const SdfGrid g = build_sdf(make_box(size), 64, 0.01);
+  double band_err = 0, far_err = 0, far_max = 0;
+  int wrong_sign = 0;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double exact = box_sdf(g.node(i, j, k), 0.5 * size);
+        const double v = g.values[g.index(i, j, k)];
+        const double err = std::abs(v - exact);
+        if (std::abs(exact) <= 2 * g.h) band_err = std::max(band_err, err);
+        else {
+          far_err = std::max(far_err, err);
+          far_max = std::max(far_max, std::abs(v) - std::abs(exact));
+        }
+        if (std::abs(exact) > 1e-9 && (v < 0) != (exact < 0)) ++wrong_sign;
+      }
+  std::printf("    box: band error %.3g m, far error %.3g m (h = %.3g m)\n", band_err, far_err, g.h);
+  CHECK(band_err < 1e-7);
+  CHECK(far_err <= std::sqrt(3.0) * g.h);
+  CHECK(far_max >= -1e-7);  // far field never below the true distance
+  CHECK(wrong_sign == 0);
+  CHECK(g.unreliable_line_fraction == 0);
+}
+
+TEST(sphere_matches_analytic) {
+  const double R = 0.05;
+  const TriMesh m = make_sphere(R, 4);
+  const SdfGrid g = build_sdf(m, 48, 0.02);
+  // The icosphere lies inside the sphere by at most its sagitta.
+  double sag = 0;
+  for (const auto& f : m.faces) sag = std::max(sag, R - ((m.vertices[f[0]] + m.vertices[f[1]] + m.vertices[f[2]]) / 3).norm());
+  double err = 0;
+  int wrong = 0;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double exact = g.node(i, j, k).norm() - R;
+        const double v = g.values[g.index(i, j, k)];
+        if (std::abs(exact) <= 2 * g.h - sag) err = std::max(err, std::abs(v - exact));  // band of the mesh
+        if (std::abs(exact) > sag + 1e-9 && (v < 0) != (exact < 0)) ++wrong;
+      }
+  std::printf("    sphere: band error %.3g m, sagitta %.3g m\n", err, sag);
+  CHECK(err <= sag + 1e-6);
+  CHECK(wrong == 0);
+}
+
+TEST(sign_ignores_winding) {
+  TriMesh m = make_sphere(0.04, 3);
+  const SdfGrid ref = build_sdf(m, 40, 0.01);
+  for (size_t i = 0; i < m.faces.size(); i += 2) std::swap(m.faces[i][1], m.faces[i][2]);
+  const SdfGrid g = build_sdf(m, 40, 0.01);
+  double diff = 0;
+  for (size_t i = 0; i < g.values.size(); ++i) diff = std::max(diff, double(std::abs(g.values[i] - ref.values[i])));
+  CHECK(diff == 0);
+}
+
+TEST(sign_survives_small_holes) {
+  TriMesh m = make_sphere(0.05, 4);
+  // Remove a few faces spread over the sphere.
+  std::vector<Eigen::Vector3i> kept;
+  for (size_t i = 0; i < m.faces.size(); ++i)
+    if (i % 600 != 7) kept.push_back(m.faces[i]);
+  const size_t removed = m.faces.size() - kept.size();
+  m.faces = kept;
+  const SdfGrid g = build_sdf(m, 48, 0.01);
+  int64_t total = 0, agree = 0;
+  for (int64_t k = 0; k < g.dims[2]; ++k)
+    for (int64_t j = 0; j < g.dims[1]; ++j)
+      for (int64_t i = 0; i < g.dims[0]; ++i) {
+        const double exact = g.node(i, j, k).norm() - 0.05;
+        if (std::abs(exact) <= 2 * g.h) continue;
+        ++total;
+        agree += ((g.values[g.index(i, j, k)] < 0) == (exact < 0));
+      }
+  std::printf("    %zu holes: %.4f%% of far nodes with the right sign, %.3f%% rays open\n", removed,
+              100.0 * agree / total, 100 * g.unreliable_line_fraction);
+  CHECK(g.unreliable_line_fraction > 0);
+  CHECK(double(agree) / total >= 0.999);
+}
+
+TEST(query_interpolates_and_extends) {
+  const Vec3 size(0.06, 0.04, 0.05);
+  const SdfGrid g = build_sdf(make_box(size), 32, 0.01);
+  // At nodes the query returns the node value.
+  const int64_t i = 5, j = 7, k = 9;
+  CHECK_NEAR(sdf_at(g, g.node(i, j, k)), g.values[g.index(i, j, k)], 1e-12);
+  // Outside the grid: value at the clamped point plus the distance to it.
+  const Vec3 far(0.3, 0.01, -0.002);
+  Vec3 clamped = far;
+  clamped.x() = g.origin.x() + g.h * (g.dims[0] - 1);
+  CHECK_NEAR(sdf_at(g, far), sdf_at(g, clamped) + (far - clamped).norm(), 1e-12);
+  CHECK_NEAR(sdf_at(g, far), box_sdf(far, 0.5 * size), 2 * g.h);
+}
+
+// Adjoint of the query: L = a * phi(x) + w . grad(x); dL/dx = a grad + H w.
+TEST(adj_sdf_query) {
+  const SdfGrid g = build_sdf(make_sphere(0.05, 3), 32, 0.01);
+  Rng rng(3);
+  double worst = 0;
+  for (int trial = 0; trial < 200; ++trial) {
+    // Points inside the grid, and outside along one, two or three axes.
+    const double span = trial < 100 ? 0.06 : 0.15;
+    const Vec3 x((2 * rng.uniform() - 1) * span, (2 * rng.uniform() - 1) * span, (2 * rng.uniform() - 1) * span);
+    const double a = 2 * rng.uniform() - 1;
+    const Vec3 w(2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1);
+    Vec3 gr;
+    Mat3 H;
+    sdf_eval(g, x, gr, &H);
+    const Vec3 an = a * gr + H * w;
+    auto L = [&](const std::vector<double>& p) {
+      Vec3 gg;
+      const double phi = sdf_eval(g, Vec3(p[0], p[1], p[2]), gg, nullptr);
+      return a * phi + w.dot(gg);
+    };
+    const double err = check::fd_relative_error(L, {x[0], x[1], x[2]}, {an[0], an[1], an[2]}, 1e-7);
+    worst = std::max(worst, err);
+  }
+  std::printf("    adj_sdf_query: max relative error %.3g over 200 points\n", worst);
+  CHECK(worst < 1e-6);
+}
+
+TEST(save_load_roundtrip) {
+  const SdfGrid g = build_sdf(make_box(Vec3(0.03, 0.03, 0.03)), 16, 0.005);
+  const std::string path = (std::filesystem::temp_directory_path() / "graspd_test_grid.sdf").string();
+  save_sdf(g, path);
+  const SdfGrid h = load_sdf(path);
+  CHECK(h.dims[0] == g.dims[0] && h.dims[1] == g.dims[1] && h.dims[2] == g.dims[2]);
+  CHECK(h.values == g.values);
+  CHECK(h.h == g.h && h.origin == g.origin);
+  // A truncated file is refused with a message.
+  std::filesystem::resize_file(path, 100);
+  bool threw = false;
+  try {
+    load_sdf(path);
+  } catch (const Error& e) {
+    threw = e.status() == GRASPD_ERR_PARSE && std::string(e.what()).find("truncated") != std::string::npos;
+  }
+  CHECK(threw);
+  std::filesystem::remove(path);
+}
+
+static std::string build_error(const TriMesh& m, graspd_status* st) {
+  try {
+    build_sdf(m, 16, 0.01);
+  } catch (const Error& e) {
+    *st = e.status();
+    return e.what();
+  }
+  *st = GRASPD_OK;
+  return "";
+}
+
+TEST(bad_meshes_are_refused) {
+  graspd_status st;
+  TriMesh empty;
+  CHECK(build_error(empty, &st).find("empty") != std::string::npos && st == GRASPD_ERR_INVALID_MESH);
+  TriMesh line;
+  line.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0)};
+  line.faces = {Eigen::Vector3i(0, 1, 2)};
+  CHECK(build_error(line, &st).find("degenerate") != std::string::npos && st == GRASPD_ERR_INVALID_MESH);
+  TriMesh nan = make_box(Vec3(1, 1, 1));
+  nan.vertices[3].x() = NAN;
+  CHECK(build_error(nan, &st).find("not finite") != std::string::npos && st == GRASPD_ERR_NON_FINITE);
+  TriMesh open;  // a single square: encloses nothing
+  open.vertices = {Vec3(0, 0, 0), Vec3(0.1, 0, 0), Vec3(0.1, 0.1, 0), Vec3(0, 0.1, 0)};
+  open.faces = {Eigen::Vector3i(0, 1, 2), Eigen::Vector3i(0, 2, 3)};
+  const std::string msg = build_error(open, &st);
+  CHECK_MSG(st == GRASPD_ERR_INVALID_MESH, msg);
+}
+
+TEST_MAIN("sdf")
