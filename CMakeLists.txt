@@ -59,10 +59,13 @@ target_include_directories(graspd
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
 target_link_libraries(graspd PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
 target_compile_definitions(graspd PRIVATE GRASPD_BUILDING_LIBRARY)
-set_target_properties(graspd PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-  VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+set_target_properties(graspd PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+if(NOT GRASPD_PYTHON)  # a wheel cannot hold the soname symlinks
+  set_target_properties(graspd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
+endif()
 target_compile_options(graspd PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
+include(GNUInstallDirs)
 if(GRASPD_BUILD_CLI)
   add_executable(graspd_cli cpp/cli/graspd_cli.cpp)
   target_link_libraries(graspd_cli PRIVATE graspd)
@@ -73,7 +76,6 @@ if(GRASPD_BUILD_CLI)
   endif()
 endif()
 
-include(GNUInstallDirs)
 if(GRASPD_PYTHON)
   # scikit-build-core: the library and CLI go inside the Python package.
   install(TARGETS graspd LIBRARY DESTINATION graspd RUNTIME DESTINATION graspd)

@@ -326,6 +326,29 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
       if (ba == bb || body_parent[ba] == bb || body_parent[bb] == ba) continue;
       h->collision_pairs.emplace_back(a, b);
     }
+  // Like MoveIt's "default" collisions: pairs already touching at the rest pose
+  // (joints mid-range) are part of the design (overlapping collision boxes), not
+  // self-collision; drop them.
+  {
+    std::vector<double> q(h->num_dofs());
+    for (int d = 0; d < h->num_dofs(); ++d)
+      q[d] = std::isfinite(h->dof_lower[d]) && std::isfinite(h->dof_upper[d]) ? 0.5 * (h->dof_lower[d] + h->dof_upper[d]) : 0.0;
+    const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+    std::vector<Pose> poses(h->num_links());
+    fk_link_poses(*h, base, q.data(), poses.data());
+    std::vector<std::pair<int, int>> kept;
+    for (const auto& pr : h->collision_pairs) {
+      const SdfGrid& g = *h->link_sdf[pr.second];
+      const Pose rel = poses[pr.second].inverse() * poses[pr.first];
+      bool touching = false;
+      for (int i = h->link_point_begin[pr.first]; i < h->link_point_begin[pr.first + 1] && !touching; ++i) {
+        Vec3 gr;
+        touching = sdf_eval(g, rel.apply(h->point_local[i]), gr, nullptr) < 0;
+      }
+      if (!touching) kept.push_back(pr);
+    }
+    h->collision_pairs.swap(kept);
+  }
   return h;
 }
 

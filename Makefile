@@ -1,0 +1,82 @@
+# graspd: the two commands of the README are `make demo` and `make test`.
+# Every step is idempotent; stamps under .venv/ and build*/ skip finished work.
+
+PYTHON      ?= python3
+VENV        := .venv
+VPY         := $(VENV)/bin/python
+JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
+DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev
+PY_DEPS     := numpy trimesh manifold3d pybullet scipy pytest pin example-robot-data \
+               scikit-build-core ninja
+SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+.PHONY: all setup deps-debian venv build build-asan install-py test test-cpp test-asan test-py \
+        demo bench example-cpp clean
+
+all: build
+
+## ---- setup ----------------------------------------------------------------
+setup: deps-debian venv
+
+deps-debian:
+	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
+	fi
+
+$(VENV)/.deps-stamp: Makefile
+	@[ -x $(VPY) ] || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install -q --upgrade pip
+	$(VPY) -m pip install -q $(PY_DEPS)
+	@touch $@
+
+venv: $(VENV)/.deps-stamp
+
+## ---- C++ ------------------------------------------------------------------
+build/build.ninja: CMakeLists.txt
+	cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+
+build: deps-debian build/build.ninja
+	cmake --build build -j $(JOBS)
+
+build-asan/build.ninja: CMakeLists.txt
+	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DGRASPD_SANITIZE=ON -DGRASPD_BUILD_CLI=OFF
+
+build-asan: deps-debian build-asan/build.ninja
+	cmake --build build-asan -j $(JOBS)
+
+## ---- Python package (the real wheel build, installed into .venv) ------------
+install-py: setup
+	$(VPY) -m pip install -q --no-build-isolation --no-deps .
+
+## ---- tests ----------------------------------------------------------------
+test-cpp: build
+	cd build && ctest --output-on-failure -j $(JOBS)
+
+test-asan: build-asan
+	cd build-asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=0 UBSAN_OPTIONS=print_stacktrace=1 \
+	  ctest --output-on-failure -j $(JOBS)
+
+test-py: install-py
+	cd tests_py && ../$(VPY) -m pytest -q -p no:cacheprovider .
+
+test: setup test-cpp test-asan test-py
+
+## ---- demo, examples, benchmarks ------------------------------------------
+demo: install-py
+	$(VPY) examples/demo.py
+
+example-cpp: build
+	cmake --install build --prefix build/prefix >/dev/null
+	cmake -S examples/cpp -B build/example-cpp -G Ninja -DCMAKE_PREFIX_PATH=$(CURDIR)/build/prefix >/dev/null
+	cmake --build build/example-cpp
+	build/example-cpp/plan "$$($(VPY) -c 'import graspd; print(graspd.assets.allegro_right_hand_urdf())')" \
+	  "$$($(VPY) -c 'import graspd; print(graspd.assets.example_robot_data_share())')"
+
+bench: install-py
+	$(VPY) benchmarks/bench_sdf.py
+	$(VPY) benchmarks/bench_contact.py
+
+clean:
+	rm -rf build build-asan

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.18)
+project(graspd_example_plan CXX)
+find_package(graspd CONFIG REQUIRED)
+add_executable(plan plan.cpp)
+target_link_libraries(plan PRIVATE graspd::graspd)

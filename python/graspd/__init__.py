@@ -1,0 +1,44 @@
+"""graspd: differentiable contact-rich grasp synthesis for multi-fingered hands.
+
+An implementation of Grasp'D (Turpin et al., ECCV 2022) on a C++17 core with
+hand-written adjoints, loaded through a C ABI with ctypes.
+
+    import graspd
+    hand = graspd.Hand.from_urdf(graspd.assets.allegro_right_hand_urdf())
+    obj = graspd.Object.from_mesh(graspd.assets.pybullet_data_path("objects/mug.obj"))
+"""
+
+from . import assets
+from ._capi import GraspdError, lib as _lib, library_path
+from .contact import ContactParams, contact_forces, contact_forces_adj, wrench, wrench_adj
+from .hand import Hand
+from .object import Object
+
+__version__ = _lib.graspd_version_string().decode()
+
+__all__ = [
+    "GraspdError",
+    "Hand",
+    "Object",
+    "ContactParams",
+    "contact_forces",
+    "contact_forces_adj",
+    "wrench",
+    "wrench_adj",
+    "set_num_threads",
+    "get_num_threads",
+    "assets",
+    "library_path",
+    "__version__",
+]
+
+
+def set_num_threads(n: int) -> None:
+    """Threads used by batched and per-point parallel calls (0 = OpenMP default)."""
+    from ._capi import call
+
+    call(_lib.graspd_set_num_threads, int(n))
+
+
+def get_num_threads() -> int:
+    return int(_lib.graspd_get_num_threads())

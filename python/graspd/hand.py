@@ -1,0 +1,276 @@
+"""Hands from URDF: kinematics, contact points, contact forces, self-collision."""
+
+from __future__ import annotations
+
+import ctypes
+import os
+
+import numpy as np
+
+from ._arrays import as_array, batch
+from ._capi import GraspdError, HandOptions, JointInfo, call, encode, lib
+from .assets import default_package_dirs
+from .contact import ContactParams
+from .object import _check_object
+
+JOINT_TYPES = {0: "fixed", 1: "revolute", 2: "continuous", 3: "prismatic"}
+
+
+class Hand:
+    """A hand (any URDF, or a subtree of one) with surface contact points.
+
+    A configuration is a base pose and joint values ``q``. The base pose is the pose
+    of the hand's root link (``base_link``, or the URDF's root) in the object frame:
+    position (3) [m] + quaternion (x, y, z, w). The quaternion need not be unit (it
+    is normalised inside; gradients are with respect to the given values).
+    ``q`` holds the values of :attr:`joint_names` [rad or m]; mimic joints follow.
+    """
+
+    def __init__(self, handle, urdf=None):
+        self._handle = handle
+        self.urdf = urdf
+        nl, nd, nj, np_ = (ctypes.c_int64() for _ in range(4))
+        call(lib.graspd_hand_get_sizes, handle, ctypes.byref(nl), ctypes.byref(nd), ctypes.byref(nj),
+             ctypes.byref(np_))
+        self.num_links, self.num_dofs, self.num_points = nl.value, nd.value, np_.value
+        self.name = lib.graspd_hand_name(handle).decode()
+        #: link names, root first, parents before children
+        self.link_names = [lib.graspd_hand_link_name(handle, i).decode() for i in range(self.num_links)]
+        parents = []
+        for i in range(self.num_links):
+            p = ctypes.c_int64()
+            call(lib.graspd_hand_link_parent, handle, i, ctypes.byref(p))
+            parents.append(p.value)
+        self.link_parents = np.array(parents)  #: parent link index (-1 for the root)
+        #: movable, non-mimic joints in URDF order (the entries of q)
+        self.joint_names = [lib.graspd_hand_dof_name(handle, j).decode() for j in range(self.num_dofs)]
+        lo, up = np.empty(self.num_dofs), np.empty(self.num_dofs)
+        call(lib.graspd_hand_dof_limits, handle, lo, up)
+        self.lower, self.upper = lo, up  #: joint limits [rad or m] (+-inf for continuous joints)
+        self.joints = []  #: every joint of the hand, as dicts
+        for i in range(nj.value):
+            ji = JointInfo()
+            call(lib.graspd_hand_joint_info, handle, i, ctypes.byref(ji))
+            self.joints.append(dict(name=ji.name.decode(), type=JOINT_TYPES[ji.type], child=int(ji.child_link),
+                                    parent=int(ji.parent_link), dof=int(ji.dof), multiplier=ji.multiplier,
+                                    offset=ji.offset, mimic=bool(ji.is_mimic), axis=np.array(ji.axis),
+                                    lower=ji.lower, upper=ji.upper))
+        pts, nrm = np.empty((self.num_points, 3)), np.empty((self.num_points, 3))
+        links = np.empty(self.num_points, dtype=np.int32)
+        call(lib.graspd_hand_contact_points, handle, pts, nrm, links)
+        self.contact_points = pts  #: (n, 3) [m] in link frames
+        self.contact_normals = nrm  #: (n, 3) outward unit normals in link frames
+        self.contact_links = links  #: (n,) link index of each point
+        npairs = ctypes.c_int64()
+        call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), None)
+        pairs = np.empty((npairs.value, 2), dtype=np.int32)
+        if npairs.value:
+            call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), pairs)
+        self.collision_pairs = pairs  #: (m, 2): points of link a tested against the SDF of link b
+
+    def __del__(self):
+        h = getattr(self, "_handle", None)
+        if h:
+            lib.graspd_hand_destroy(h)
+            self._handle = None
+
+    def __repr__(self):
+        return f"Hand({self.name!r}, {self.num_links} links, {self.num_dofs} dofs, {self.num_points} points)"
+
+    # ---- construction ---------------------------------------------------
+    @staticmethod
+    def _options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution):
+        if geometry not in ("collision", "visual"):
+            raise GraspdError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
+        dirs = [os.fspath(d) for d in (package_dirs or [])] + default_package_dirs()
+        opts = HandOptions()
+        lib.graspd_hand_options_default(ctypes.byref(opts))
+        opts.base_link = encode(base_link)
+        opts.geometry = 0 if geometry == "collision" else 1
+        opts.n_points = int(n_points)
+        opts.seed = int(seed)
+        opts.package_dirs = encode(os.pathsep.join(dirs)) if dirs else None
+        opts.link_sdf_resolution = int(link_sdf_resolution)
+        return opts
+
+    @classmethod
+    def from_urdf(cls, path, base_link=None, geometry="collision", n_points=3000, seed=0, package_dirs=None,
+                  link_sdf_resolution=24):
+        """Load a hand from a URDF file.
+
+        base_link: take the subtree below this link (cut a hand out of a robot).
+        geometry: "collision" or "visual" link geometry for contact points and link SDFs.
+        n_points: surface contact points over all links (area-weighted, even spread,
+        deterministic for ``seed``). package_dirs: folders for package:// URIs, in
+        addition to ROS_PACKAGE_PATH and installed description packages
+        (example-robot-data). Relative mesh paths resolve against the URDF's folder.
+        """
+        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution)
+        handle = ctypes.c_void_p()
+        call(lib.graspd_hand_create_from_urdf, encode(os.fspath(path)), ctypes.byref(opts), ctypes.byref(handle))
+        return cls(handle, urdf=os.fspath(path))
+
+    @classmethod
+    def from_urdf_string(cls, xml: str, base_dir=None, base_link=None, geometry="collision", n_points=3000, seed=0,
+                         package_dirs=None, link_sdf_resolution=24):
+        """Load a hand from URDF text; relative mesh paths resolve against base_dir."""
+        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution)
+        handle = ctypes.c_void_p()
+        call(lib.graspd_hand_create_from_urdf_string, xml.encode(), encode(base_dir), ctypes.byref(opts),
+             ctypes.byref(handle))
+        return cls(handle)
+
+    # ---- configuration helpers ------------------------------------------
+    def _config(self, base_pose, q):
+        base, single = batch(base_pose, 7, "base_pose")
+        B = base.shape[0]
+        if self.num_dofs == 0:
+            qq = None
+        else:
+            if q is None:
+                raise GraspdError(f"q: expected {self.num_dofs} joint values, got None")
+            qq = np.asarray(q, dtype=np.float64)
+            if qq.ndim == 1 and single:
+                qq = qq[None]
+            qq = as_array(qq, (B, self.num_dofs), "q")
+        return base, qq, B, single
+
+    def neutral(self):
+        """Joint values at the middle of each range (0 for unbounded joints)."""
+        mid = 0.5 * (self.lower + self.upper)
+        return np.where(np.isfinite(mid), mid, 0.0)
+
+    def q_from_dict(self, values: dict, default=None):
+        """q from {joint name: value}; unknown names raise, missing ones take `default` (neutral)."""
+        q = self.neutral() if default is None else np.array(default, dtype=np.float64)
+        index = {n: i for i, n in enumerate(self.joint_names)}
+        for k, v in values.items():
+            if k not in index:
+                mimic = [j["name"] for j in self.joints if j["mimic"]]
+                hint = " (it is a mimic joint, driven by another)" if k in mimic else ""
+                raise GraspdError(f"unknown joint {k!r}{hint}; the hand's joints are {self.joint_names}")
+            q[index[k]] = float(v)
+        return q
+
+    # ---- kinematics -----------------------------------------------------
+    def link_poses(self, base_pose, q):
+        """{link name: 4x4 transform (link frame -> object frame)} for one configuration."""
+        T = self.link_poses_batch(base_pose, q)
+        if T.ndim == 4:
+            raise GraspdError("link_poses takes one configuration; use link_poses_batch for several")
+        return {n: T[i] for i, n in enumerate(self.link_names)}
+
+    def link_poses_batch(self, base_pose, q):
+        """Link transforms (B, num_links, 4, 4) (or (num_links, 4, 4) for one configuration)."""
+        base, qq, B, single = self._config(base_pose, q)
+        out = np.empty((B, self.num_links, 4, 4))
+        call(lib.graspd_hand_link_poses, self._handle, B, base, qq, out)
+        return out[0] if single else out
+
+    def link_poses_adj(self, base_pose, q, adj_poses):
+        """Adjoint of link_poses_batch: (adj_base, adj_q) from dL/dposes (B, nl, 4, 4)."""
+        base, qq, B, single = self._config(base_pose, q)
+        g = as_array(np.reshape(adj_poses, (B, self.num_links, 4, 4)) if np.size(adj_poses) == B * self.num_links * 16
+                     else adj_poses, (B, self.num_links, 4, 4), "adj_poses")
+        ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
+        call(lib.graspd_hand_link_poses_adj, self._handle, B, base, qq, ab, aq if self.num_dofs else None, g)
+        return (ab[0], aq[0]) if single else (ab, aq)
+
+    def points_world(self, base_pose, q, normals=False):
+        """Contact points in the object frame (n, 3) [m] (or (B, n, 3)); with normals."""
+        base, qq, B, single = self._config(base_pose, q)
+        pts = np.empty((B, self.num_points, 3))
+        nrm = np.empty((B, self.num_points, 3)) if normals else None
+        call(lib.graspd_hand_points_world, self._handle, B, base, qq, pts, nrm)
+        if single:
+            return (pts[0], nrm[0]) if normals else pts[0]
+        return (pts, nrm) if normals else pts
+
+    def points_world_adj(self, base_pose, q, adj_points, adj_normals=None):
+        """Adjoint of points_world: (adj_base, adj_q) from dL/dpoints (and dL/dnormals)."""
+        base, qq, B, single = self._config(base_pose, q)
+        gp = as_array(np.reshape(adj_points, (B, self.num_points, 3)), (B, self.num_points, 3), "adj_points")
+        gn = None if adj_normals is None else as_array(np.reshape(adj_normals, (B, self.num_points, 3)),
+                                                       (B, self.num_points, 3), "adj_normals")
+        ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
+        call(lib.graspd_hand_points_world_adj, self._handle, B, base, qq, ab, aq if self.num_dofs else None, gp, gn)
+        return (ab[0], aq[0]) if single else (ab, aq)
+
+    def link_mesh(self, link):
+        """(vertices (nv, 3) [m], faces (nf, 3)) of a link's geometry in its own frame."""
+        i = self.link_names.index(link) if isinstance(link, str) else int(link)
+        nv, nf = ctypes.c_int64(0), ctypes.c_int64(0)
+        call(lib.graspd_hand_link_mesh, self._handle, i, None, ctypes.byref(nv), None, ctypes.byref(nf))
+        v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
+        call(lib.graspd_hand_link_mesh, self._handle, i, v, ctypes.byref(nv), f, ctypes.byref(nf))
+        return v, f
+
+    def mesh(self, base_pose, q):
+        """All links at a configuration as one trimesh.Trimesh in the object frame."""
+        import trimesh
+
+        T = self.link_poses_batch(base_pose, q)
+        if T.ndim == 4:
+            raise GraspdError("mesh takes one configuration")
+        parts = []
+        for i in range(self.num_links):
+            v, f = self.link_mesh(i)
+            if len(f):
+                parts.append(trimesh.Trimesh(v @ T[i, :3, :3].T + T[i, :3, 3], f, process=False))
+        return trimesh.util.concatenate(parts)
+
+    # ---- contact --------------------------------------------------------
+    def contact(self, obj, base_pose, q, twist=None, params: ContactParams | None = None):
+        """Forces of the hand on the object (paper eqs. 3-6) for one or B configurations.
+
+        twist (6,) or (B, 6): the object's linear [m/s] and angular [rad/s] velocity
+        about its origin, the hand static. Returns dict with forces (n, 3) [N],
+        wrench (6,) [N, N m] about the object origin and phi (n,) [m] (distance - r)."""
+        _check_object(obj)
+        params = params or ContactParams()
+        base, qq, B, single = self._config(base_pose, q)
+        tw = None if twist is None else as_array(np.reshape(twist, (B, 6)) if np.size(twist) == 6 * B else twist,
+                                                 (B, 6), "twist")
+        f = np.empty((B, self.num_points, 3))
+        w = np.empty((B, 6))
+        phi = np.empty((B, self.num_points))
+        call(lib.graspd_hand_contact, self._handle, obj._handle, params._c(), B, base, qq, tw, f, w, phi)
+        if single:
+            return dict(forces=f[0], wrench=w[0], phi=phi[0])
+        return dict(forces=f, wrench=w, phi=phi)
+
+    def contact_adj(self, obj, base_pose, q, adj_forces=None, adj_wrench=None, twist=None,
+                    params: ContactParams | None = None):
+        """Gradient of L with respect to (base_pose, q) given dL/dforces and/or dL/dwrench.
+
+        Returns (adj_base (7,) or (B, 7), adj_q (nd,) or (B, nd), forces). The normal
+        force uses the leaky gradient (params.alpha)."""
+        _check_object(obj)
+        params = params or ContactParams()
+        base, qq, B, single = self._config(base_pose, q)
+        tw = None if twist is None else as_array(np.reshape(twist, (B, 6)) if np.size(twist) == 6 * B else twist,
+                                                 (B, 6), "twist")
+        gf = None if adj_forces is None else as_array(np.reshape(adj_forces, (B, self.num_points, 3)),
+                                                      (B, self.num_points, 3), "adj_forces")
+        gw = None if adj_wrench is None else as_array(np.reshape(adj_wrench, (B, 6)), (B, 6), "adj_wrench")
+        ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
+        f = np.empty((B, self.num_points, 3))
+        call(lib.graspd_hand_contact_adj, self._handle, obj._handle, params._c(), B, base, qq, tw, ab,
+             aq if self.num_dofs else None, gf, gw, f)
+        return (ab[0], aq[0], f[0]) if single else (ab, aq, f)
+
+    def self_collision(self, base_pose, q, k_n=1e6):
+        """Self-collision energy sum (k_n min(phi_b, 0))^2 / 2 over non-neighbour link pairs."""
+        base, qq, B, single = self._config(base_pose, q)
+        e = np.empty(B)
+        call(lib.graspd_hand_self_collision, self._handle, float(k_n), B, base, qq, e)
+        return float(e[0]) if single else e
+
+    def self_collision_adj(self, base_pose, q, k_n=1e6, adj_energy=1.0):
+        """Gradient of adj_energy * self_collision: (adj_base, adj_q)."""
+        base, qq, B, single = self._config(base_pose, q)
+        ae = as_array(np.broadcast_to(np.asarray(adj_energy, dtype=np.float64), (B,)), (B,), "adj_energy")
+        ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
+        call(lib.graspd_hand_self_collision_adj, self._handle, float(k_n), B, base, qq, ab,
+             aq if self.num_dofs else None, ae)
+        return (ab[0], aq[0]) if single else (ab, aq)
