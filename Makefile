@@ -6,7 +6,7 @@ VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
 DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev
-PY_DEPS     := numpy trimesh manifold3d pybullet scipy pytest pin example-robot-data \
+PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 

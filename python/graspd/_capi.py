@@ -129,6 +129,7 @@ _SIGNATURES = {
     "graspd_sdf_save": (c_int, [_P, c_char_p]),
     "graspd_sdf_destroy": (None, [_P]),
     "graspd_sdf_get_info": (c_int, [_P, POINTER(SdfInfo)]),
+    "graspd_sdf_get_mesh": (c_int, [_P, D_OUT_OPT, POINTER(c_int64), I32_OUT_OPT, POINTER(c_int64)]),
     "graspd_sdf_get_values": (c_int, [_P, F_OUT, c_int64]),
     "graspd_sdf_query": (c_int, [_P, D_IN, c_int64, c_double, D_OUT, D_OUT_OPT]),
     "graspd_sdf_query_adj": (c_int, [_P, D_IN, c_int64, c_double, D_OUT, D_IN, D_IN_OPT]),

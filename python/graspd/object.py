@@ -19,9 +19,9 @@ class Object:
     own frame and units times ``scale``; nothing is recentred.
     """
 
-    def __init__(self, handle, mesh=None, scale=1.0, source=None):
+    def __init__(self, handle, scale=1.0, source=None):
         self._handle = handle
-        self._mesh = mesh
+        self._mesh = None
         self.scale = float(scale)
         self.source = source
         info = SdfInfo()
@@ -53,21 +53,17 @@ class Object:
         resolution = int(resolution)
         handle = ctypes.c_void_p()
         if hasattr(path_or_trimesh, "vertices") and hasattr(path_or_trimesh, "faces"):
-            mesh = path_or_trimesh
-            v = as_array(np.asarray(mesh.vertices) * float(scale), (None, 3), "mesh vertices")
-            f = as_array(mesh.faces, (None, 3), "mesh faces", dtype=np.int32)
+            v = as_array(np.asarray(path_or_trimesh.vertices) * float(scale), (None, 3), "mesh vertices")
+            f = as_array(path_or_trimesh.faces, (None, 3), "mesh faces", dtype=np.int32)
             call(lib.graspd_sdf_create_from_arrays, v, v.shape[0], f, f.shape[0], resolution, float(padding),
                  ctypes.byref(handle))
             source = None
-            if scale != 1.0:
-                mesh = mesh.copy()
-                mesh.apply_scale(scale)
         else:
             path = os.fspath(path_or_trimesh)
             call(lib.graspd_sdf_create_from_file, encode(path), float(scale), resolution, float(padding),
                  ctypes.byref(handle))
-            mesh, source = None, path
-        obj = cls(handle, mesh=mesh, scale=scale, source=source)
+            source = path
+        obj = cls(handle, scale=scale, source=source)
         if obj.unreliable_line_fraction > 0:
             warnings.warn(
                 f"object mesh is not watertight: {100 * obj.unreliable_line_fraction:.2f}% of sign rays cross it an "
@@ -79,7 +75,7 @@ class Object:
         """Load a grid saved with :meth:`save`."""
         handle = ctypes.c_void_p()
         call(lib.graspd_sdf_load, encode(os.fspath(path)), ctypes.byref(handle))
-        return cls(handle, source=None)
+        return cls(handle)
 
     def save(self, path):
         """Save the grid (binary, docs/sdf.md) so a mesh is processed once."""
@@ -88,14 +84,17 @@ class Object:
     # ---- data -----------------------------------------------------------
     @property
     def mesh(self):
-        """The source mesh as a trimesh.Trimesh (scaled), loaded on first use; None for loaded grids."""
-        if self._mesh is None and self.source is not None:
+        """The mesh the grid was built from (scaled) as a trimesh.Trimesh; None for loaded grids."""
+        if self._mesh is None:
+            nv, nf = ctypes.c_int64(0), ctypes.c_int64(0)
+            call(lib.graspd_sdf_get_mesh, self._handle, None, ctypes.byref(nv), None, ctypes.byref(nf))
+            if nf.value == 0:
+                return None
+            v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
+            call(lib.graspd_sdf_get_mesh, self._handle, v, ctypes.byref(nv), f, ctypes.byref(nf))
             import trimesh
 
-            m = trimesh.load(self.source, force="mesh", process=False)
-            if self.scale != 1.0:
-                m.apply_scale(self.scale)
-            self._mesh = m
+            self._mesh = trimesh.Trimesh(v, f, process=True)
         return self._mesh
 
     @property

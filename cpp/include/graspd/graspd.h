@@ -104,6 +104,10 @@ GRASPD_API graspd_status graspd_sdf_load(const char* path, graspd_sdf** out);
 GRASPD_API graspd_status graspd_sdf_save(const graspd_sdf* sdf, const char* path);
 GRASPD_API void graspd_sdf_destroy(graspd_sdf* sdf);
 GRASPD_API graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_info* out);
+/* The mesh the grid was built from (after scaling) [m]: call with vertices = faces =
+ * NULL to get the counts nv, nf; grids read with graspd_sdf_load have none (0, 0). */
+GRASPD_API graspd_status graspd_sdf_get_mesh(const graspd_sdf* sdf, double* vertices, int64_t* nv,
+                                             int32_t* faces, int64_t* nf);
 /* Copy grid values (dims[2] x dims[1] x dims[0], x fastest) [m] into out. */
 GRASPD_API graspd_status graspd_sdf_get_values(const graspd_sdf* sdf, float* out, int64_t count);
 

@@ -19,6 +19,7 @@
 
 struct graspd_sdf {
   graspd::SdfGrid grid;
+  graspd::TriMesh mesh;  // source mesh (empty for loaded grids)
 };
 
 struct graspd_hand {
@@ -80,6 +81,24 @@ void check_q(const graspd::HandModel& h, const double* q, int64_t B) {
   if (h.num_dofs() == 0) return;
   need(q, "q");
   need_finite(q, B * h.num_dofs(), "q");
+}
+
+// Two-call mesh export: counts always, arrays when the buffers are given and large enough.
+void export_mesh(const graspd::TriMesh& m, double* vertices, int64_t* nv, int32_t* faces, int64_t* nf) {
+  need(nv, "nv");
+  need(nf, "nf");
+  if (vertices) {
+    if (*nv < int64_t(m.vertices.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "vertex buffer too small");
+    for (size_t i = 0; i < m.vertices.size(); ++i)
+      for (int k = 0; k < 3; ++k) vertices[3 * i + k] = m.vertices[i][k];
+  }
+  if (faces) {
+    if (*nf < int64_t(m.faces.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "face buffer too small");
+    for (size_t i = 0; i < m.faces.size(); ++i)
+      for (int k = 0; k < 3; ++k) faces[3 * i + k] = m.faces[i][k];
+  }
+  *nv = int64_t(m.vertices.size());
+  *nf = int64_t(m.faces.size());
 }
 
 const graspd::SdfGrid& grid_of(const graspd_sdf* s) {
@@ -194,6 +213,7 @@ graspd_status graspd_sdf_create_from_arrays(const double* vertices, int64_t nv, 
     const graspd::TriMesh m = graspd::mesh_from_arrays(vertices, nv, faces, nf);
     auto s = std::make_unique<graspd_sdf>();
     s->grid = graspd::build_sdf(m, resolution, padding);
+    s->mesh = m;
     *out = s.release();
   });
 }
@@ -212,6 +232,7 @@ graspd_status graspd_sdf_create_from_file(const char* path, double scale, int64_
     } catch (const graspd::Error& e) {
       fail(e.status(), path, ": ", e.what());
     }
+    s->mesh = m;
     *out = s.release();
   });
 }
@@ -258,6 +279,14 @@ graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_info* out) {
       info.max_value = std::max<double>(info.max_value, v);
     }
     *out = info;
+  });
+}
+
+graspd_status graspd_sdf_get_mesh(const graspd_sdf* sdf, double* vertices, int64_t* nv, int32_t* faces,
+                                  int64_t* nf) {
+  return guard([&] {
+    need(sdf, "sdf");
+    export_mesh(sdf->mesh, vertices, nv, faces, nf);
   });
 }
 
@@ -447,19 +476,7 @@ graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t link, doubl
     need(nv, "nv");
     need(nf, "nf");
     if (link < 0 || link >= h.num_links()) fail(GRASPD_ERR_INVALID_ARGUMENT, "link index ", link, " out of range");
-    const graspd::TriMesh& m = h.link_mesh[link];
-    if (vertices) {
-      if (*nv < int64_t(m.vertices.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "vertex buffer too small");
-      for (size_t i = 0; i < m.vertices.size(); ++i)
-        for (int k = 0; k < 3; ++k) vertices[3 * i + k] = m.vertices[i][k];
-    }
-    if (faces) {
-      if (*nf < int64_t(m.faces.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "face buffer too small");
-      for (size_t i = 0; i < m.faces.size(); ++i)
-        for (int k = 0; k < 3; ++k) faces[3 * i + k] = m.faces[i][k];
-    }
-    *nv = int64_t(m.vertices.size());
-    *nf = int64_t(m.faces.size());
+    export_mesh(h.link_mesh[link], vertices, nv, faces, nf);
   });
 }
 

@@ -1,0 +1,186 @@
+"""graspd.Hand: kinematics against Pinocchio, contact points, adjoints through the
+Python API against finite differences, and bad input."""
+
+import os
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import graspd
+from conftest import central_fd, random_base, rel_err
+
+
+def pose_matrix(base):
+    T = np.eye(4)
+    q = np.asarray(base[3:]) / np.linalg.norm(base[3:])
+    T[:3, :3] = pin.Quaternion(q[3], q[0], q[1], q[2]).toRotationMatrix()
+    T[:3, 3] = base[:3]
+    return T
+
+
+def pin_config(model, hand, q):
+    """Pinocchio q vector from our dof values, mimic joints set from their drivers."""
+    qp = pin.neutral(model)
+    values = {}
+    for j in hand.joints:
+        if j["dof"] >= 0:
+            values[j["name"]] = j["multiplier"] * q[j["dof"]] + j["offset"]
+    for name, v in values.items():
+        if not model.existJointName(name):
+            continue
+        jid = model.getJointId(name)
+        iq, nq = model.idx_qs[jid], model.nqs[jid]
+        if nq == 1:
+            qp[iq] = v
+        else:  # continuous: (cos, sin)
+            qp[iq], qp[iq + 1] = np.cos(v), np.sin(v)
+    return qp
+
+
+def check_against_pinocchio(urdf, hand, n_configs=100, seed=0):
+    model = pin.buildModelFromUrdf(urdf)
+    data = model.createData()
+    rng = np.random.default_rng(seed)
+    root = hand.link_names[0]
+    worst = 0.0
+    lo = np.where(np.isfinite(hand.lower), hand.lower, -np.pi)
+    hi = np.where(np.isfinite(hand.upper), hand.upper, np.pi)
+    for _ in range(n_configs):
+        q = rng.uniform(lo, hi)
+        base = random_base(rng)
+        ours = hand.link_poses(base, q)
+        pin.framesForwardKinematics(model, data, pin_config(model, hand, q))
+        T_root_inv = np.linalg.inv(data.oMf[model.getFrameId(root)].homogeneous)
+        T_base = pose_matrix(base)
+        for name, T in ours.items():
+            ref = T_base @ T_root_inv @ data.oMf[model.getFrameId(name)].homogeneous
+            worst = max(worst, float(np.max(np.abs(ref - T))))
+    return worst
+
+
+def test_allegro_matches_pinocchio(allegro):
+    assert allegro.num_dofs == 16 and len(allegro.joint_names) == 16
+    worst = check_against_pinocchio(allegro.urdf, allegro, 100)
+    print(f"Allegro: max |T - T_pinocchio| = {worst:.2e}")
+    assert worst < 1e-10
+
+
+def robot_urdf(rel):
+    share = graspd.assets.example_robot_data_share()
+    return os.path.join(share, "example-robot-data", "robots", rel)
+
+
+def test_panda_hand_cut_from_arm_with_mimic_matches_pinocchio():
+    urdf = robot_urdf("panda_description/urdf/panda.urdf")
+    hand = graspd.Hand.from_urdf(urdf, base_link="panda_hand", n_points=500, geometry="visual")
+    assert hand.link_names[0] == "panda_hand"
+    assert hand.joint_names == ["panda_finger_joint1"]
+    assert any(j["mimic"] for j in hand.joints)
+    worst = check_against_pinocchio(urdf, hand, 100, seed=1)
+    print(f"Panda hand (base_link, mimic): max error {worst:.2e}")
+    assert worst < 1e-10
+    # The whole arm too.
+    arm = graspd.Hand.from_urdf(urdf, n_points=0)
+    assert arm.num_dofs == 8
+    assert check_against_pinocchio(urdf, arm, 20, seed=2) < 1e-10
+
+
+def test_contact_points(allegro):
+    pts, links = allegro.contact_points, allegro.contact_links
+    assert pts.shape == (3000, 3) and links.shape == (3000,)
+    assert set(np.unique(links)) == set(range(allegro.num_links)) - {i for i in range(allegro.num_links)
+                                                                      if len(allegro.link_mesh(i)[1]) == 0}
+    np.testing.assert_allclose(np.linalg.norm(allegro.contact_normals, axis=1), 1.0, atol=1e-12)
+    again = graspd.Hand.from_urdf(allegro.urdf, n_points=3000)
+    np.testing.assert_array_equal(again.contact_points, pts)
+    other = graspd.Hand.from_urdf(allegro.urdf, n_points=3000, seed=1)
+    assert not np.array_equal(other.contact_points, pts)
+    # Even spread: nearest-neighbour spacing varies little (farthest-point selection).
+    from scipy.spatial import cKDTree
+
+    world = allegro.points_world([0, 0, 0, 0, 0, 0, 1], allegro.neutral())
+    d, _ = cKDTree(world).query(world, k=2)
+    assert d[:, 1].max() < 3 * np.median(d[:, 1])
+
+
+def test_points_world_adj(allegro):
+    rng = np.random.default_rng(4)
+    base, q = random_base(rng), rng.uniform(allegro.lower, allegro.upper)
+    wp, wn = rng.normal(size=(3000, 3)), rng.normal(size=(3000, 3))
+
+    def L(x):
+        p, n = allegro.points_world(x[:7], x[7:], normals=True)
+        return float(np.sum(wp * p) + np.sum(wn * n))
+
+    ab, aq = allegro.points_world_adj(base, q, wp, wn)
+    fd = central_fd(L, np.concatenate([base, q]), 1e-6)
+    assert rel_err(np.concatenate([ab, aq]), fd) < 1e-6
+
+
+def test_link_poses_adj(allegro):
+    rng = np.random.default_rng(5)
+    base, q = random_base(rng), rng.uniform(allegro.lower, allegro.upper)
+    G = rng.normal(size=(allegro.num_links, 4, 4))
+    ab, aq = allegro.link_poses_adj(base, q, G)
+    fd = central_fd(lambda x: float(np.sum(G * allegro.link_poses_batch(x[:7], x[7:]))), np.concatenate([base, q]),
+                    1e-6)
+    assert rel_err(np.concatenate([ab, aq]), fd) < 1e-6
+
+
+def test_batched_equals_single(allegro):
+    rng = np.random.default_rng(6)
+    bases = np.stack([random_base(rng) for _ in range(5)])
+    qs = rng.uniform(allegro.lower, allegro.upper, size=(5, 16))
+    T = allegro.link_poses_batch(bases, qs)
+    for b in range(5):
+        np.testing.assert_array_equal(T[b], allegro.link_poses_batch(bases[b], qs[b]))
+
+
+def test_self_collision_adj(allegro):
+    rng = np.random.default_rng(7)
+    base = random_base(rng)
+    q = allegro.lower + 0.9 * (allegro.upper - allegro.lower)  # curled into the palm
+    assert allegro.self_collision(base, q, k_n=1e3) > 0
+    assert allegro.self_collision(base, allegro.neutral(), k_n=1e3) == 0
+    ab, aq = allegro.self_collision_adj(base, q, k_n=1e3)
+    fd = central_fd(lambda x: allegro.self_collision(x[:7], x[7:], k_n=1e3), np.concatenate([base, q]), 1e-8)
+    assert rel_err(np.concatenate([ab, aq]), fd) < 1e-5
+
+
+def test_mesh_export(allegro, tmp_path):
+    m = allegro.mesh([0, 0, 0, 0, 0, 0, 1], allegro.neutral())
+    assert len(m.faces) > 0
+    m.export(tmp_path / "hand.obj")
+    assert (tmp_path / "hand.obj").stat().st_size > 0
+
+
+def test_bad_inputs(allegro, tmp_path):
+    with pytest.raises(graspd.GraspdError, match="cannot open URDF file"):
+        graspd.Hand.from_urdf(tmp_path / "missing.urdf")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot>")
+    with pytest.raises(graspd.GraspdError, match="malformed XML") as e:
+        graspd.Hand.from_urdf(bad)
+    assert e.value.status == "PARSE"
+    with pytest.raises(graspd.GraspdError, match="base_link 'nope' is not a link"):
+        graspd.Hand.from_urdf(allegro.urdf, base_link="nope")
+    with pytest.raises(graspd.GraspdError, match="which does not exist"):
+        graspd.Hand.from_urdf_string("<robot name='x'><link name='a'/><joint name='j' type='fixed'>"
+                                     "<parent link='a'/><child link='b'/></joint></robot>")
+    with pytest.raises(graspd.GraspdError, match="cycle"):
+        graspd.Hand.from_urdf_string("<robot name='x'><link name='a'/><link name='b'/>"
+                                     "<joint name='j1' type='fixed'><parent link='a'/><child link='b'/></joint>"
+                                     "<joint name='j2' type='fixed'><parent link='b'/><child link='a'/></joint></robot>")
+    with pytest.raises(graspd.GraspdError, match="not finite"):
+        allegro.link_poses([0, 0, np.nan, 0, 0, 0, 1], allegro.neutral())
+    with pytest.raises(graspd.GraspdError, match=r"q: expected shape"):
+        allegro.link_poses([0, 0, 0, 0, 0, 0, 1], np.zeros(15))
+    with pytest.raises(graspd.GraspdError, match=r"base_pose: expected shape"):
+        allegro.link_poses([0, 0, 0, 1], allegro.neutral())
+    with pytest.raises(graspd.GraspdError, match="quaternion .* is zero"):
+        allegro.link_poses([0, 0, 0, 0, 0, 0, 0], allegro.neutral())
+    with pytest.raises(graspd.GraspdError, match="unknown joint 'thumb'"):
+        allegro.q_from_dict({"thumb": 0.3})
+    with pytest.raises(graspd.GraspdError, match="geometry must be"):
+        graspd.Hand.from_urdf(allegro.urdf, geometry="shiny")
