@@ -41,29 +41,31 @@ set(GRASPD_SOURCES
   cpp/src/contact/hand_contact.cpp
   cpp/src/capi/capi.cpp)
 
-# Internal static library: tests link it to reach the C++ internals.
-add_library(graspd_core STATIC ${GRASPD_SOURCES})
-target_include_directories(graspd_core PUBLIC
+# The engine, compiled once: linked into the shared library and into the tests
+# (which reach the C++ internals).
+add_library(graspd_objects OBJECT ${GRASPD_SOURCES})
+target_include_directories(graspd_objects PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/src>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include>)
-target_link_libraries(graspd_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
-target_compile_definitions(graspd_core PUBLIC GRASPD_BUILDING_LIBRARY)
-set_target_properties(graspd_core PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
-target_compile_options(graspd_core PRIVATE -Wall -Wextra -Wno-unused-parameter)
+target_link_libraries(graspd_objects PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
+target_compile_definitions(graspd_objects PUBLIC GRASPD_BUILDING_LIBRARY)
+set_target_properties(graspd_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+target_compile_options(graspd_objects PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 # The shared library: only the C ABI (GRASPD_API) is exported.
-add_library(graspd SHARED ${GRASPD_SOURCES})
+add_library(graspd SHARED $<TARGET_OBJECTS:graspd_objects>)
 add_library(graspd::graspd ALIAS graspd)
-target_include_directories(graspd
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src)
-target_link_libraries(graspd PRIVATE Eigen3::Eigen OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
-target_compile_definitions(graspd PRIVATE GRASPD_BUILDING_LIBRARY)
+target_include_directories(graspd PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/cpp/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(graspd PRIVATE OpenMP::OpenMP_CXX assimp::assimp tinyxml2::tinyxml2)
 set_target_properties(graspd PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux")  # std:: template instances would leak out otherwise
+  target_link_options(graspd PRIVATE "-Wl,--version-script=${CMAKE_CURRENT_SOURCE_DIR}/cmake/graspd.map")
+  set_property(TARGET graspd APPEND PROPERTY LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmake/graspd.map)
+endif()
 if(NOT GRASPD_PYTHON)  # a wheel cannot hold the soname symlinks
   set_target_properties(graspd PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR})
 endif()
-target_compile_options(graspd PRIVATE -Wall -Wextra -Wno-unused-parameter)
 
 include(GNUInstallDirs)
 if(GRASPD_BUILD_CLI)
@@ -104,7 +106,7 @@ if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
   foreach(t test_sdf test_kinematics test_contact test_capi)
     add_executable(${t} tests_cpp/${t}.cpp)
-    target_link_libraries(${t} PRIVATE graspd_core)
+    target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   endforeach()
 endif()

@@ -32,23 +32,26 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
   return fn + ft;
 }
 
-// Adjoint of contact_force: adj_x, adj_v += given adj_f. The normal-force path
-// uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
-inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
-                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f) {
+// Forward and adjoint in one pass (one SDF evaluation): returns f as contact_force
+// does and accumulates adj_x, adj_v (may be null) += given adj_f. The normal-force
+// path uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
+inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
   Vec3 gr;
   Mat3 H;
   const double d = sdf_eval(g, x, gr, &H) - P.r;
+  if (d_out) *d_out = d;
   const double ng = gr.norm();
-  if (!(ng > 1e-12)) return;
+  if (!(ng > 1e-12)) return Vec3::Zero();
   const Vec3 n = gr / ng;
   if (d >= 0) {
     // Only the leaked normal-force gradient: d f_n = k_n alpha dd n (m = 0, no dn term).
     if (P.alpha != 0) adj_x += (P.alpha * P.k_n * adj_f.dot(n)) * gr;
-    return;
+    return Vec3::Zero();
   }
   const double m = d;
   // normal force f_n = k_n m n
+  const Vec3 fn = P.k_n * m * n;
   double gm = P.k_n * adj_f.dot(n);
   Vec3 gn = P.k_n * m * adj_f;
   // friction
@@ -56,11 +59,13 @@ inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Ve
   const Vec3 vt = v - vn * n;
   const double st = vt.norm();
   const double cap = -P.mu * P.k_n * m;
-  Vec3 gvt;
+  Vec3 ft, gvt;
   if (P.k_f * st <= cap) {
+    ft = -P.k_f * vt;
     gvt = -P.k_f * adj_f;
   } else {
     const Vec3 u = vt / st;
+    ft = -cap * u;
     const double gcap = -adj_f.dot(u);
     const Vec3 gu = -cap * adj_f;
     gvt = (gu - u * u.dot(gu)) / st;
@@ -72,6 +77,13 @@ inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Ve
   // n = gr / |gr|
   const Vec3 ggr = (gn - n * n.dot(gn)) / ng;
   adj_x += gm * gr + H * ggr;
+  return fn + ft;
+}
+
+// Adjoint of contact_force alone.
+inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f) {
+  contact_force_adj(g, P, x, v, adj_x, adj_v, adj_f);
 }
 
 }  // namespace graspd

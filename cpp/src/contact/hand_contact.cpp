@@ -46,16 +46,11 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
       const Vec3 x = T.apply(h.point_local[i]);
       const Vec3 v = v0 + om.cross(x);
       Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
-      Vec3 gx = Vec3::Zero();
-      if (adj_wrench || forces_out) {
-        const Vec3 f = contact_force(g, P, x, v, nullptr);
-        if (forces_out) store3(forces_out + 3 * i, f);
-        // wrench = (sum f, sum x x f)
-        gf += aF + aT.cross(x);
-        gx += f.cross(aT);
-      }
-      Vec3 gv = Vec3::Zero();
-      adj_contact_force(g, P, x, v, gx, &gv, gf);
+      gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
+      Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
+      const Vec3 f = contact_force_adj(g, P, x, v, gx, &gv, gf);
+      if (forces_out) store3(forces_out + 3 * i, f);
+      gx += f.cross(aT);
       gx += gv.cross(om);  // v = v0 + w x x
       Fl += gx;
       Ml += x.cross(gx);
