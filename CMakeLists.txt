@@ -78,6 +78,11 @@ if(GRASPD_BUILD_CLI)
   endif()
 endif()
 
+if(GRASPD_PYTHON AND SKBUILD_STATE STREQUAL "editable")
+  # Editable installs import the package from python/graspd: put the library there.
+  add_custom_command(TARGET graspd POST_BUILD
+    COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:graspd> ${CMAKE_CURRENT_SOURCE_DIR}/python/graspd/)
+endif()
 if(GRASPD_PYTHON)
   # scikit-build-core: the library and CLI go inside the Python package.
   install(TARGETS graspd LIBRARY DESTINATION graspd RUNTIME DESTINATION graspd)

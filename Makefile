@@ -41,7 +41,7 @@ build: deps-debian build/build.ninja
 	cmake --build build -j $(JOBS)
 
 build-asan/build.ninja: CMakeLists.txt
-	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DGRASPD_SANITIZE=ON -DGRASPD_BUILD_CLI=OFF
+	cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGRASPD_SANITIZE=ON -DGRASPD_BUILD_CLI=OFF
 
 build-asan: deps-debian build-asan/build.ninja
 	cmake --build build-asan -j $(JOBS)
@@ -61,13 +61,13 @@ test-asan: build-asan
 test-py: install-py
 	cd tests_py && ../$(VPY) -m pytest -q -p no:cacheprovider .
 
-test: setup test-cpp test-asan test-py
+test: setup test-cpp test-asan test-py example-cpp
 
 ## ---- demo, examples, benchmarks ------------------------------------------
 demo: install-py
 	$(VPY) examples/demo.py
 
-example-cpp: build
+example-cpp: build install-py
 	cmake --install build --prefix build/prefix >/dev/null
 	cmake -S examples/cpp -B build/example-cpp -G Ninja -DCMAKE_PREFIX_PATH=$(CURDIR)/build/prefix >/dev/null
 	cmake --build build/example-cpp

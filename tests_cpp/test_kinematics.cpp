@@ -126,6 +126,25 @@ TEST(fk_prismatic_and_base_subtree) {
   }
 }
 
+// adj_quat_to_matrix: gradient of <G, R(q / |q|)> with respect to the unnormalised q.
+TEST(adj_quat_to_matrix) {
+  Rng rng(9);
+  double worst = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<double> q = {2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1};
+    const Mat3 G = Mat3::Random();
+    const Mat3 R = quat_to_matrix(q.data());
+    std::vector<double> an(4, 0.0);
+    adj_quat_to_matrix(q.data(), an.data(), rotation_adjoint_axial(R, G));
+    auto L = [&](const std::vector<double>& x) { return G.cwiseProduct(quat_to_matrix(x.data())).sum(); };
+    worst = std::max(worst, check::fd_relative_error(L, q, an, 1e-7));
+    // No radial component: scaling q does not change R.
+    CHECK(std::abs(an[0] * q[0] + an[1] * q[1] + an[2] * q[2] + an[3] * q[3]) < 1e-9);
+  }
+  std::printf("    adj_quat_to_matrix: max relative error %.3g\n", worst);
+  CHECK(worst < 1e-7);
+}
+
 // adj_fk_link_poses from a random linear function of all link poses.
 TEST(adj_fk_link_poses) {
   auto h = load(kHand, "", 0);

@@ -16,19 +16,19 @@ ContactParams to_params(const graspd_contact_params* p);  // validates
 // Returns f; writes d = phi(x) - r.
 inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
                           double* d_out) {
-  Vec3 gr;
-  const double d = sdf_eval(g, x, gr, nullptr) - P.r;
+  const SdfSample s = sdf_sample(g, x);
+  const double d = s.phi - P.r;
   if (d_out) *d_out = d;
-  const double ng = gr.norm();
+  const double ng = s.grad.norm();
   if (d >= 0 || !(ng > 1e-12)) return Vec3::Zero();  // no normal force, so no friction
-  const Vec3 n = gr / ng;
+  const Vec3 n = s.grad * (1.0 / ng);
   const Vec3 fn = P.k_n * d * n;
   const Vec3 vt = v - v.dot(n) * n;
   const double st = vt.norm();
   const double cap = -P.mu * P.k_n * d;
   Vec3 ft;
   if (P.k_f * st <= cap) ft = -P.k_f * vt;
-  else ft = -(cap / st) * vt;
+  else ft = -cap * Vec3(vt / st);  // same rounding as contact_force_adj
   return fn + ft;
 }
 
@@ -37,13 +37,14 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
 // path uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
 inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
                               Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
-  Vec3 gr;
-  Mat3 H;
-  const double d = sdf_eval(g, x, gr, &H) - P.r;
+  const SdfSample s = sdf_sample(g, x);
+  const Vec3& gr = s.grad;
+  const double d = s.phi - P.r;
   if (d_out) *d_out = d;
   const double ng = gr.norm();
   if (!(ng > 1e-12)) return Vec3::Zero();
-  const Vec3 n = gr / ng;
+  const double inv_ng = 1.0 / ng;
+  const Vec3 n = gr * inv_ng;
   if (d >= 0) {
     // Only the leaked normal-force gradient: d f_n = k_n alpha dd n (m = 0, no dn term).
     if (P.alpha != 0) adj_x += (P.alpha * P.k_n * adj_f.dot(n)) * gr;
@@ -75,8 +76,8 @@ inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Ve
   if (adj_v) *adj_v += gvt - gvt_n * n;
   gn += -gvt_n * v - vn * gvt;
   // n = gr / |gr|
-  const Vec3 ggr = (gn - n * n.dot(gn)) / ng;
-  adj_x += gm * gr + H * ggr;
+  const Vec3 ggr = (gn - n * n.dot(gn)) * inv_ng;
+  adj_x += gm * gr + sdf_hessian(s) * ggr;
   return fn + ft;
 }
 

@@ -144,6 +144,12 @@ std::string resolve_uri(const std::string& uri, const std::string& urdf_dir,
     std::vector<std::string> dirs = package_dirs;
     if (const char* env = std::getenv("ROS_PACKAGE_PATH"))
       for (auto& d : split_paths(env)) dirs.push_back(d);
+    // Installed description packages: ROS 2 / CMake prefixes and the system share folders.
+    for (const char* var : {"AMENT_PREFIX_PATH", "CMAKE_PREFIX_PATH"})
+      if (const char* env = std::getenv(var))
+        for (auto& d : split_paths(env)) dirs.push_back(d);
+    dirs.push_back("/usr/local/share");
+    dirs.push_back("/usr/share");
     std::vector<std::string> tried;
     for (const auto& d : dirs) {
       // d may be the package itself, a folder holding the package, or a share/ folder.

@@ -28,20 +28,32 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding);
 void save_sdf(const SdfGrid& g, const std::string& path);
 SdfGrid load_sdf(const std::string& path);
 
-// phi(x) (without offset), its gradient and optionally its Hessian. Inside the grid:
-// trilinear interpolation; outside: phi(clamp(x)) + |x - clamp(x)|.
-inline double sdf_eval(const SdfGrid& g, const Vec3& x, Vec3& grad, Mat3* hess) {
-  double t[3], e[3];
+// One evaluation of the grid at a point: value, gradient, and what the Hessian
+// needs, so callers pay for second derivatives only where they use them.
+struct SdfSample {
+  double phi;       // phi(x) (without offset) [m]
+  Vec3 grad;        // d phi / dx
+  // for sdf_hessian:
+  double txy, txz, tyz;  // mixed second derivatives of the cell interpolant [1/m]
+  bool in[3];            // x inside the grid along each axis
+  Vec3 e;                // x - clamp(x)
+  double dist;           // |e|
+};
+
+// Inside the grid: trilinear interpolation; outside: phi(clamp(x)) + |x - clamp(x)|.
+inline SdfSample sdf_sample(const SdfGrid& g, const Vec3& x) {
+  SdfSample s;
+  double t[3];
   int64_t c[3];
-  bool in[3];
   double dist2 = 0;
+  const double inv_h = 1.0 / g.h;
   for (int k = 0; k < 3; ++k) {
-    const double u = (x[k] - g.origin[k]) / g.h;
+    const double u = (x[k] - g.origin[k]) * inv_h;
     const double umax = double(g.dims[k] - 1);
     const double uc = u < 0 ? 0 : (u > umax ? umax : u);
-    in[k] = (u >= 0 && u <= umax);
-    e[k] = (u - uc) * g.h;
-    dist2 += e[k] * e[k];
+    s.in[k] = (u >= 0 && u <= umax);
+    s.e[k] = s.in[k] ? 0.0 : x[k] - (g.origin[k] + uc * g.h);  // exactly 0 inside
+    dist2 += s.e[k] * s.e[k];
     int64_t ci = static_cast<int64_t>(uc);
     if (ci > g.dims[k] - 2) ci = g.dims[k] - 2;
     c[k] = ci;
@@ -63,31 +75,42 @@ inline double sdf_eval(const SdfGrid& g, const Vec3& x, Vec3& grad, Mat3* hess) 
   const double Tx = dx0 + tz * (dx1 - dx0);
   const double Ty = (c10 - c00) + tz * ((c11 - c01) - (c10 - c00));
   const double Tz = c1 - c0;
-  const double inv_h = 1.0 / g.h;
-  grad = Vec3(in[0] ? Tx * inv_h : 0, in[1] ? Ty * inv_h : 0, in[2] ? Tz * inv_h : 0);
-  double phi = T;
-  const double dist = std::sqrt(dist2);
-  if (dist > 0) {
-    phi += dist;
-    for (int k = 0; k < 3; ++k) grad[k] += e[k] / dist;
+  s.grad = Vec3(s.in[0] ? Tx * inv_h : 0, s.in[1] ? Ty * inv_h : 0, s.in[2] ? Tz * inv_h : 0);
+  s.phi = T;
+  s.dist = std::sqrt(dist2);
+  if (s.dist > 0) {
+    s.phi += s.dist;
+    s.grad += s.e * (1.0 / s.dist);
   }
-  if (hess) {
-    const double inv_h2 = inv_h * inv_h;
-    const double Txy = (ax1 - ax0) + tz * ((ax3 - ax2) - (ax1 - ax0));
-    const double Txz = dx1 - dx0;
-    const double Tyz = (c11 - c01) - (c10 - c00);
-    Mat3& H = *hess;
-    H.setZero();
-    if (in[0] && in[1]) H(0, 1) = H(1, 0) = Txy * inv_h2;
-    if (in[0] && in[2]) H(0, 2) = H(2, 0) = Txz * inv_h2;
-    if (in[1] && in[2]) H(1, 2) = H(2, 1) = Tyz * inv_h2;
-    if (dist > 0) {
-      for (int j = 0; j < 3; ++j)
-        for (int k = 0; k < 3; ++k)
-          if (!in[j] && !in[k]) H(j, k) += ((j == k ? 1.0 : 0.0) - e[j] * e[k] / dist2) / dist;
-    }
+  const double inv_h2 = inv_h * inv_h;
+  s.txy = ((ax1 - ax0) + tz * ((ax3 - ax2) - (ax1 - ax0))) * inv_h2;
+  s.txz = (dx1 - dx0) * inv_h2;
+  s.tyz = ((c11 - c01) - (c10 - c00)) * inv_h2;
+  return s;
+}
+
+// Hessian of phi at the sample: mixed terms of the cell interpolant on in-range axes,
+// plus (I - e e^T / |e|^2) / |e| on the clamped ones.
+inline Mat3 sdf_hessian(const SdfSample& s) {
+  Mat3 H = Mat3::Zero();
+  if (s.in[0] && s.in[1]) H(0, 1) = H(1, 0) = s.txy;
+  if (s.in[0] && s.in[2]) H(0, 2) = H(2, 0) = s.txz;
+  if (s.in[1] && s.in[2]) H(1, 2) = H(2, 1) = s.tyz;
+  if (s.dist > 0) {
+    const double inv = 1.0 / s.dist, inv3 = inv * inv * inv;
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k)
+        if (!s.in[j] && !s.in[k]) H(j, k) += (j == k ? inv : 0.0) - s.e[j] * s.e[k] * inv3;
   }
-  return phi;
+  return H;
+}
+
+// phi(x), its gradient and optionally its Hessian.
+inline double sdf_eval(const SdfGrid& g, const Vec3& x, Vec3& grad, Mat3* hess) {
+  const SdfSample s = sdf_sample(g, x);
+  grad = s.grad;
+  if (hess) *hess = sdf_hessian(s);
+  return s.phi;
 }
 
 }  // namespace graspd
