@@ -33,6 +33,7 @@ endif()
 set(GRASPD_SOURCES
   cpp/src/common/parallel.cpp
   cpp/src/mesh/mesh.cpp
+  cpp/src/mesh/mesh_query.cpp
   cpp/src/sdf/grid_build.cpp
   cpp/src/sdf/grid_io.cpp
   cpp/src/kinematics/urdf.cpp
@@ -109,7 +110,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_kinematics test_contact test_capi)
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -5,9 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cerrno>
 #include <cstring>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 namespace {
 
@@ -26,6 +29,9 @@ const char* kUsage =
     "      print a saved grid's size, spacing, bounds and value range\n"
     "  sdf query GRID X Y Z [--r R]\n"
     "      signed distance [m] and gradient at a point of the object frame\n"
+    "  eval FILE... [--top-k K] [-o DIR] [-j N]\n"
+    "      evaluate grasp files (CA, IV, epsilon, Vol, SD in PyBullet, hold test) and write\n"
+    "      the results table; runs 'python3 -m graspd eval' (needs the Python package)\n"
     "\n"
     "options:\n"
     "  -h, --help     this help\n"
@@ -240,5 +246,17 @@ int main(int argc, char** argv) {
   }
   if (cmd == "hand") return cmd_hand(argc - 2, argv + 2);
   if (cmd == "sdf") return cmd_sdf(argc - 2, argv + 2);
+  if (cmd == "eval") {
+    // Evaluation needs PyBullet and SciPy: hand over to the Python package.
+    const char* py = std::getenv("GRASPD_PYTHON");
+    if (!py || !*py) py = "python3";
+    std::vector<char*> args = {const_cast<char*>(py), const_cast<char*>("-m"), const_cast<char*>("graspd")};
+    for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
+    args.push_back(nullptr);
+    execvp(py, args.data());
+    std::fprintf(stderr, "graspd_cli: eval runs '%s -m graspd eval', which could not start: %s\n"
+                 "(install the Python package with 'pip install .', or set GRASPD_PYTHON)\n", py, std::strerror(errno));
+    return 1;
+  }
   return usage_error("unknown command '" + cmd + "'");
 }

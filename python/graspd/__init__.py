@@ -11,7 +11,10 @@ hand-written adjoints, loaded through a C ABI with ctypes.
 from . import assets
 from ._capi import GraspdError, lib as _lib, library_path
 from .contact import ContactParams, contact_forces, contact_forces_adj, wrench, wrench_adj
+from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
+from .grasps import Grasp, GraspFile, load_grasps, save_grasps
 from .hand import Hand
+from .mesh import ExactMesh
 from .object import Object
 
 __version__ = _lib.graspd_version_string().decode()
@@ -25,6 +28,17 @@ __all__ = [
     "contact_forces_adj",
     "wrench",
     "wrench_adj",
+    "evaluate",
+    "evaluate_file",
+    "summarize",
+    "table_markdown",
+    "table_csv",
+    "top_k",
+    "Grasp",
+    "GraspFile",
+    "load_grasps",
+    "save_grasps",
+    "ExactMesh",
     "set_num_threads",
     "get_num_threads",
     "assets",

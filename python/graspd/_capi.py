@@ -171,6 +171,12 @@ _SIGNATURES = {
     ),
     "graspd_hand_self_collision": (c_int, [_P, c_double, c_int64, D_IN, D_IN_OPT, D_OUT]),
     "graspd_hand_self_collision_adj": (c_int, [_P, c_double, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN]),
+    "graspd_mesh_create": (c_int, [D_IN, c_int64, I32_IN, c_int64, POINTER(_P)]),
+    "graspd_mesh_create_from_file": (c_int, [c_char_p, c_double, POINTER(_P)]),
+    "graspd_mesh_destroy": (None, [_P]),
+    "graspd_mesh_get": (c_int, [_P, D_OUT_OPT, POINTER(c_int64), I32_OUT_OPT, POINTER(c_int64)]),
+    "graspd_mesh_signed_distance": (c_int, [_P, D_IN, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
+    "graspd_mesh_winding_number": (c_int, [_P, D_IN, c_int64, D_OUT]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
 }
 

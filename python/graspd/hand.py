@@ -29,6 +29,7 @@ class Hand:
     def __init__(self, handle, urdf=None):
         self._handle = handle
         self.urdf = urdf
+        self.spec = None
         nl, nd, nj, np_ = (ctypes.c_int64() for _ in range(4))
         call(lib.graspd_hand_get_sizes, handle, ctypes.byref(nl), ctypes.byref(nd), ctypes.byref(nj),
              ctypes.byref(np_))
@@ -108,7 +109,12 @@ class Hand:
         opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution)
         handle = ctypes.c_void_p()
         call(lib.graspd_hand_create_from_urdf, encode(os.fspath(path)), ctypes.byref(opts), ctypes.byref(handle))
-        return cls(handle, urdf=os.fspath(path))
+        hand = cls(handle, urdf=os.fspath(path))
+        #: how to load this hand again (used by process pools)
+        hand.spec = dict(path=os.fspath(path), base_link=base_link, geometry=geometry, n_points=int(n_points),
+                         seed=int(seed), package_dirs=[os.fspath(d) for d in (package_dirs or [])],
+                         link_sdf_resolution=int(link_sdf_resolution))
+        return hand
 
     @classmethod
     def from_urdf_string(cls, xml: str, base_dir=None, base_link=None, geometry="collision", n_points=3000, seed=0,

@@ -304,6 +304,33 @@ GRASPD_API graspd_status graspd_hand_self_collision_adj(const graspd_hand* hand,
 GRASPD_API graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs,
                                                      int32_t* pairs);
 
+/* ======================================================================== */
+/* Exact mesh queries (evaluation: the true mesh, not a grid)                 */
+/* ======================================================================== */
+typedef struct graspd_mesh graspd_mesh;
+
+/* A triangle mesh with an AABB tree: vertices (nv x 3) [m], faces (nf x 3) int32. */
+GRASPD_API graspd_status graspd_mesh_create(const double* vertices, int64_t nv, const int32_t* faces,
+                                            int64_t nf, graspd_mesh** out);
+/* Read with assimp (OBJ, STL, PLY, DAE, ...), vertices times `scale`. */
+GRASPD_API graspd_status graspd_mesh_create_from_file(const char* path, double scale, graspd_mesh** out);
+GRASPD_API void graspd_mesh_destroy(graspd_mesh* mesh);
+/* The mesh's arrays: call with vertices = faces = NULL to get nv, nf. */
+GRASPD_API graspd_status graspd_mesh_get(const graspd_mesh* mesh, double* vertices, int64_t* nv,
+                                         int32_t* faces, int64_t* nf);
+/*
+ * Exact signed distance [m] at points (n x 3): distance to the closest point of the
+ * triangle soup, negative where the generalised winding number exceeds 1/2 (robust to
+ * holes). Optional outputs (NULL to skip): closest (n x 3) [m], normal (n x 3) unit
+ * normal of the closest triangle, face (n) its index. OpenMP over points.
+ */
+GRASPD_API graspd_status graspd_mesh_signed_distance(const graspd_mesh* mesh, const double* points, int64_t n,
+                                                     double* phi, double* closest, double* normal,
+                                                     int32_t* face);
+/* Generalised winding number (n): ~1 inside, ~0 outside. */
+GRASPD_API graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* points, int64_t n,
+                                                    double* w);
+
 #ifdef __cplusplus
 }
 #endif

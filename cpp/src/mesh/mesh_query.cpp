@@ -1,0 +1,162 @@
+#include "mesh/mesh_query.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/error.hpp"
+#include "mesh/triangle_distance.hpp"
+
+namespace graspd {
+namespace {
+constexpr int kLeafSize = 8;
+
+double box_distance2(const Vec3& p, const Vec3& lo, const Vec3& hi) {
+  const Vec3 d = (lo - p).cwiseMax(0.0).cwiseMax(p - hi);
+  return d.squaredNorm();
+}
+
+// Signed solid angle of triangle (a, b, c) seen from p (van Oosterom & Strackee).
+double solid_angle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 A = a - p, B = b - p, C = c - p;
+  const double la = A.norm(), lb = B.norm(), lc = C.norm();
+  const double num = A.dot(B.cross(C));
+  const double den = la * lb * lc + A.dot(B) * lc + B.dot(C) * la + C.dot(A) * lb;
+  return 2.0 * std::atan2(num, den);
+}
+}  // namespace
+
+MeshQuery::MeshQuery(TriMesh mesh) : mesh_(std::move(mesh)) {
+  validate_mesh(mesh_, "mesh");
+  order_.resize(mesh_.faces.size());
+  for (size_t i = 0; i < order_.size(); ++i) order_[i] = int(i);
+  nodes_.reserve(2 * order_.size() / kLeafSize + 2);
+  build(0, int(order_.size()));
+}
+
+int MeshQuery::build(int begin, int end) {
+  const int id = int(nodes_.size());
+  nodes_.emplace_back();
+  Node n;
+  n.lo = Vec3::Constant(INFINITY);
+  n.hi = Vec3::Constant(-INFINITY);
+  n.normal_area = Vec3::Zero();
+  Vec3 csum = Vec3::Zero();
+  double asum = 0;
+  for (int i = begin; i < end; ++i) {
+    const auto& f = mesh_.faces[order_[i]];
+    const Vec3 &a = mesh_.vertices[f[0]], &b = mesh_.vertices[f[1]], &c = mesh_.vertices[f[2]];
+    n.lo = n.lo.cwiseMin(a).cwiseMin(b).cwiseMin(c);
+    n.hi = n.hi.cwiseMax(a).cwiseMax(b).cwiseMax(c);
+    const Vec3 an = 0.5 * (b - a).cross(c - a);
+    const double area = an.norm();
+    n.normal_area += an;
+    csum += area * (a + b + c) / 3.0;
+    asum += area;
+  }
+  n.centre = asum > 0 ? Vec3(csum / asum) : Vec3(0.5 * (n.lo + n.hi));
+  n.radius = 0;
+  for (int i = begin; i < end; ++i)
+    for (int k = 0; k < 3; ++k)
+      n.radius = std::max(n.radius, (mesh_.vertices[mesh_.faces[order_[i]][k]] - n.centre).norm());
+  if (end - begin <= kLeafSize) {
+    n.begin = begin;
+    n.end = end;
+    nodes_[id] = n;
+    return id;
+  }
+  // Split at the median of the longest axis of the centroid bounds.
+  int axis;
+  (n.hi - n.lo).maxCoeff(&axis);
+  const int mid = (begin + end) / 2;
+  auto centroid = [&](int f) {
+    const auto& t = mesh_.faces[f];
+    return mesh_.vertices[t[0]][axis] + mesh_.vertices[t[1]][axis] + mesh_.vertices[t[2]][axis];
+  };
+  std::nth_element(order_.begin() + begin, order_.begin() + mid, order_.begin() + end,
+                   [&](int x, int y) { return centroid(x) < centroid(y); });
+  nodes_[id] = n;
+  const int l = build(begin, mid);
+  const int r = build(mid, end);
+  nodes_[id].left = l;
+  nodes_[id].right = r;
+  return id;
+}
+
+MeshQuery::Closest MeshQuery::closest(const Vec3& p) const {
+  Closest best{INFINITY, Vec3::Zero(), -1};
+  double best2 = INFINITY;
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (box_distance2(p, n.lo, n.hi) >= best2) continue;
+    if (n.left < 0) {
+      for (int i = n.begin; i < n.end; ++i) {
+        const auto& f = mesh_.faces[order_[i]];
+        Vec3 q;
+        const double d2 = closest_point_triangle(p, mesh_.vertices[f[0]], mesh_.vertices[f[1]], mesh_.vertices[f[2]], &q);
+        if (d2 < best2) {
+          best2 = d2;
+          best.point = q;
+          best.face = order_[i];
+        }
+      }
+      continue;
+    }
+    // Visit the nearer child first (pushed last).
+    const Node &L = nodes_[n.left], &R = nodes_[n.right];
+    const double dl = box_distance2(p, L.lo, L.hi), dr = box_distance2(p, R.lo, R.hi);
+    if (dl < dr) {
+      stack[top++] = n.right;
+      stack[top++] = n.left;
+    } else {
+      stack[top++] = n.left;
+      stack[top++] = n.right;
+    }
+  }
+  best.dist = std::sqrt(best2);
+  return best;
+}
+
+double MeshQuery::winding_number(const Vec3& p, double beta) const {
+  double w = 0;
+  int stack[128];
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    const Vec3 r = n.centre - p;
+    const double d = r.norm();
+    if (d > beta * n.radius && n.left >= 0) {
+      // Dipole term: the cluster's area-weighted normal seen from p.
+      w += n.normal_area.dot(r) / (d * d * d);
+      continue;
+    }
+    if (n.left < 0) {
+      for (int i = n.begin; i < n.end; ++i) {
+        const auto& f = mesh_.faces[order_[i]];
+        w += solid_angle(p, mesh_.vertices[f[0]], mesh_.vertices[f[1]], mesh_.vertices[f[2]]);
+      }
+      continue;
+    }
+    stack[top++] = n.left;
+    stack[top++] = n.right;
+  }
+  return w / (4.0 * M_PI);
+}
+
+double MeshQuery::signed_distance(const Vec3& p, Closest* c) const {
+  const Closest cl = closest(p);
+  if (c) *c = cl;
+  return winding_number(p) > 0.5 ? -cl.dist : cl.dist;
+}
+
+Vec3 MeshQuery::face_normal(int f) const {
+  const auto& t = mesh_.faces[f];
+  const Vec3 n = (mesh_.vertices[t[1]] - mesh_.vertices[t[0]]).cross(mesh_.vertices[t[2]] - mesh_.vertices[t[0]]);
+  const double len = n.norm();
+  return len > 0 ? Vec3(n / len) : Vec3::Zero();
+}
+
+}  // namespace graspd

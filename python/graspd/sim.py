@@ -1,0 +1,174 @@
+"""Simulation metrics in PyBullet: simulation displacement (ObMan/GANHand protocol) and
+the 6-direction hold test. Each call uses a fresh DIRECT client and leaves nothing behind."""
+
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ._capi import GraspdError
+
+#: Simulation displacement parameters (issue 2 / the paper's appendix A.8).
+SD_PARAMS = dict(object_mass=1.0, gravity=9.8, time_step=1.0 / 240.0, steps=35, solver_iterations=150,
+                 lateral_friction=1.2, hand_restitution=0.0, object_restitution=0.5,
+                 vhacd_resolution=1000, vhacd_concavity=0.001, vhacd_max_vertices=64)
+#: Hold test parameters: 0.1 kg object, 9.8 m/s^2 along each axis direction for 1 s.
+HOLD_PARAMS = dict(object_mass=0.1, acceleration=9.8, duration=1.0, max_translation=0.02,
+                   max_rotation_deg=15.0)
+
+DIRECTIONS = {"-z": (0, 0, -1), "+z": (0, 0, 1), "-x": (-1, 0, 0), "+x": (1, 0, 0), "-y": (0, -1, 0), "+y": (0, 1, 0)}
+
+
+@contextlib.contextmanager
+def _quiet_stdout():
+    """V-HACD prints progress from C: silence file descriptor 1 while it runs."""
+    try:
+        fd = os.dup(1)
+    except OSError:
+        yield
+        return
+    with open(os.devnull, "w") as null:
+        os.dup2(null.fileno(), 1)
+        try:
+            yield
+        finally:
+            os.dup2(fd, 1)
+            os.close(fd)
+
+
+def _cache_dir() -> Path:
+    d = Path(os.environ.get("GRASPD_CACHE", Path.home() / ".cache" / "graspd")) / "vhacd"
+    d.mkdir(parents=True, exist_ok=True)
+    return d
+
+
+def vhacd_decomposition(vertices, faces) -> str:
+    """Path of the V-HACD convex decomposition of a mesh (cached on disk by content)."""
+    import pybullet as p
+    import trimesh
+
+    v = np.ascontiguousarray(vertices, dtype=np.float64)
+    f = np.ascontiguousarray(faces, dtype=np.int64)
+    key = hashlib.sha1(v.tobytes() + f.tobytes() + repr(sorted(
+        (k, SD_PARAMS[k]) for k in ("vhacd_resolution", "vhacd_concavity", "vhacd_max_vertices"))).encode()).hexdigest()
+    out = _cache_dir() / f"{key}.obj"
+    if out.exists() and out.stat().st_size > 0:
+        return str(out)
+    with tempfile.TemporaryDirectory() as tmp:
+        src = os.path.join(tmp, "in.obj")
+        trimesh.Trimesh(v, f, process=False).export(src)
+        cid = p.connect(p.DIRECT)
+        try:
+            dst = os.path.join(tmp, "out.obj")
+            with _quiet_stdout():
+                p.vhacd(src, dst, os.path.join(tmp, "log.txt"), resolution=SD_PARAMS["vhacd_resolution"],
+                        concavity=SD_PARAMS["vhacd_concavity"], maxNumVerticesPerCH=SD_PARAMS["vhacd_max_vertices"],
+                        physicsClientId=cid)
+        finally:
+            p.disconnect(cid)
+        if not os.path.exists(dst) or os.path.getsize(dst) == 0:
+            raise GraspdError("V-HACD produced no convex decomposition of the object mesh", "INTERNAL")
+        tmp_out = str(out) + f".{os.getpid()}.tmp"  # atomic publish: pool workers may race
+        shutil.copyfile(dst, tmp_out)
+        os.replace(tmp_out, out)
+    return str(out)
+
+
+class _World:
+    """A fresh PyBullet DIRECT client with the static hand and the dynamic object."""
+
+    def __init__(self, hand_vertices, hand_faces, object_vhacd, com, mass):
+        import pybullet as p
+
+        self.p = p
+        self.cid = p.connect(p.DIRECT)
+        try:
+            c = self.cid
+            p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],
+                                        numSolverIterations=SD_PARAMS["solver_iterations"], physicsClientId=c)
+            hv = np.ascontiguousarray(hand_vertices, dtype=np.float64)
+            hf = np.ascontiguousarray(hand_faces, dtype=np.int32).ravel()
+            hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.tolist(),
+                                        flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+            if hs < 0:
+                raise GraspdError("PyBullet could not create the hand's collision mesh", "INTERNAL")
+            self.hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, physicsClientId=c)
+            os_ = p.createCollisionShape(p.GEOM_MESH, fileName=object_vhacd, physicsClientId=c)
+            if os_ < 0:
+                raise GraspdError("PyBullet could not load the object's convex decomposition", "INTERNAL")
+            self.com = np.asarray(com, dtype=np.float64)
+            self.obj = p.createMultiBody(baseMass=mass, baseCollisionShapeIndex=os_,
+                                         baseInertialFramePosition=self.com.tolist(), physicsClientId=c)
+            p.changeDynamics(self.hand, -1, lateralFriction=SD_PARAMS["lateral_friction"],
+                             restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
+            p.changeDynamics(self.obj, -1, lateralFriction=SD_PARAMS["lateral_friction"],
+                             restitution=SD_PARAMS["object_restitution"], physicsClientId=c)
+            self.state = p.saveState(physicsClientId=c)
+        except Exception:
+            p.disconnect(self.cid)
+            raise
+
+    def run(self, acceleration, steps):
+        """Reset, apply `acceleration` (3) [m/s^2] as gravity, step; return (moved [m], turned [deg])."""
+        p, c = self.p, self.cid
+        p.restoreState(self.state, physicsClientId=c)
+        p.setGravity(*acceleration, physicsClientId=c)
+        for _ in range(steps):
+            p.stepSimulation(physicsClientId=c)
+        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=c)
+        # The base frame sits at the centre of mass: its displacement is the COM's.
+        moved = float(np.linalg.norm(np.asarray(pos) - self.com))
+        w = min(1.0, abs(orn[3]))
+        turned = float(np.degrees(2.0 * np.arccos(w)))
+        return moved, turned
+
+    def close(self):
+        if self.cid is not None:
+            self.p.disconnect(self.cid)
+            self.cid = None
+
+
+def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True):
+    """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test.
+
+    hand_*: the posed hand mesh in the object frame; object_*: the object mesh.
+    Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
+    hold_by_direction and the parameters used.
+    """
+    out = {}
+    if not (sd or hold):
+        return out
+    vh = vhacd_decomposition(object_vertices, object_faces)
+    com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
+    if sd:
+        world = _World(hand_vertices, hand_faces, vh, com, SD_PARAMS["object_mass"])
+        try:
+            by_dir = {}
+            for name, d in DIRECTIONS.items():
+                moved, _ = world.run(SD_PARAMS["gravity"] * np.asarray(d, dtype=float), SD_PARAMS["steps"])
+                by_dir[name] = 100.0 * moved
+        finally:
+            world.close()
+        out.update(sd_cm=by_dir["-z"], sd_max_cm=max(by_dir.values()), sd_by_direction=by_dir,
+                   sd_params=dict(SD_PARAMS))
+    if hold:
+        world = _World(hand_vertices, hand_faces, vh, com, HOLD_PARAMS["object_mass"])
+        try:
+            steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
+            res = {}
+            for name, d in DIRECTIONS.items():
+                moved, turned = world.run(HOLD_PARAMS["acceleration"] * np.asarray(d, dtype=float), steps)
+                res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned,
+                                 passed=bool(moved < HOLD_PARAMS["max_translation"]
+                                             and turned < HOLD_PARAMS["max_rotation_deg"]))
+        finally:
+            world.close()
+        passed = sum(r["passed"] for r in res.values())
+        out.update(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=dict(HOLD_PARAMS))
+    return out
