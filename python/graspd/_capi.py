@@ -176,6 +176,7 @@ _SIGNATURES = {
     "graspd_mesh_destroy": (None, [_P]),
     "graspd_mesh_get": (c_int, [_P, D_OUT_OPT, POINTER(c_int64), I32_OUT_OPT, POINTER(c_int64)]),
     "graspd_mesh_signed_distance": (c_int, [_P, D_IN, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
+    "graspd_mesh_closest": (c_int, [_P, D_IN, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
     "graspd_mesh_winding_number": (c_int, [_P, D_IN, c_int64, D_OUT]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
 }

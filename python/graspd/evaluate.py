@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import os
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
@@ -27,7 +28,8 @@ DEFAULTS = dict(
     contact_tolerance=5e-4,   # [m] a hand-shell voxel touches when the object is closer than this to its centre
     epsilon_tolerance=1e-3,   # [m] hand surface points this close to the object (or inside) are contacts
     epsilon_cluster=5e-3,     # [m] contacts kept for the hull are at least this far apart
-    max_contacts=128,
+    grid_resolution=96,       # cells of the object grid that decides which points need exact queries
+    max_contacts=32,          # at most this many contacts (x friction_edges wrenches) in the hull
     mu=0.8,                   # friction coefficient of the wrench-space pyramid
     friction_edges=8,         # edges of the pyramid approximating the friction cone
     surface_density=9.0,      # hand surface samples per voxel face area (for CA and contacts)
@@ -48,6 +50,8 @@ class _Context:
     obj_hi: np.ndarray
     link_meshes: dict  # link index -> ExactMesh in the link frame
     params: dict
+    grid: object = None  # graspd.Object of the same mesh: decides where exact queries are needed
+    band: float = 0.0    # [m] points with |grid phi| below this get exact queries
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -61,7 +65,38 @@ def _make_context(hand, obj_mesh, obj_name, params):
         if len(f):
             links[i] = ExactMesh(v, f)
     lo, hi = obj_mesh.bounds
-    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params)
+    import trimesh
+
+    from .object import Object
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # holes: the exact queries decide near the surface
+        grid = Object.from_mesh(trimesh.Trimesh(obj_mesh.vertices, obj_mesh.faces, process=False),
+                                resolution=params["grid_resolution"], padding=0.01)
+    # Grid values are within sqrt(3) h of the exact distance (docs/sdf.md), and trilinear
+    # interpolation of a 1-Lipschitz field adds at most sqrt(3) h / 2: beyond 3 h the grid's
+    # sign is the exact one.
+    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing)
+
+
+def _inside_object(ctx, pts):
+    """Exact inside test of the object, with exact queries only near the surface."""
+    phi, _ = ctx.grid.sdf(pts)
+    inside = phi < 0
+    near = np.flatnonzero(np.abs(phi) < ctx.band)
+    if len(near):
+        inside[near] = ctx.obj_mesh.contains(pts[near])
+    return inside
+
+
+def _object_signed_distance(ctx, pts):
+    """Signed distance to the object: exact near the surface (|grid phi| < band), the grid's
+    value (sign exact, magnitude within sqrt(3) h) beyond."""
+    phi, _ = ctx.grid.sdf(pts)
+    near = np.flatnonzero(np.abs(phi) < ctx.band)
+    if len(near):
+        phi[near] = ctx.obj_mesh.signed_distance(pts[near])
+    return phi
 
 
 def _posed(ctx, base, q):
@@ -111,10 +146,15 @@ def intersection_volume(ctx, T, hv):
     for s in range(0, len(zs), chunk):
         z = zs[s:s + chunk]
         pts = np.concatenate([np.column_stack([plane, np.full(len(plane), zz)]) for zz in z])
-        # Inside the hand first (cheap bounding-box rejects), then the object's exact inside test.
-        ph = pts[_hand_contains(ctx, T, pts)]
-        if len(ph):
-            count += int(np.count_nonzero(ctx.obj_mesh.contains(ph)))
+        # The object's grid rejects most voxels; the hand test (bounding boxes, then winding
+        # numbers) runs on the rest; the exact object test only near its surface.
+        phi, _ = ctx.grid.sdf(pts)
+        pts = pts[phi < ctx.band]
+        if len(pts) == 0:
+            continue
+        pts = pts[_hand_contains(ctx, T, pts)]
+        if len(pts):
+            count += int(np.count_nonzero(_inside_object(ctx, pts)))
     return count * (vs * 100.0) ** 3
 
 
@@ -181,13 +221,17 @@ def contact_area(ctx, samples):
     vs = ctx.params["voxel_size"]
     if len(samples) == 0:
         return 0.0
-    vox = np.unique(np.floor(samples / vs).astype(np.int64), axis=0)
+    ijk = np.floor(samples / vs).astype(np.int64)
+    lo = ijk.min(axis=0)
+    ext = ijk.max(axis=0) - lo + 1
+    key = np.unique(((ijk[:, 0] - lo[0]) * ext[1] + (ijk[:, 1] - lo[1])) * ext[2] + (ijk[:, 2] - lo[2]))
+    vox = np.stack([key // (ext[1] * ext[2]), (key // ext[2]) % ext[1], key % ext[2]], axis=1) + lo
     centres = (vox + 0.5) * vs
     inbox = np.all((centres >= ctx.obj_lo - vs) & (centres <= ctx.obj_hi + vs), axis=1)
     centres = centres[inbox]
     if len(centres) == 0:
         return 0.0
-    d = ctx.obj_mesh.signed_distance(centres)
+    d = _object_signed_distance(ctx, centres)
     return int(np.count_nonzero(d < ctx.params["contact_tolerance"])) * (vs * 100.0) ** 2
 
 
@@ -198,7 +242,17 @@ def contacts(ctx, samples, hand_normals):
     p = ctx.params
     if len(samples) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
-    d, cp, face_n = ctx.obj_mesh.signed_distance(samples, closest=True)
+    # Candidates by the grid (inside, or near the surface), then exact closest points.
+    phi, _ = ctx.grid.sdf(samples)
+    keep = np.flatnonzero(phi < ctx.band + p["epsilon_tolerance"])
+    if len(keep) == 0:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    samples, hand_normals, phi = samples[keep], hand_normals[keep], phi[keep]
+    dist, cp, face_n = ctx.obj_mesh.closest(samples)
+    d = np.where(phi < 0, -dist, dist)
+    near = np.flatnonzero(np.abs(phi) < ctx.band)
+    if len(near):
+        d[near] = np.where(ctx.obj_mesh.contains(samples[near]), -dist[near], dist[near])
     # Outward normal at the closest point: the distance gradient (p - c) / d, unique even at
     # edges and corners where the closest triangle is not; the face normal on the surface.
     away = np.abs(d) > 1e-7

@@ -64,6 +64,13 @@ class ExactMesh:
         call(lib.graspd_mesh_signed_distance, self._handle, p, p.shape[0], phi, c, nrm, None)
         return phi, c, nrm
 
+    def closest(self, points):
+        """(unsigned distance (n,) [m], closest points (n, 3), normals of their triangles (n, 3))."""
+        p = as_array(points, (None, 3), "points")
+        d, c, nrm = np.empty(p.shape[0]), np.empty_like(p), np.empty_like(p)
+        call(lib.graspd_mesh_closest, self._handle, p, p.shape[0], d, c, nrm, None)
+        return d, c, nrm
+
     def winding_number(self, points):
         """Generalised winding number (n,): ~1 inside, ~0 outside."""
         p = as_array(points, (None, 3), "points")

@@ -114,19 +114,26 @@ class _World:
             p.disconnect(self.cid)
             raise
 
-    def run(self, acceleration, steps):
-        """Reset, apply `acceleration` (3) [m/s^2] as gravity, step; return (moved [m], turned [deg])."""
+    def _pose_change(self):
+        pos, orn = self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.cid)
+        # The base frame sits at the centre of mass: its displacement is the COM's.
+        moved = float(np.linalg.norm(np.asarray(pos) - self.com))
+        turned = float(np.degrees(2.0 * np.arccos(min(1.0, abs(orn[3])))))
+        return moved, turned
+
+    def run(self, acceleration, steps, stop_when=None):
+        """Reset, apply `acceleration` (3) [m/s^2] as gravity, step; return (moved [m], turned [deg]).
+
+        stop_when(moved, turned) -> True ends the run early (checked every 10 steps), for
+        tests whose outcome is then decided."""
         p, c = self.p, self.cid
         p.restoreState(self.state, physicsClientId=c)
         p.setGravity(*acceleration, physicsClientId=c)
-        for _ in range(steps):
+        for k in range(steps):
             p.stepSimulation(physicsClientId=c)
-        pos, orn = p.getBasePositionAndOrientation(self.obj, physicsClientId=c)
-        # The base frame sits at the centre of mass: its displacement is the COM's.
-        moved = float(np.linalg.norm(np.asarray(pos) - self.com))
-        w = min(1.0, abs(orn[3]))
-        turned = float(np.degrees(2.0 * np.arccos(w)))
-        return moved, turned
+            if stop_when is not None and k % 10 == 9 and stop_when(*self._pose_change()):
+                break
+        return self._pose_change()
 
     def close(self):
         if self.cid is not None:
@@ -163,7 +170,10 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
             steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
             res = {}
             for name, d in DIRECTIONS.items():
-                moved, turned = world.run(HOLD_PARAMS["acceleration"] * np.asarray(d, dtype=float), steps)
+                # A direction fails for good once the object has left the bounds: stop there.
+                moved, turned = world.run(
+                    HOLD_PARAMS["acceleration"] * np.asarray(d, dtype=float), steps,
+                    stop_when=lambda m, t: m >= HOLD_PARAMS["max_translation"] or t >= HOLD_PARAMS["max_rotation_deg"])
                 res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned,
                                  passed=bool(moved < HOLD_PARAMS["max_translation"]
                                              and turned < HOLD_PARAMS["max_rotation_deg"]))

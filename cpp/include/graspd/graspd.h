@@ -327,6 +327,9 @@ GRASPD_API graspd_status graspd_mesh_get(const graspd_mesh* mesh, double* vertic
 GRASPD_API graspd_status graspd_mesh_signed_distance(const graspd_mesh* mesh, const double* points, int64_t n,
                                                      double* phi, double* closest, double* normal,
                                                      int32_t* face);
+/* Unsigned distance [m] and the closest point, normal, face (each output may be NULL but dist). */
+GRASPD_API graspd_status graspd_mesh_closest(const graspd_mesh* mesh, const double* points, int64_t n,
+                                             double* dist, double* closest, double* normal, int32_t* face);
 /* Generalised winding number (n): ~1 inside, ~0 outside. */
 GRASPD_API graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* points, int64_t n,
                                                     double* w);

@@ -842,26 +842,44 @@ graspd_status graspd_mesh_get(const graspd_mesh* mesh, double* vertices, int64_t
   });
 }
 
-graspd_status graspd_mesh_signed_distance(const graspd_mesh* mesh, const double* points, int64_t n, double* phi,
-                                          double* closest, double* normal, int32_t* face) {
+namespace {
+graspd_status mesh_query(const graspd_mesh* mesh, const double* points, int64_t n, double* phi, double* closest,
+                         double* normal, int32_t* face, bool signed_) {
   return guard([&] {
     need(mesh, "mesh");
     need_count(n, "n");
     if (n == 0) return;
     need(points, "points");
-    need(phi, "phi");
+    need(phi, signed_ ? "phi" : "dist");
     need_finite(points, 3 * n, "points");
     const graspd::MeshQuery& Q = *mesh->query;
     const int nt = graspd::num_threads();
 #pragma omp parallel for num_threads(nt) schedule(dynamic, 256)
     for (int64_t i = 0; i < n; ++i) {
       graspd::MeshQuery::Closest c;
-      phi[i] = Q.signed_distance(graspd::load3(points + 3 * i), &c);
+      const graspd::Vec3 p = graspd::load3(points + 3 * i);
+      if (signed_) {
+        phi[i] = Q.signed_distance(p, &c);
+      } else {
+        c = Q.closest(p);
+        phi[i] = c.dist;
+      }
       if (closest) graspd::store3(closest + 3 * i, c.point);
       if (normal) graspd::store3(normal + 3 * i, Q.face_normal(c.face));
       if (face) face[i] = c.face;
     }
   });
+}
+}  // namespace
+
+graspd_status graspd_mesh_signed_distance(const graspd_mesh* mesh, const double* points, int64_t n, double* phi,
+                                          double* closest, double* normal, int32_t* face) {
+  return mesh_query(mesh, points, n, phi, closest, normal, face, true);
+}
+
+graspd_status graspd_mesh_closest(const graspd_mesh* mesh, const double* points, int64_t n, double* dist,
+                                  double* closest, double* normal, int32_t* face) {
+  return mesh_query(mesh, points, n, dist, closest, normal, face, false);
 }
 
 graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* points, int64_t n, double* w) {
