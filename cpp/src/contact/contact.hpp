@@ -16,7 +16,7 @@ ContactParams to_params(const graspd_contact_params* p);  // validates
 // Returns f; writes d = phi(x) - r.
 inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
                           double* d_out) {
-  const SdfSample s = sdf_sample(g, x);
+  const SdfSample s = sdf_sample<false>(g, x);
   const double d = s.phi - P.r;
   if (d_out) *d_out = d;
   const double ng = s.grad.norm();

@@ -1,6 +1,29 @@
 #include "contact/hand_contact.hpp"
 
+#include <algorithm>
+
 namespace graspd {
+
+// Points are processed link by link in blocks: first every position, then every SDF
+// sample, then the forces. Short loops over independent points let the CPU overlap
+// their long dependency chains (one point's chain alone is longer than its reorder
+// window). Points that do not touch (d >= 0, most of them) take a short path; the
+// few that touch take the full scalar functions of contact.hpp.
+namespace {
+constexpr int kBlock = 64;
+
+struct Block {
+  Vec3 x[kBlock];
+  SdfSample s[kBlock];
+  int n = 0;
+};
+
+void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, Block& b) {
+  b.n = end - begin;
+  for (int j = 0; j < b.n; ++j) b.x[j] = T.apply(h.point_local[begin + j]);
+  for (int j = 0; j < b.n; ++j) b.s[j] = sdf_sample<false>(g, b.x[j]);
+}
+}  // namespace
 
 void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
                   const double* q, const double* twist, double* forces, double* wrench, double* phi,
@@ -10,17 +33,25 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
   const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
   const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
   Vec3 fsum = Vec3::Zero(), tsum = Vec3::Zero();
+  Block b;
   for (int l = 0; l < h.num_links(); ++l) {
     const Pose& T = w.poses[l];
-    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
-      const Vec3 x = T.apply(h.point_local[i]);
-      const Vec3 v = v0 + om.cross(x);
-      double d;
-      const Vec3 f = contact_force(g, P, x, v, &d);
-      if (forces) store3(forces + 3 * i, f);
-      if (phi) phi[i] = d;
-      fsum += f;
-      tsum += x.cross(f);
+    for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
+      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
+      for (int j = 0; j < b.n; ++j) {
+        const int i = i0 + j;
+        const double d = b.s[j].phi - P.r;
+        if (phi) phi[i] = d;
+        if (d >= 0) {
+          if (forces) store3(forces + 3 * i, Vec3::Zero());
+          continue;
+        }
+        const Vec3& x = b.x[j];
+        const Vec3 f = contact_force(g, P, x, v0 + om.cross(x), nullptr);
+        if (forces) store3(forces + 3 * i, f);
+        fsum += f;
+        tsum += x.cross(f);
+      }
     }
   }
   if (wrench) {
@@ -39,21 +70,38 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
   const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
   const Vec3 aF = adj_wrench ? Vec3(adj_wrench[0], adj_wrench[1], adj_wrench[2]) : Vec3::Zero();
   const Vec3 aT = adj_wrench ? Vec3(adj_wrench[3], adj_wrench[4], adj_wrench[5]) : Vec3::Zero();
+  const double leak = P.alpha * P.k_n;
+  Block b;
   for (int l = 0; l < h.num_links(); ++l) {
     const Pose& T = w.poses[l];
     Vec3 Fl = Vec3::Zero(), Ml = Vec3::Zero();
-    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
-      const Vec3 x = T.apply(h.point_local[i]);
-      const Vec3 v = v0 + om.cross(x);
-      Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
-      gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
-      Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
-      const Vec3 f = contact_force_adj(g, P, x, v, gx, &gv, gf);
-      if (forces_out) store3(forces_out + 3 * i, f);
-      gx += f.cross(aT);
-      gx += gv.cross(om);  // v = v0 + w x x
-      Fl += gx;
-      Ml += x.cross(gx);
+    for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
+      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
+      for (int j = 0; j < b.n; ++j) {
+        const int i = i0 + j;
+        const Vec3& x = b.x[j];
+        Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
+        gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
+        Vec3 gx;
+        if (b.s[j].phi - P.r >= 0) {
+          // Not touching: f = 0; only the leaked normal-force gradient
+          // alpha k_n (gf . n) grad phi (as in contact_force_adj).
+          if (forces_out) store3(forces_out + 3 * i, Vec3::Zero());
+          const Vec3& gr = b.s[j].grad;
+          const double ng = gr.norm();
+          if (leak == 0 || !(ng > 1e-12)) continue;
+          gx = (leak * gf.dot(gr * (1.0 / ng))) * gr;
+        } else {
+          gx = Vec3::Zero();
+          Vec3 gv = Vec3::Zero();
+          const Vec3 f = contact_force_adj(g, P, x, v0 + om.cross(x), gx, &gv, gf);
+          if (forces_out) store3(forces_out + 3 * i, f);
+          gx += f.cross(aT);
+          gx += gv.cross(om);  // v = v0 + w x x
+        }
+        Fl += gx;
+        Ml += x.cross(gx);
+      }
     }
     w.F[l] = Fl;
     w.M[l] = Ml;

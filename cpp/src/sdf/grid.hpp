@@ -41,6 +41,9 @@ struct SdfSample {
 };
 
 // Inside the grid: trilinear interpolation; outside: phi(clamp(x)) + |x - clamp(x)|.
+// With kHessian = false the second-derivative fields are left unset (hot loops that
+// need only phi and grad); phi and grad are bitwise the same either way.
+template <bool kHessian = true>
 inline SdfSample sdf_sample(const SdfGrid& g, const Vec3& x) {
   SdfSample s;
   double t[3];
@@ -82,10 +85,12 @@ inline SdfSample sdf_sample(const SdfGrid& g, const Vec3& x) {
     s.phi += s.dist;
     s.grad += s.e * (1.0 / s.dist);
   }
-  const double inv_h2 = inv_h * inv_h;
-  s.txy = ((ax1 - ax0) + tz * ((ax3 - ax2) - (ax1 - ax0))) * inv_h2;
-  s.txz = (dx1 - dx0) * inv_h2;
-  s.tyz = ((c11 - c01) - (c10 - c00)) * inv_h2;
+  if constexpr (kHessian) {
+    const double inv_h2 = inv_h * inv_h;
+    s.txy = ((ax1 - ax0) + tz * ((ax3 - ax2) - (ax1 - ax0))) * inv_h2;
+    s.txz = (dx1 - dx0) * inv_h2;
+    s.tyz = ((c11 - c01) - (c10 - c00)) * inv_h2;
+  }
   return s;
 }
 
