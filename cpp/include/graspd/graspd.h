@@ -119,7 +119,7 @@ GRASPD_API graspd_status graspd_sdf_get_values(const graspd_sdf* sdf, float* out
  */
 GRASPD_API graspd_status graspd_sdf_query(const graspd_sdf* sdf, const double* points,
                                           int64_t n, double r, double* phi, double* grad);
-/* Adjoint: adj_points (n x 3) += dL/dpoints given adj_phi (n) and adj_grad (n x 3, or NULL). */
+/* Adjoint: adj_points: (n x 3) += dL/dpoints given adj_phi: (n) and adj_grad: (n x 3, or NULL). */
 GRASPD_API graspd_status graspd_sdf_query_adj(const graspd_sdf* sdf, const double* points,
                                               int64_t n, double r, double* adj_points,
                                               const double* adj_phi, const double* adj_grad);
@@ -208,7 +208,7 @@ GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t 
 GRASPD_API graspd_status graspd_hand_link_poses(const graspd_hand* hand, int64_t B,
                                                 const double* base, const double* q,
                                                 double* poses);
-/* Adjoint: adj_base (B x 7) +=, adj_q (B x num_dofs) +=, given adj_poses (B x nl x 4 x 4). */
+/* Adjoint: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given adj_poses: (B x nl x 4 x 4). */
 GRASPD_API graspd_status graspd_hand_link_poses_adj(const graspd_hand* hand, int64_t B,
                                                     const double* base, const double* q,
                                                     double* adj_base, double* adj_q,
@@ -249,8 +249,8 @@ GRASPD_API graspd_status graspd_contact_forces(const graspd_sdf* sdf,
                                                const graspd_contact_params* params,
                                                const double* points, const double* velocities,
                                                int64_t n, double* forces, double* phi);
-/* Adjoint with the leaky normal-force gradient: adj_points, adj_velocities (n x 3,
- * may be NULL) +=, given adj_forces (n x 3). With alpha = 0 it is the exact gradient. */
+/* Adjoint with the leaky normal-force gradient: adj_points, adj_velocities: (n x 3,
+ * may be NULL) +=, given adj_forces: (n x 3). With alpha = 0 it is the exact gradient. */
 GRASPD_API graspd_status graspd_contact_forces_adj(const graspd_sdf* sdf,
                                                    const graspd_contact_params* params,
                                                    const double* points,
@@ -277,8 +277,8 @@ GRASPD_API graspd_status graspd_hand_contact(const graspd_hand* hand, const gras
                                              const double* base, const double* q,
                                              const double* twist, double* forces,
                                              double* wrench, double* phi);
-/* Adjoint of graspd_hand_contact: adj_base (B x 7) +=, adj_q (B x num_dofs) +=, given
- * adj_forces (B x np x 3, or NULL) and adj_wrench (B x 6, or NULL). If forces_out is not
+/* Adjoint of graspd_hand_contact: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given
+ * adj_forces: (B x np x 3, or NULL) and adj_wrench: (B x 6, or NULL). If forces_out is not
  * NULL the forward forces (B x np x 3) are written too (one pass does both). */
 GRASPD_API graspd_status graspd_hand_contact_adj(const graspd_hand* hand, const graspd_sdf* sdf,
                                                  const graspd_contact_params* params, int64_t B,

@@ -33,7 +33,7 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
 }
 
 // Forward and adjoint in one pass (one SDF evaluation): returns f as contact_force
-// does and accumulates adj_x, adj_v (may be null) += given adj_f. The normal-force
+// does and accumulates adj_x, adj_v: (may be null) += given adj_f. The normal-force
 // path uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
 inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
                               Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {

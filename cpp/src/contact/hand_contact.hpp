@@ -25,7 +25,7 @@ struct HandWork {
 void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
                   const double* q, const double* twist, double* forces, double* wrench, double* phi,
                   HandWork& w);
-// adj_base (7) +=, adj_q (nd) +=, from adj_forces (np x 3, or null) and adj_wrench
+// adj_base: (7) +=, adj_q: (nd) +=, from adj_forces: (np x 3, or null) and adj_wrench
 // (6, or null); forces_out (np x 3) gets the forward forces when not null.
 void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
                       const double* q, const double* twist, double* adj_base, double* adj_q,

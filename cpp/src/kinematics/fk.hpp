@@ -16,7 +16,7 @@ namespace graspd {
 void fk_link_poses(const HandModel& h, const double* base, const double* q, Pose* poses);
 
 // Consumes F, M (nl each; overwritten with subtree sums) and accumulates into
-// adj_base (7) and adj_q (nd).
+// adj_base: (7) and adj_q: (nd).
 void adj_fk_link_poses(const HandModel& h, const double* base, const double* q, const Pose* poses,
                        Vec3* F, Vec3* M, double* adj_base, double* adj_q);
 
