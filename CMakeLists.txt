@@ -36,6 +36,7 @@ set(GRASPD_SOURCES
   cpp/src/mesh/mesh_query.cpp
   cpp/src/sdf/grid_build.cpp
   cpp/src/sdf/grid_io.cpp
+  cpp/src/sdf/grid_sample_block.cpp
   cpp/src/kinematics/urdf.cpp
   cpp/src/kinematics/hand_model.cpp
   cpp/src/kinematics/fk.cpp

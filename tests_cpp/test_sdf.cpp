@@ -8,6 +8,7 @@
 #include "common/rng.hpp"
 #include "mesh/triangle_distance.hpp"
 #include "sdf/grid.hpp"
+#include "sdf/grid_sample_block.hpp"
 
 using namespace graspd;
 
@@ -142,6 +143,29 @@ TEST(adj_sdf_query) {
   }
   std::printf("    adj_sdf_query: max relative error %.3g over 200 points\n", worst);
   CHECK(worst < 1e-6);
+}
+
+// The blocked (AVX2 where available) sampler gives bitwise the scalar results.
+TEST(sample_block_matches_scalar) {
+  const SdfGrid g = build_sdf(make_sphere(0.05, 3), 40, 0.01);
+  Rng rng(17);
+  const int n = 1003;
+  std::vector<double> x(n), y(n), z(n), phi(n), gx(n), gy(n), gz(n);
+  for (int i = 0; i < n; ++i) {
+    const double s = i % 3 == 0 ? 0.3 : 0.07;  // inside the grid, and outside along some axes
+    x[i] = (2 * rng.uniform() - 1) * s;
+    y[i] = (2 * rng.uniform() - 1) * s;
+    z[i] = (2 * rng.uniform() - 1) * s;
+  }
+  sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data());
+  int mismatches = 0;
+  for (int i = 0; i < n; ++i) {
+    const SdfSample s = sdf_sample<false>(g, Vec3(x[i], y[i], z[i]));
+    mismatches += !(s.phi == phi[i] && s.grad.x() == gx[i] && s.grad.y() == gy[i] && s.grad.z() == gz[i]);
+  }
+  std::printf("    sample block (%s): %d of %d differ from scalar\n", sdf_sample_block_uses_avx2() ? "AVX2" : "scalar",
+              mismatches, n);
+  CHECK(mismatches == 0);
 }
 
 TEST(save_load_roundtrip) {

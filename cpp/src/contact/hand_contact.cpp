@@ -1,5 +1,7 @@
 #include "contact/hand_contact.hpp"
 
+#include "sdf/grid_sample_block.hpp"
+
 #include <algorithm>
 
 namespace graspd {
@@ -13,15 +15,22 @@ namespace {
 constexpr int kBlock = 64;
 
 struct Block {
-  Vec3 x[kBlock];
-  SdfSample s[kBlock];
+  double x[kBlock], y[kBlock], z[kBlock];         // positions [m], structure of arrays
+  double phi[kBlock], gx[kBlock], gy[kBlock], gz[kBlock];
   int n = 0;
+  Vec3 point(int j) const { return Vec3(x[j], y[j], z[j]); }
+  Vec3 grad(int j) const { return Vec3(gx[j], gy[j], gz[j]); }
 };
 
 void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, Block& b) {
   b.n = end - begin;
-  for (int j = 0; j < b.n; ++j) b.x[j] = T.apply(h.point_local[begin + j]);
-  for (int j = 0; j < b.n; ++j) b.s[j] = sdf_sample<false>(g, b.x[j]);
+  for (int j = 0; j < b.n; ++j) {
+    const Vec3 p = T.apply(h.point_local[begin + j]);
+    b.x[j] = p.x();
+    b.y[j] = p.y();
+    b.z[j] = p.z();
+  }
+  sdf_sample_block(g, b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz);
 }
 }  // namespace
 
@@ -40,13 +49,13 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
       fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
       for (int j = 0; j < b.n; ++j) {
         const int i = i0 + j;
-        const double d = b.s[j].phi - P.r;
+        const double d = b.phi[j] - P.r;
         if (phi) phi[i] = d;
         if (d >= 0) {
           if (forces) store3(forces + 3 * i, Vec3::Zero());
           continue;
         }
-        const Vec3& x = b.x[j];
+        const Vec3 x = b.point(j);
         const Vec3 f = contact_force(g, P, x, v0 + om.cross(x), nullptr);
         if (forces) store3(forces + 3 * i, f);
         fsum += f;
@@ -79,15 +88,15 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
       fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
       for (int j = 0; j < b.n; ++j) {
         const int i = i0 + j;
-        const Vec3& x = b.x[j];
+        const Vec3 x = b.point(j);
         Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
         gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
         Vec3 gx;
-        if (b.s[j].phi - P.r >= 0) {
+        if (b.phi[j] - P.r >= 0) {
           // Not touching: f = 0; only the leaked normal-force gradient
           // alpha k_n (gf . n) grad phi (as in contact_force_adj).
           if (forces_out) store3(forces_out + 3 * i, Vec3::Zero());
-          const Vec3& gr = b.s[j].grad;
+          const Vec3 gr = b.grad(j);
           const double ng = gr.norm();
           if (leak == 0 || !(ng > 1e-12)) continue;
           gx = (leak * gf.dot(gr * (1.0 / ng))) * gr;

@@ -1,0 +1,126 @@
+#include "sdf/grid_sample_block.hpp"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define GRASPD_HAVE_AVX2_PATH 1
+#endif
+
+namespace graspd {
+namespace {
+
+void block_scalar(const SdfGrid& g, int begin, int n, const double* x, const double* y, const double* z,
+                  double* phi, double* gx, double* gy, double* gz) {
+  for (int i = begin; i < n; ++i) {
+    const SdfSample s = sdf_sample<false>(g, Vec3(x[i], y[i], z[i]));
+    phi[i] = s.phi;
+    gx[i] = s.grad.x();
+    gy[i] = s.grad.y();
+    gz[i] = s.grad.z();
+  }
+}
+
+#ifdef GRASPD_HAVE_AVX2_PATH
+#define GRASPD_AVX2 __attribute__((target("avx2"), always_inline)) inline
+GRASPD_AVX2 __m256d lerp(__m256d a, __m256d b, __m256d s) {
+  return _mm256_add_pd(a, _mm256_mul_pd(s, _mm256_sub_pd(b, a)));  // a + s (b - a), as the scalar code
+}
+GRASPD_AVX2 __m256d corner(const float* V, __m128i idx, int off) {
+  return _mm256_cvtps_pd(_mm_i32gather_ps(V, _mm_add_epi32(idx, _mm_set1_epi32(off)), 4));
+}
+
+// Only AVX2 (no FMA) so the compiler cannot contract a * b + c: results stay bitwise equal
+// to the scalar path.
+__attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const double* x, const double* y,
+                                                const double* z, double* phi, double* gx, double* gy,
+                                                double* gz) {
+  const double inv_h_s = 1.0 / g.h;
+  const __m256d inv_h = _mm256_set1_pd(inv_h_s), h = _mm256_set1_pd(g.h), zero = _mm256_setzero_pd();
+  const __m256d o[3] = {_mm256_set1_pd(g.origin[0]), _mm256_set1_pd(g.origin[1]), _mm256_set1_pd(g.origin[2])};
+  const __m256d umax[3] = {_mm256_set1_pd(double(g.dims[0] - 1)), _mm256_set1_pd(double(g.dims[1] - 1)),
+                           _mm256_set1_pd(double(g.dims[2] - 1))};
+  const __m256d cmax[3] = {_mm256_set1_pd(double(g.dims[0] - 2)), _mm256_set1_pd(double(g.dims[1] - 2)),
+                           _mm256_set1_pd(double(g.dims[2] - 2))};
+  const __m256d nx = _mm256_set1_pd(double(g.dims[0])), ny = _mm256_set1_pd(double(g.dims[1]));
+  const int sx = 1, sy = int(g.dims[0]), sz = int(g.dims[0] * g.dims[1]);
+  const float* V = g.values.data();
+  const double* P[3] = {x, y, z};
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    __m256d t[3], e[3], c[3], inm[3];
+    __m256d dist2 = zero;
+    for (int k = 0; k < 3; ++k) {
+      const __m256d p = _mm256_loadu_pd(P[k] + i);
+      const __m256d u = _mm256_mul_pd(_mm256_sub_pd(p, o[k]), inv_h);
+      // uc = u < 0 ? 0 : (u > umax ? umax : u)
+      __m256d uc = _mm256_blendv_pd(u, umax[k], _mm256_cmp_pd(u, umax[k], _CMP_GT_OQ));
+      uc = _mm256_blendv_pd(uc, zero, _mm256_cmp_pd(u, zero, _CMP_LT_OQ));
+      inm[k] = _mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ), _mm256_cmp_pd(u, umax[k], _CMP_LE_OQ));
+      const __m256d ek = _mm256_sub_pd(p, _mm256_add_pd(o[k], _mm256_mul_pd(uc, h)));
+      e[k] = _mm256_blendv_pd(ek, zero, inm[k]);
+      dist2 = _mm256_add_pd(dist2, _mm256_mul_pd(e[k], e[k]));
+      __m256d ci = _mm256_round_pd(uc, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      ci = _mm256_blendv_pd(ci, cmax[k], _mm256_cmp_pd(ci, cmax[k], _CMP_GT_OQ));
+      c[k] = ci;
+      t[k] = _mm256_sub_pd(uc, ci);
+    }
+    // Node index (exact in double: < 2^31), then the 8 corners by gathers.
+    const __m256d idxd = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]);
+    const __m128i idx = _mm256_cvttpd_epi32(idxd);
+    const __m256d c000 = corner(V, idx, 0), c100 = corner(V, idx, sx), c010 = corner(V, idx, sy);
+    const __m256d c110 = corner(V, idx, sx + sy), c001 = corner(V, idx, sz), c101 = corner(V, idx, sx + sz);
+    const __m256d c011 = corner(V, idx, sy + sz), c111 = corner(V, idx, sx + sy + sz);
+    const __m256d tx = t[0], ty = t[1], tz = t[2];
+    const __m256d c00 = lerp(c000, c100, tx), c10 = lerp(c010, c110, tx);
+    const __m256d c01 = lerp(c001, c101, tx), c11 = lerp(c011, c111, tx);
+    const __m256d c0 = lerp(c00, c10, ty), c1 = lerp(c01, c11, ty);
+    __m256d T = lerp(c0, c1, tz);
+    const __m256d ax0 = _mm256_sub_pd(c100, c000), ax1 = _mm256_sub_pd(c110, c010);
+    const __m256d ax2 = _mm256_sub_pd(c101, c001), ax3 = _mm256_sub_pd(c111, c011);
+    const __m256d dx0 = lerp(ax0, ax1, ty), dx1 = lerp(ax2, ax3, ty);
+    const __m256d Tx = lerp(dx0, dx1, tz);
+    const __m256d d10 = _mm256_sub_pd(c10, c00), d11 = _mm256_sub_pd(c11, c01);
+    const __m256d Ty = lerp(d10, d11, tz);
+    const __m256d Tz = _mm256_sub_pd(c1, c0);
+    __m256d G[3] = {_mm256_and_pd(inm[0], _mm256_mul_pd(Tx, inv_h)), _mm256_and_pd(inm[1], _mm256_mul_pd(Ty, inv_h)),
+                    _mm256_and_pd(inm[2], _mm256_mul_pd(Tz, inv_h))};
+    const __m256d dist = _mm256_sqrt_pd(dist2);
+    const __m256d outside = _mm256_cmp_pd(dist, zero, _CMP_GT_OQ);
+    const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), dist);
+    T = _mm256_add_pd(T, _mm256_and_pd(outside, dist));
+    for (int k = 0; k < 3; ++k) G[k] = _mm256_add_pd(G[k], _mm256_and_pd(outside, _mm256_mul_pd(e[k], inv)));
+    _mm256_storeu_pd(phi + i, T);
+    _mm256_storeu_pd(gx + i, G[0]);
+    _mm256_storeu_pd(gy + i, G[1]);
+    _mm256_storeu_pd(gz + i, G[2]);
+  }
+  block_scalar(g, i, n, x, y, z, phi, gx, gy, gz);
+}
+#endif
+
+bool detect_avx2() {
+#ifdef GRASPD_HAVE_AVX2_PATH
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+}  // namespace
+
+bool sdf_sample_block_uses_avx2() {
+  static const bool avx2 = detect_avx2();
+  return avx2;
+}
+
+void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
+                      double* gx, double* gy, double* gz) {
+#ifdef GRASPD_HAVE_AVX2_PATH
+  if (sdf_sample_block_uses_avx2()) {
+    block_avx2(g, n, x, y, z, phi, gx, gy, gz);
+    return;
+  }
+#endif
+  block_scalar(g, 0, n, x, y, z, phi, gx, gy, gz);
+}
+
+}  // namespace graspd
