@@ -24,8 +24,10 @@ void block_scalar(const SdfGrid& g, int begin, int n, const double* x, const dou
 GRASPD_AVX2 __m256d lerp(__m256d a, __m256d b, __m256d s) {
   return _mm256_add_pd(a, _mm256_mul_pd(s, _mm256_sub_pd(b, a)));  // a + s (b - a), as the scalar code
 }
-GRASPD_AVX2 __m256d corner(const float* V, __m128i idx, int off) {
-  return _mm256_cvtps_pd(_mm_i32gather_ps(V, _mm_add_epi32(idx, _mm_set1_epi32(off)), 4));
+// Four scalar loads rather than a gather instruction: gathers are microcoded and slower on
+// several x86 cores (measured here: 1.5x for the whole sampler).
+GRASPD_AVX2 __m256d corner(const float* V, const int* idx, int off) {
+  return _mm256_set_pd(V[idx[3] + off], V[idx[2] + off], V[idx[1] + off], V[idx[0] + off]);
 }
 
 // Only AVX2 (no FMA) so the compiler cannot contract a * b + c: results stay bitwise equal
@@ -65,7 +67,8 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
     }
     // Node index (exact in double: < 2^31), then the 8 corners by gathers.
     const __m256d idxd = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]);
-    const __m128i idx = _mm256_cvttpd_epi32(idxd);
+    alignas(16) int idx[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm256_cvttpd_epi32(idxd));
     const __m256d c000 = corner(V, idx, 0), c100 = corner(V, idx, sx), c010 = corner(V, idx, sy);
     const __m256d c110 = corner(V, idx, sx + sy), c001 = corner(V, idx, sz), c101 = corner(V, idx, sx + sz);
     const __m256d c011 = corner(V, idx, sy + sz), c111 = corner(V, idx, sx + sy + sz);
