@@ -74,6 +74,26 @@ TEST(bad_inputs_through_abi) {
   CHECK(msg_has("empty"));
   CHECK(graspd_sdf_create_from_arrays(kCube, 8, kCubeFaces, 12, 1, 0.01, &s) == GRASPD_ERR_INVALID_ARGUMENT);
   CHECK(msg_has("resolution"));
+  graspd_mesh* m = reinterpret_cast<graspd_mesh*>(0x1);
+  CHECK(graspd_mesh_create(nullptr, 8, kCubeFaces, 0, &m) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("vertices must not be NULL") && m == nullptr);
+  CHECK(graspd_mesh_create(kCube, 8, nullptr, 12, &m) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("faces must not be NULL"));
+  // Huge but finite coordinates: no out-of-range read, a finite face and normal come back.
+  CHECK(graspd_mesh_create(kCube, 8, kCubeFaces, 12, &m) == GRASPD_OK);
+  const double far[3] = {1e200, 0, 0};
+  double dist, cp[3], nrm[3];
+  int32_t face = -7;
+  CHECK(graspd_mesh_closest(m, far, 1, &dist, cp, nrm, &face) == GRASPD_OK);
+  CHECK(face >= 0 && face < 12);
+  graspd_mesh_destroy(m);
+  graspd_hand_options ho;
+  graspd_hand_options_default(&ho);
+  ho.link_sdf_resolution = 1;
+  graspd_hand* hh = nullptr;
+  CHECK(graspd_hand_create_from_urdf_string("<robot name='r'><link name='a'/></robot>", nullptr, &ho, &hh) ==
+        GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("link_sdf_resolution"));
   graspd_hand* h = reinterpret_cast<graspd_hand*>(0x1);
   CHECK(graspd_hand_create_from_urdf("/no/such/hand.urdf", nullptr, &h) == GRASPD_ERR_IO);
   CHECK(h == nullptr);

@@ -105,6 +105,14 @@ TEST(fk_single_revolute) {
   CHECK((poses[1].R * Vec3::UnitX() - Vec3::UnitY()).norm() < 1e-15);
 }
 
+TEST(base_link_below_a_movable_joint) {
+  // Cutting at f1 (moved by revolute j1): j1 becomes the free base pose, not a dof; the
+  // mimic joints of j1 are then outside the hand, which is an error only if they are in it.
+  auto sub = load(kHand, "f1", 50);
+  CHECK(sub->num_dofs() == 1 && sub->dof_names[0] == "j2");
+  CHECK(sub->num_links() == 3);
+}
+
 TEST(fk_prismatic_and_base_subtree) {
   auto full = load(kHand, "", 0);
   auto sub = load(kHand, "palm", 0);

@@ -212,3 +212,13 @@ def test_bad_inputs(tmp_path, allegro):
         graspd.load_grasps(tmp_path / "nope.json")
     res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(bad)], capture_output=True, text=True)
     assert res.returncode == 1 and "not valid JSON" in res.stderr
+
+
+def test_objects_the_grid_refuses_are_evaluated_exactly():
+    """A sheet thinner than a grid cell: the grid cannot sign it, the exact queries can."""
+    sheet = trimesh.creation.box(extents=[0.1, 0.1, 0.0004])
+    with pytest.raises(graspd.GraspdError):
+        graspd.Object.from_mesh(sheet, resolution=96)
+    hand = box_hand([("plate", (0.02, 0.02, 0.004), (0, 0, 0))])
+    r = graspd.evaluate(grasp_at([0.0003, 0.0004, 0.0021]), hand, sheet, metrics=("ca", "iv"))
+    assert 3.5 <= r["ca_cm2"] <= 5.5 and r["iv_cm3"] < 0.05

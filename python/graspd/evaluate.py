@@ -69,19 +69,30 @@ def _make_context(hand, obj_mesh, obj_name, params):
 
     from .object import Object
 
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # holes: the exact queries decide near the surface
-        grid = Object.from_mesh(trimesh.Trimesh(obj_mesh.vertices, obj_mesh.faces, process=False),
-                                resolution=params["grid_resolution"], padding=0.01)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # holes: the exact queries decide near the surface
+            grid = Object.from_mesh(trimesh.Trimesh(obj_mesh.vertices, obj_mesh.faces, process=False),
+                                    resolution=params["grid_resolution"], padding=0.01)
+    except GraspdError:
+        # A mesh the grid refuses (thinner than a cell, mostly open): exact queries everywhere.
+        return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf)
     # Grid values are within sqrt(3) h of the exact distance (docs/sdf.md), and trilinear
     # interpolation of a 1-Lipschitz field adds at most sqrt(3) h / 2: beyond 3 h the grid's
     # sign is the exact one.
     return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing)
 
 
+def _grid_phi(ctx, pts):
+    """The grid's signed distance, or zeros (all 'near') when there is no grid."""
+    if ctx.grid is None:
+        return np.zeros(len(pts))
+    return ctx.grid.sdf(pts)[0]
+
+
 def _inside_object(ctx, pts):
     """Exact inside test of the object, with exact queries only near the surface."""
-    phi, _ = ctx.grid.sdf(pts)
+    phi = _grid_phi(ctx, pts)
     inside = phi < 0
     near = np.flatnonzero(np.abs(phi) < ctx.band)
     if len(near):
@@ -92,7 +103,7 @@ def _inside_object(ctx, pts):
 def _object_signed_distance(ctx, pts):
     """Signed distance to the object: exact near the surface (|grid phi| < band), the grid's
     value (sign exact, magnitude within sqrt(3) h) beyond."""
-    phi, _ = ctx.grid.sdf(pts)
+    phi = _grid_phi(ctx, pts)
     near = np.flatnonzero(np.abs(phi) < ctx.band)
     if len(near):
         phi[near] = ctx.obj_mesh.signed_distance(pts[near])
@@ -148,8 +159,7 @@ def intersection_volume(ctx, T, hv):
         pts = np.concatenate([np.column_stack([plane, np.full(len(plane), zz)]) for zz in z])
         # The object's grid rejects most voxels; the hand test (bounding boxes, then winding
         # numbers) runs on the rest; the exact object test only near its surface.
-        phi, _ = ctx.grid.sdf(pts)
-        pts = pts[phi < ctx.band]
+        pts = pts[_grid_phi(ctx, pts) < ctx.band]
         if len(pts) == 0:
             continue
         pts = pts[_hand_contains(ctx, T, pts)]
@@ -243,7 +253,7 @@ def contacts(ctx, samples, hand_normals):
     if len(samples) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
     # Candidates by the grid (inside, or near the surface), then exact closest points.
-    phi, _ = ctx.grid.sdf(samples)
+    phi = _grid_phi(ctx, samples)
     keep = np.flatnonzero(phi < ctx.band + p["epsilon_tolerance"])
     if len(keep) == 0:
         return np.zeros((0, 3)), np.zeros((0, 3))
@@ -379,12 +389,13 @@ def _as_grasp(g, i):
 def _as_mesh(object_mesh, scale):
     if isinstance(object_mesh, ExactMesh):
         return object_mesh, "object"
-    if hasattr(object_mesh, "mesh") and hasattr(object_mesh, "sdf"):  # graspd.Object
-        m = object_mesh.mesh
-        if m is None:
+    if hasattr(object_mesh, "mesh_arrays") and hasattr(object_mesh, "sdf"):  # graspd.Object
+        v, f = object_mesh.mesh_arrays()
+        if len(f) == 0:
             raise GraspdError("this graspd.Object was loaded from a grid file and has no mesh; "
                               "evaluation needs the true mesh")
-        return ExactMesh(np.asarray(m.vertices), np.asarray(m.faces)), os.path.basename(object_mesh.source or "object")
+        name = os.path.splitext(os.path.basename(object_mesh.source))[0] if object_mesh.source else "object"
+        return ExactMesh(v, f), name
     if hasattr(object_mesh, "vertices") and hasattr(object_mesh, "faces"):
         return ExactMesh(np.asarray(object_mesh.vertices) * scale, np.asarray(object_mesh.faces)), "object"
     path = os.fspath(object_mesh)

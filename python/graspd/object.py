@@ -82,16 +82,24 @@ class Object:
         call(lib.graspd_sdf_save, self._handle, encode(os.fspath(path)))
 
     # ---- data -----------------------------------------------------------
+    def mesh_arrays(self):
+        """(vertices (nv, 3) [m], faces (nf, 3)) exactly as the grid was built from them (scaled);
+        empty for grids loaded from a file."""
+        nv, nf = ctypes.c_int64(0), ctypes.c_int64(0)
+        call(lib.graspd_sdf_get_mesh, self._handle, None, ctypes.byref(nv), None, ctypes.byref(nf))
+        v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
+        if nf.value:
+            call(lib.graspd_sdf_get_mesh, self._handle, v, ctypes.byref(nv), f, ctypes.byref(nf))
+        return v, f
+
     @property
     def mesh(self):
-        """The mesh the grid was built from (scaled) as a trimesh.Trimesh; None for loaded grids."""
+        """The mesh the grid was built from (scaled) as a trimesh.Trimesh with duplicate vertices
+        merged; None for loaded grids. mesh_arrays() gives the arrays untouched."""
         if self._mesh is None:
-            nv, nf = ctypes.c_int64(0), ctypes.c_int64(0)
-            call(lib.graspd_sdf_get_mesh, self._handle, None, ctypes.byref(nv), None, ctypes.byref(nf))
-            if nf.value == 0:
+            v, f = self.mesh_arrays()
+            if len(f) == 0:
                 return None
-            v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
-            call(lib.graspd_sdf_get_mesh, self._handle, v, ctypes.byref(nv), f, ctypes.byref(nf))
             import trimesh
 
             self._mesh = trimesh.Trimesh(v, f, process=True)

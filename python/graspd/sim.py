@@ -64,6 +64,8 @@ def vhacd_decomposition(vertices, faces) -> str:
         src = os.path.join(tmp, "in.obj")
         trimesh.Trimesh(v, f, process=False).export(src)
         cid = p.connect(p.DIRECT)
+        if cid < 0:
+            raise GraspdError("PyBullet could not start a DIRECT client", "INTERNAL")
         try:
             dst = os.path.join(tmp, "out.obj")
             with _quiet_stdout():
@@ -88,6 +90,9 @@ class _World:
 
         self.p = p
         self.cid = p.connect(p.DIRECT)
+        if self.cid < 0:
+            self.cid = None
+            raise GraspdError("PyBullet could not start a DIRECT client", "INTERNAL")
         try:
             c = self.cid
             p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],

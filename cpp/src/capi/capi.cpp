@@ -5,6 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <exception>
 #include <memory>
 #include <new>
 #include <sstream>
@@ -139,36 +140,77 @@ graspd::HandOptions to_options(const graspd_hand_options* o) {
       }
     }
   }
-  if (o->link_sdf_resolution < 0 || o->link_sdf_resolution > 256)
-    fail(GRASPD_ERR_INVALID_ARGUMENT, "link_sdf_resolution must be in [0, 256]");
+  if (o->link_sdf_resolution < 0 || o->link_sdf_resolution == 1 || o->link_sdf_resolution > 256)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "link_sdf_resolution must be 0 (default) or in [2, 256], got ",
+         o->link_sdf_resolution);
   if (o->link_sdf_resolution > 0) out.link_sdf_resolution = o->link_sdf_resolution;
   return out;
 }
 
-graspd_status create_hand(const std::string& xml, const std::string& source, const std::string& dir,
-                          const graspd_hand_options* opts, graspd_hand** out) {
+// Reads the URDF (from a file when `path` is given, else the text `xml`) and builds the
+// hand; every allocation happens inside guard().
+graspd_status create_hand(const char* path, const char* xml, const char* base_dir, const graspd_hand_options* opts,
+                          graspd_hand** out) {
   return guard([&] {
     need(out, "out");
     *out = nullptr;
+    std::string text, dir, source;
+    if (path) {
+      std::ifstream f(path, std::ios::binary);
+      if (!f) fail(GRASPD_ERR_IO, "cannot open URDF file '", path, "'");
+      std::ostringstream ss;
+      ss << f.rdbuf();
+      text = ss.str();
+      dir = std::filesystem::absolute(std::filesystem::path(path)).parent_path().string();
+      source = path;
+    } else {
+      need(xml, "urdf_xml");
+      text = xml;
+      dir = base_dir ? base_dir : "";
+      source = "<urdf string>";
+    }
     const graspd::HandOptions o = to_options(opts);
-    const graspd::UrdfModel urdf = graspd::parse_urdf(xml, source);
+    const graspd::UrdfModel urdf = graspd::parse_urdf(text, source);
     auto h = std::make_unique<graspd_hand>();
     h->model = graspd::build_hand(urdf, dir, o);
     *out = h.release();
   });
 }
 
+// Runs fn over a range in an OpenMP region; an exception inside (bad_alloc, ...) cannot
+// cross the region, so the first one is kept and rethrown after it.
+class RegionErrors {
+ public:
+  template <typename Fn>
+  void run(Fn&& fn) {
+    try {
+      fn();
+    } catch (...) {
+#pragma omp critical(graspd_region_errors)
+      if (!first_) first_ = std::current_exception();
+    }
+  }
+  void rethrow() const {
+    if (first_) std::rethrow_exception(first_);
+  }
+
+ private:
+  std::exception_ptr first_;
+};
+
 /* Batched loops: one HandWork per thread. */
 template <typename Fn>
 void batch(int64_t B, const graspd::HandModel& h, Fn fn) {
   const int nt = graspd::num_threads();
+  RegionErrors errors;
 #pragma omp parallel num_threads(nt) if (B > 1)
   {
     graspd::HandWork w;
-    w.resize(h.num_links());
+    errors.run([&] { w.resize(h.num_links()); });
 #pragma omp for schedule(dynamic, 1)
-    for (int64_t b = 0; b < B; ++b) fn(b, w);
+    for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
   }
+  errors.rethrow();
 }
 
 }  // namespace
@@ -363,21 +405,13 @@ void graspd_hand_options_default(graspd_hand_options* o) {
 
 graspd_status graspd_hand_create_from_urdf(const char* urdf_path, const graspd_hand_options* opts,
                                            graspd_hand** out) {
-  std::string xml, dir;
-  const graspd_status st = guard([&] {
-    need(urdf_path, "urdf_path");
-    std::ifstream f(urdf_path, std::ios::binary);
-    if (!f) fail(GRASPD_ERR_IO, "cannot open URDF file '", urdf_path, "'");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    xml = ss.str();
-    dir = std::filesystem::absolute(std::filesystem::path(urdf_path)).parent_path().string();
-  });
-  if (st != GRASPD_OK) {
-    if (out) *out = nullptr;
-    return st;
+  if (!urdf_path) {
+    return guard([&] {
+      if (out) *out = nullptr;
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "urdf_path must not be NULL");
+    });
   }
-  return create_hand(xml, urdf_path, dir, opts, out);
+  return create_hand(urdf_path, nullptr, nullptr, opts, out);
 }
 
 graspd_status graspd_hand_create_from_urdf_string(const char* urdf_xml, const char* base_dir,
@@ -388,7 +422,7 @@ graspd_status graspd_hand_create_from_urdf_string(const char* urdf_xml, const ch
       fail(GRASPD_ERR_INVALID_ARGUMENT, "urdf_xml must not be NULL");
     });
   }
-  return create_hand(urdf_xml, "<urdf string>", base_dir ? base_dir : "", opts, out);
+  return create_hand(nullptr, urdf_xml, base_dir, opts, out);
 }
 
 void graspd_hand_destroy(graspd_hand* hand) { delete hand; }

@@ -76,7 +76,10 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
   double acc = 0;
   for (size_t i = 0; i < tris.size(); ++i) cdf[i] = (acc += tris[i].area / total);
   Rng rng(seed);
-  const int64_t m = std::min<int64_t>(std::max<int64_t>(8 * n, 1), 400000);
+  // Farthest-point selection costs n x m distance evaluations: up to 20,000 points it
+  // picks from 8 n candidates; beyond that the stratified samples are kept as they are.
+  constexpr int64_t kMaxSelected = 20000;
+  const int64_t m = n <= kMaxSelected ? 8 * n : n;
   std::vector<Vec3> cand_local(m), cand_normal(m);
   std::vector<int> cand_link(m);
   for (int64_t i = 0; i < m; ++i) {
@@ -107,7 +110,10 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
   std::vector<int64_t> chosen;
   chosen.reserve(k);
   int64_t cur = 0;
-  for (int64_t s = 0; s < k; ++s) {
+  if (m == k) {  // nothing to select from
+    for (int64_t i = 0; i < m; ++i) chosen.push_back(i);
+  }
+  for (int64_t s = 0; s < k && m > k; ++s) {
     chosen.push_back(cur);
     int64_t best = 0;
     double bestd = -1;
@@ -252,7 +258,9 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
   for (size_t j = 0; j < urdf.joints.size(); ++j) {
     const UrdfJoint& J = urdf.joints[j];
     if (J.type == UrdfJoint::Fixed || !J.mimic_joint.empty()) continue;
-    if (new_index[link_index.at(J.child)] < 0) continue;
+    // Joints of the subtree only: the child is below base_link, and not base_link itself
+    // (the joint above base_link is replaced by the free base pose).
+    if (new_index[link_index.at(J.child)] <= 0) continue;
     dof_of_joint[j] = h->num_dofs();
     h->dof_names.push_back(J.name);
     h->dof_lower.push_back(J.lower);

@@ -78,8 +78,8 @@ TriMesh load_mesh(const std::string& path, const Vec3& scale) {
 
 TriMesh mesh_from_arrays(const double* vertices, int64_t nv, const int32_t* faces, int64_t nf) {
   if (nv < 0 || nf < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "negative vertex or face count");
-  if (nf > 0 && (!vertices || !faces))
-    fail(GRASPD_ERR_INVALID_ARGUMENT, "vertices and faces must not be NULL");
+  if (nv > 0 && !vertices) fail(GRASPD_ERR_INVALID_ARGUMENT, "vertices must not be NULL");
+  if (nf > 0 && !faces) fail(GRASPD_ERR_INVALID_ARGUMENT, "faces must not be NULL");
   TriMesh m;
   m.vertices.resize(nv);
   for (int64_t i = 0; i < nv; ++i) m.vertices[i] = Vec3(vertices[3 * i], vertices[3 * i + 1], vertices[3 * i + 2]);

@@ -27,6 +27,7 @@ double solid_angle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c) {
 
 MeshQuery::MeshQuery(TriMesh mesh) : mesh_(std::move(mesh)) {
   validate_mesh(mesh_, "mesh");
+  if (mesh_.faces.size() >= (size_t(1) << 31)) fail(GRASPD_ERR_INVALID_ARGUMENT, "mesh has too many faces");
   order_.resize(mesh_.faces.size());
   for (size_t i = 0; i < order_.size(); ++i) order_[i] = int(i);
   nodes_.reserve(2 * order_.size() / kLeafSize + 2);
@@ -90,7 +91,7 @@ MeshQuery::Closest MeshQuery::closest(const Vec3& p) const {
   stack[top++] = 0;
   while (top > 0) {
     const Node& n = nodes_[stack[--top]];
-    if (box_distance2(p, n.lo, n.hi) >= best2) continue;
+    if (box_distance2(p, n.lo, n.hi) > best2) continue;
     if (n.left < 0) {
       for (int i = n.begin; i < n.end; ++i) {
         const auto& f = mesh_.faces[order_[i]];
@@ -114,6 +115,10 @@ MeshQuery::Closest MeshQuery::closest(const Vec3& p) const {
       stack[top++] = n.left;
       stack[top++] = n.right;
     }
+  }
+  if (best.face < 0) {  // distances overflowed (|p| ~ 1e154): any face is as close
+    best.face = 0;
+    best.point = mesh_.vertices[mesh_.faces[0][0]];
   }
   best.dist = std::sqrt(best2);
   return best;
@@ -153,6 +158,7 @@ double MeshQuery::signed_distance(const Vec3& p, Closest* c) const {
 }
 
 Vec3 MeshQuery::face_normal(int f) const {
+  if (f < 0 || f >= int(mesh_.faces.size())) return Vec3::Zero();
   const auto& t = mesh_.faces[f];
   const Vec3 n = (mesh_.vertices[t[1]] - mesh_.vertices[t[0]]).cross(mesh_.vertices[t[2]] - mesh_.vertices[t[0]]);
   const double len = n.norm();

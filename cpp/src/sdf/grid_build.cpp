@@ -184,11 +184,21 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
     const int64_t nb = g.dims[b], nc = g.dims[c];
     const int64_t sb = b == 0 ? 1 : (b == 1 ? nx : nx * ny);
     const int64_t sc = c == 0 ? 1 : (c == 1 ? nx : nx * ny);
+    // Per-thread scratch, allocated before the region (no allocation may throw inside it).
+    std::vector<std::vector<int32_t>> scratch(4 * nt, std::vector<int32_t>(len));
+    std::vector<std::vector<int64_t>> vs(nt, std::vector<int64_t>(len));
+    std::vector<std::vector<double>> zs(nt, std::vector<double>(len + 1));
 #pragma omp parallel num_threads(nt)
     {
-      std::vector<int32_t> lf(len), lfe(len), of(len), ofe(len);
-      std::vector<int64_t> v;
-      std::vector<double> z;
+#ifdef _OPENMP
+      const int tid = omp_get_thread_num();
+#else
+      const int tid = 0;
+#endif
+      std::vector<int32_t>&lf = scratch[4 * tid], &lfe = scratch[4 * tid + 1], &of = scratch[4 * tid + 2],
+                             &ofe = scratch[4 * tid + 3];
+      std::vector<int64_t>& v = vs[tid];
+      std::vector<double>& z = zs[tid];
 #pragma omp for schedule(static)
       for (int64_t line = 0; line < nb * nc; ++line) {
         const int64_t start = (line % nb) * sb + (line / nb) * sc;
@@ -235,7 +245,8 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
     const int64_t sc = c == 0 ? 1 : (c == 1 ? nx : nx * ny);
     const int64_t nlines = nb * nc;
     std::vector<std::vector<Crossing>> local(nt);
-#pragma omp parallel num_threads(nt)
+    bool oom = false;
+#pragma omp parallel num_threads(nt) reduction(|| : oom)
     {
 #ifdef _OPENMP
       auto& out = local[omp_get_thread_num()];
@@ -265,10 +276,15 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
             double s;
             if (sum != 0) s = (e0 * P[0][axis] + e1 * P[1][axis] + e2 * P[2][axis]) / sum;
             else s = (P[0][axis] + P[1][axis] + P[2][axis]) / 3.0;
-            out.push_back(Crossing{jb + nb * jc, float(s)});
+            try {
+              out.push_back(Crossing{jb + nb * jc, float(s)});
+            } catch (...) {  // out of memory: reported after the region
+              oom = true;
+            }
           }
       }
     }
+    if (oom) throw std::bad_alloc();
     // Counting sort of the crossings by line.
     std::vector<int64_t> start(nlines + 1, 0);
     for (auto& l : local)

@@ -66,9 +66,11 @@ SdfGrid load_sdf(const std::string& path) {
   for (int k = 0; k < 3; ++k)
     if (g.dims[k] < 2 || g.dims[k] > 4096)
       fail(GRASPD_ERR_PARSE, "grid file '", path, "' has invalid dimensions");
-  if (!(g.h > 0) || !std::isfinite(g.h) || !g.origin.allFinite())
+  if (!(g.h > 1e-12) || !std::isfinite(g.h) || !std::isfinite(1.0 / g.h) || !g.origin.allFinite())
     fail(GRASPD_ERR_PARSE, "grid file '", path, "' has an invalid spacing or origin");
   const int64_t n = g.dims[0] * g.dims[1] * g.dims[2];
+  if (n > (int64_t(1) << 31) - 1)
+    fail(GRASPD_ERR_PARSE, "grid file '", path, "' has more than 2^31 nodes");
   g.values.resize(n);
   if (!f.read(reinterpret_cast<char*>(g.values.data()), std::streamsize(n * sizeof(float))))
     fail(GRASPD_ERR_PARSE, "grid file '", path, "' is truncated");

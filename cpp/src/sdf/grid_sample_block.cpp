@@ -53,9 +53,9 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
     for (int k = 0; k < 3; ++k) {
       const __m256d p = _mm256_loadu_pd(P[k] + i);
       const __m256d u = _mm256_mul_pd(_mm256_sub_pd(p, o[k]), inv_h);
-      // uc = u < 0 ? 0 : (u > umax ? umax : u)
+      // uc = !(u >= 0) ? 0 : (u > umax ? umax : u)   (a NaN clamps to 0, as in sdf_sample)
       __m256d uc = _mm256_blendv_pd(u, umax[k], _mm256_cmp_pd(u, umax[k], _CMP_GT_OQ));
-      uc = _mm256_blendv_pd(uc, zero, _mm256_cmp_pd(u, zero, _CMP_LT_OQ));
+      uc = _mm256_blendv_pd(uc, zero, _mm256_cmp_pd(u, zero, _CMP_NGE_UQ));
       inm[k] = _mm256_and_pd(_mm256_cmp_pd(u, zero, _CMP_GE_OQ), _mm256_cmp_pd(u, umax[k], _CMP_LE_OQ));
       const __m256d ek = _mm256_sub_pd(p, _mm256_add_pd(o[k], _mm256_mul_pd(uc, h)));
       e[k] = _mm256_blendv_pd(ek, zero, inm[k]);
@@ -118,7 +118,9 @@ bool sdf_sample_block_uses_avx2() {
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
                       double* gx, double* gy, double* gz) {
 #ifdef GRASPD_HAVE_AVX2_PATH
-  if (sdf_sample_block_uses_avx2()) {
+  // The lanes index nodes with 32-bit integers: grids of 2^31 nodes or more go scalar.
+  const int64_t last = g.dims[0] * g.dims[1] * g.dims[2] + g.dims[0] * g.dims[1] + g.dims[0] + 1;
+  if (sdf_sample_block_uses_avx2() && last < (int64_t(1) << 31)) {
     block_avx2(g, n, x, y, z, phi, gx, gy, gz);
     return;
   }
