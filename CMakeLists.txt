@@ -34,6 +34,7 @@ set(GRASPD_SOURCES
   cpp/src/common/parallel.cpp
   cpp/src/mesh/mesh.cpp
   cpp/src/mesh/mesh_query.cpp
+  cpp/src/mesh/mass_properties.cpp
   cpp/src/sdf/grid_build.cpp
   cpp/src/sdf/grid_io.cpp
   cpp/src/sdf/grid_sample_block.cpp
@@ -41,6 +42,7 @@ set(GRASPD_SOURCES
   cpp/src/kinematics/hand_model.cpp
   cpp/src/kinematics/fk.cpp
   cpp/src/contact/hand_contact.cpp
+  cpp/src/contact/grasp_metric.cpp
   cpp/src/capi/capi.cpp)
 
 # The engine, compiled once: linked into the shared library and into the tests

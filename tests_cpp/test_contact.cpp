@@ -3,8 +3,11 @@
 #include <cstdio>
 
 #include "check.hpp"
+#include "common/error.hpp"
 #include "common/rng.hpp"
+#include "contact/grasp_metric.hpp"
 #include "contact/hand_contact.hpp"
+#include "mesh/mass_properties.hpp"
 
 using namespace graspd;
 
@@ -211,6 +214,77 @@ TEST(adj_hand_self_collision) {
   // The rest pose (straight finger) does not collide.
   std::vector<double> rest = {0, 0, 0, 0, 0, 0, 1, 0, 0, 0};
   CHECK(hand_self_collision(*h, k_n, rest.data(), rest.data() + 7, w) == 0);
+}
+
+TEST(mass_properties_of_a_box) {
+  TriMesh box = make_box(Vec3(0.06, 0.04, 0.02));
+  const Mat3 R = rpy_to_matrix(0.3, -0.5, 1.2);
+  box.transform(Pose{R, Vec3(0.1, -0.2, 0.05)});
+  const MassProperties mp = mass_properties(box, 1000.0);
+  const double m = 1000.0 * 0.06 * 0.04 * 0.02;
+  CHECK_NEAR(mp.volume, 0.06 * 0.04 * 0.02, 1e-15);
+  CHECK_NEAR(mp.mass, m, 1e-12);
+  CHECK((mp.com - Vec3(0.1, -0.2, 0.05)).norm() < 1e-14);
+  Mat3 I0 = Mat3::Zero();  // box axes
+  I0(0, 0) = m / 12 * (0.04 * 0.04 + 0.02 * 0.02);
+  I0(1, 1) = m / 12 * (0.06 * 0.06 + 0.02 * 0.02);
+  I0(2, 2) = m / 12 * (0.06 * 0.06 + 0.04 * 0.04);
+  CHECK((mp.inertia - R * I0 * R.transpose()).norm() < 1e-12 * I0.norm() + 1e-15);
+  TriMesh inward = make_box(Vec3(0.1, 0.1, 0.1));
+  for (auto& f : inward.faces) std::swap(f[1], f[2]);
+  bool threw = false;
+  try {
+    mass_properties(inward, 1000.0);
+  } catch (const Error& e) {
+    threw = e.status() == GRASPD_ERR_INVALID_MESH;
+  }
+  CHECK(threw);
+}
+
+// adj_grasp_metric (through adj_hand_contact) against finite differences, alpha = 0.
+TEST(adj_grasp_metric) {
+  auto h = finger(400);
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0;
+  P.r = 0.004;
+  SimParams S;
+  const MassProperties mp = mass_properties(make_sphere(0.04, 3), 400.0);
+  S.mass = mp.mass;
+  S.com = mp.com;
+  S.inertia = mp.inertia;
+  S.gravity = Vec3(0, 0, -9.8);
+  S.initial = {0, 0, 0, 0, 0, 0, 0.01, 0.01, 0.01, 0, 0, 0, -0.01, -0.01, -0.01, 0.3, -0.2, 0.1};
+  const int nd = h->num_dofs();
+  Rng rng(51);
+  HandWork w;
+  double worst = 0;
+  int tried = 0;
+  for (int trial = 0; trial < 12 && tried < 5; ++trial) {
+    std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.052 + 0.004 * rng.uniform(),
+                             1.0 + 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.05};
+    for (int d = 0; d < nd; ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
+    std::vector<double> phi(h->num_points());
+    hand_contact(*h, g, P, x.data(), x.data() + 7, nullptr, nullptr, nullptr, phi.data(), w);
+    int inside = 0;
+    bool near_kink = false;
+    for (double p : phi) {
+      inside += p < 0;
+      near_kink |= std::abs(p) < 1e-6;
+    }
+    if (inside < 5 || near_kink) continue;
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      HandWork ww;
+      return grasp_metric(*h, g, P, S, v.data(), v.data() + 7, nullptr, ww);
+    };
+    std::vector<double> an(7 + nd, 0.0);
+    adj_grasp_metric(*h, g, P, S, x.data(), x.data() + 7, an.data(), an.data() + 7, 1.0, w);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
+  }
+  std::printf("    adj_grasp_metric: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-6);
 }
 
 TEST_MAIN("contact")

@@ -99,3 +99,36 @@ def test_contact_errors(allegro, mug):
         allegro.contact("mug", [0, 0, 0, 0, 0, 0, 1], allegro.neutral())
     with pytest.raises(graspd.GraspdError, match="twist"):
         allegro.contact(mug, [0, 0, 0, 0, 0, 0, 1], allegro.neutral(), twist=[0, 0, np.inf, 0, 0, 0])
+
+
+def test_mass_properties_and_grasp_metric_adj(allegro, mug):
+    import trimesh
+
+    box = graspd.Object.from_mesh(trimesh.creation.box(extents=[0.06, 0.06, 0.12]), resolution=48)
+    mp = box.mass_properties(500.0)
+    assert mp["mass"] == pytest.approx(500 * 0.06 * 0.06 * 0.12, rel=1e-12)
+    np.testing.assert_allclose(np.diag(mp["inertia"]), mp["mass"] / 12 * np.array([0.06**2 + 0.12**2] * 2 + [2 * 0.06**2]),
+                               rtol=1e-10)
+    inward = trimesh.creation.box(extents=[0.06, 0.06, 0.12])
+    inward.faces = inward.faces[:, ::-1]
+    flipped = graspd.Object.from_mesh(inward, resolution=32)  # the grid does not care about winding
+    with pytest.raises(graspd.GraspdError, match="no positive volume"):
+        flipped.mass_properties()
+    sim = graspd.SimParams.from_object(box, mass=0.1, gravity=(0, 0, -9.8))
+    assert sim.mass == pytest.approx(0.1)
+    params = graspd.ContactParams(alpha=0.0, r=0.004)
+    q = allegro.lower + 0.45 * (allegro.upper - allegro.lower)
+    base0 = np.array([0.0, 0.0, 0.2, 0.0, 1.0, 0.0, 0.0])
+    phi, _ = box.sdf(allegro.points_world(base0, q))
+    base0[2] -= phi.min() - params.r + 0.002
+    L, per = allegro.grasp_metric(box, base0, q, sim, params=params, per_sim=True)
+    assert per.shape == (3,) and L == pytest.approx(per.mean())
+    ab, aq = allegro.grasp_metric_adj(box, base0, q, sim, params=params)
+    fd = central_fd(lambda x: allegro.grasp_metric(box, x[:7], x[7:], sim, params=params), np.concatenate([base0, q]),
+                    1e-9)
+    assert rel_err(np.concatenate([ab, aq]), fd) < 1e-6
+    # Without contact the object keeps its initial speed (plus gravity over one step).
+    far = base0 + np.array([0, 0, 0.5, 0, 0, 0, 0])
+    L_far, per_far = allegro.grasp_metric(box, far, q, sim, per_sim=True)
+    v = np.array([0.01, 0.01, 0.01 - 9.8e-5])
+    assert per_far[1] == pytest.approx(np.linalg.norm(v), rel=1e-9)

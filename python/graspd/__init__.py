@@ -10,7 +10,7 @@ hand-written adjoints, loaded through a C ABI with ctypes.
 
 from . import assets
 from ._capi import GraspdError, lib as _lib, library_path
-from .contact import ContactParams, contact_forces, contact_forces_adj, wrench, wrench_adj
+from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
 from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
 from .grasps import Grasp, GraspFile, load_grasps, save_grasps
 from .hand import Hand
@@ -24,6 +24,8 @@ __all__ = [
     "Hand",
     "Object",
     "ContactParams",
+    "SimParams",
+    "PAPER_INITIAL_VELOCITIES",
     "contact_forces",
     "contact_forces_adj",
     "wrench",

@@ -115,6 +115,15 @@ class ContactParamsC(ctypes.Structure):
     _fields_ = [("k_n", c_double), ("k_f", c_double), ("mu", c_double), ("alpha", c_double), ("r", c_double)]
 
 
+class MassPropertiesC(ctypes.Structure):
+    _fields_ = [("volume", c_double), ("mass", c_double), ("com", c_double * 3), ("inertia", c_double * 9)]
+
+
+class SimParamsC(ctypes.Structure):
+    _fields_ = [("dt", c_double), ("mass", c_double), ("com", c_double * 3), ("inertia", c_double * 9),
+                ("gravity", c_double * 3), ("length", c_double)]
+
+
 _P = c_void_p  # opaque handles
 _SIGNATURES = {
     "graspd_last_error": (c_char_p, []),
@@ -178,6 +187,14 @@ _SIGNATURES = {
     "graspd_mesh_signed_distance": (c_int, [_P, D_IN, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
     "graspd_mesh_closest": (c_int, [_P, D_IN, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
     "graspd_mesh_winding_number": (c_int, [_P, D_IN, c_int64, D_OUT]),
+    "graspd_sdf_mass_properties": (c_int, [_P, c_double, POINTER(MassPropertiesC)]),
+    "graspd_sim_params_default": (None, [POINTER(SimParamsC)]),
+    "graspd_grasp_metric": (
+        c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
+                D_OUT_OPT]),
+    "graspd_grasp_metric_adj": (
+        c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
+                D_OUT_OPT, D_IN]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
 }
 

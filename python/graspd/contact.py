@@ -31,6 +31,50 @@ class ContactParams:
         return _capi.ContactParamsC(float(self.k_n), float(self.k_f), float(self.mu), float(self.alpha), float(self.r))
 
 
+#: The paper's initial object velocities (v_com [m/s], w [rad/s]) for the simulation metric.
+PAPER_INITIAL_VELOCITIES = np.array([[0, 0, 0, 0, 0, 0], [0.01, 0.01, 0.01, 0, 0, 0], [-0.01, -0.01, -0.01, 0, 0, 0]],
+                                    dtype=np.float64)
+
+
+@dataclass
+class SimParams:
+    """Object dynamics of the simulation metric: one semi-implicit Euler step of dt [s] for an
+    object of `mass` [kg], centre of mass `com` (3) [m] and `inertia` (3, 3) [kg m^2] about it,
+    under the contact forces and the external acceleration `gravity` (3) [m/s^2]. The final
+    speed is sqrt(|v|^2 + length^2 |w|^2) (`length` [m]). SimParams.from_object fills the
+    mass properties from the object's mesh."""
+
+    dt: float = 1e-5
+    mass: float = 0.1
+    com: tuple = (0.0, 0.0, 0.0)
+    inertia: tuple = ((1e-4, 0, 0), (0, 1e-4, 0), (0, 0, 1e-4))
+    gravity: tuple = (0.0, 0.0, 0.0)
+    length: float = 0.05
+
+    @classmethod
+    def from_object(cls, obj, density=None, mass=0.1, **kw):
+        """Mass properties of obj's mesh: at `density` [kg/m^3], or scaled to `mass` [kg]; the
+        speed length is the radius of gyration."""
+        mp = obj.mass_properties(1000.0 if density is None else density)
+        scale = 1.0 if density is not None else mass / mp["mass"]
+        m, inertia = mp["mass"] * scale, mp["inertia"] * scale
+        kw.setdefault("length", float(np.sqrt(np.trace(inertia) / (2 * m))))
+        return cls(mass=m, com=tuple(mp["com"]), inertia=tuple(map(tuple, inertia)), **kw)
+
+    def _c(self):
+        from ._capi import SimParamsC
+
+        c = SimParamsC()
+        c.dt, c.mass, c.length = float(self.dt), float(self.mass), float(self.length)
+        for i, v in enumerate(np.asarray(self.com, dtype=float)):
+            c.com[i] = v
+        for i, v in enumerate(np.asarray(self.inertia, dtype=float).ravel()):
+            c.inertia[i] = v
+        for i, v in enumerate(np.asarray(self.gravity, dtype=float)):
+            c.gravity[i] = v
+        return c
+
+
 def contact_forces(obj, points, velocities=None, params: ContactParams | None = None):
     """Force on the object from each hand point.
 

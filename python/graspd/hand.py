@@ -10,7 +10,7 @@ import numpy as np
 from ._arrays import as_array, batch
 from ._capi import GraspdError, HandOptions, JointInfo, call, encode, lib
 from .assets import default_package_dirs
-from .contact import ContactParams
+from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
 from .object import _check_object
 
 JOINT_TYPES = {0: "fixed", 1: "revolute", 2: "continuous", 3: "prismatic"}
@@ -264,6 +264,36 @@ class Hand:
         call(lib.graspd_hand_contact_adj, self._handle, obj._handle, params._c(), B, base, qq, tw, ab,
              aq if self.num_dofs else None, gf, gw, f)
         return (ab[0], aq[0], f[0]) if single else (ab, aq, f)
+
+    def grasp_metric(self, obj, base_pose, q, sim: SimParams, initial=PAPER_INITIAL_VELOCITIES,
+                     params: ContactParams | None = None, per_sim=False):
+        """The paper's simulation metric L_grasp (sec. 3.4): mean final object speed over the
+        simulations started from `initial` (M, 6) object velocities (v_com, w). Returns a float
+        (or (B,)), with per-simulation speeds (M,) or (B, M) if per_sim."""
+        _check_object(obj)
+        params = params or ContactParams()
+        base, qq, B, single = self._config(base_pose, q)
+        init = as_array(initial, (None, 6), "initial")
+        L = np.empty(B)
+        ps = np.empty((B, init.shape[0]))
+        call(lib.graspd_grasp_metric, self._handle, obj._handle, params._c(), sim._c(), init.shape[0], init, B, base,
+             qq, L, ps)
+        if single:
+            return (float(L[0]), ps[0]) if per_sim else float(L[0])
+        return (L, ps) if per_sim else L
+
+    def grasp_metric_adj(self, obj, base_pose, q, sim: SimParams, initial=PAPER_INITIAL_VELOCITIES,
+                         params: ContactParams | None = None, adj_L=1.0):
+        """Gradient of adj_L * L_grasp: (adj_base, adj_q) (leaky normal forces)."""
+        _check_object(obj)
+        params = params or ContactParams()
+        base, qq, B, single = self._config(base_pose, q)
+        init = as_array(initial, (None, 6), "initial")
+        aL = as_array(np.broadcast_to(np.asarray(adj_L, dtype=np.float64), (B,)), (B,), "adj_L")
+        ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
+        call(lib.graspd_grasp_metric_adj, self._handle, obj._handle, params._c(), sim._c(), init.shape[0], init, B,
+             base, qq, ab, aq if self.num_dofs else None, aL)
+        return (ab[0], aq[0]) if single else (ab, aq)
 
     def self_collision(self, base_pose, q, k_n=1e6):
         """Self-collision energy sum (k_n min(phi_b, 0))^2 / 2 over non-neighbour link pairs."""

@@ -113,6 +113,15 @@ class Object:
         call(lib.graspd_sdf_get_values, self._handle, out, n)
         return out.reshape(self.dims[2], self.dims[1], self.dims[0])
 
+    def mass_properties(self, density: float = 1000.0):
+        """{volume [m^3], mass [kg], com (3) [m], inertia (3, 3) [kg m^2] about com} of the mesh
+        at uniform density [kg/m^3]; the mesh must be closed and wound outward."""
+        from ._capi import MassPropertiesC
+
+        mp = MassPropertiesC()
+        call(lib.graspd_sdf_mass_properties, self._handle, float(density), ctypes.byref(mp))
+        return dict(volume=mp.volume, mass=mp.mass, com=np.array(mp.com), inertia=np.array(mp.inertia).reshape(3, 3))
+
     # ---- queries --------------------------------------------------------
     def sdf(self, points, r: float = 0.0):
         """Signed distance minus r and its gradient at points (n, 3) [m].

@@ -334,6 +334,51 @@ GRASPD_API graspd_status graspd_mesh_closest(const graspd_mesh* mesh, const doub
 GRASPD_API graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* points, int64_t n,
                                                     double* w);
 
+/* ======================================================================== */
+/* Object dynamics and the simulation metric (paper sec. 3.1 and 3.4)        */
+/* ======================================================================== */
+typedef struct graspd_mass_properties {
+  double volume;      /* [m^3] */
+  double mass;        /* [kg] */
+  double com[3];      /* [m] centre of mass, object frame */
+  double inertia[9];  /* [kg m^2] 3 x 3 row-major, about com, object axes */
+} graspd_mass_properties;
+
+/* Mass properties of the mesh an SDF was built from, at uniform density [kg/m^3]; the mesh
+ * must be closed and wound outward (GRASPD_ERR_INVALID_MESH otherwise). */
+GRASPD_API graspd_status graspd_sdf_mass_properties(const graspd_sdf* sdf, double density,
+                                                    graspd_mass_properties* out);
+
+typedef struct graspd_sim_params {
+  double dt;          /* [s] step of the single semi-implicit Euler step (1e-5) */
+  double mass;        /* [kg] (0.1) */
+  double com[3];      /* [m] (0) */
+  double inertia[9];  /* [kg m^2] about com, row-major (1e-4 I) */
+  double gravity[3];  /* [m/s^2] external acceleration (0) */
+  double length;      /* [m] speed norm sqrt(|v|^2 + length^2 |w|^2) (0.05) */
+} graspd_sim_params;
+
+GRASPD_API void graspd_sim_params_default(graspd_sim_params* p);
+
+/*
+ * L_grasp for B configurations: M simulations from initial object velocities
+ * initial (M x 6) = (v_com [m/s], w [rad/s]); each takes one semi-implicit Euler step of the
+ * object under the hand's contact forces (the hand static) and the external acceleration;
+ * L_grasp (B) = mean over the simulations of the final speed. per_sim (B x M) may be NULL.
+ */
+GRASPD_API graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf,
+                                             const graspd_contact_params* contact,
+                                             const graspd_sim_params* sim, int64_t M,
+                                             const double* initial, int64_t B, const double* base,
+                                             const double* q, double* L, double* per_sim);
+/* Adjoint: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given adj_L: (B). Leaky normal forces. */
+GRASPD_API graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const graspd_sdf* sdf,
+                                                 const graspd_contact_params* contact,
+                                                 const graspd_sim_params* sim, int64_t M,
+                                                 const double* initial, int64_t B, const double* base,
+                                                 const double* q, double* adj_base, double* adj_q,
+                                                 const double* adj_L);
+
 #ifdef __cplusplus
 }
 #endif

@@ -9,11 +9,15 @@
 #include <memory>
 #include <new>
 #include <sstream>
+
+#include <Eigen/Eigenvalues>
 #include <string>
 
 #include "common/error.hpp"
 #include "common/parallel.hpp"
+#include "contact/grasp_metric.hpp"
 #include "contact/hand_contact.hpp"
+#include "mesh/mass_properties.hpp"
 #include "graspd/graspd.h"
 #include "kinematics/urdf.hpp"
 #include "mesh/mesh_query.hpp"
@@ -928,6 +932,108 @@ graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* 
     const int nt = graspd::num_threads();
 #pragma omp parallel for num_threads(nt) schedule(dynamic, 256)
     for (int64_t i = 0; i < n; ++i) w[i] = Q.winding_number(graspd::load3(points + 3 * i));
+  });
+}
+
+/* ---- object dynamics and the simulation metric ----------------------------- */
+graspd_status graspd_sdf_mass_properties(const graspd_sdf* sdf, double density, graspd_mass_properties* out) {
+  return guard([&] {
+    need(sdf, "sdf");
+    need(out, "out");
+    if (sdf->mesh.faces.empty())
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "this grid was loaded from a file and has no mesh for mass properties");
+    const graspd::MassProperties mp = graspd::mass_properties(sdf->mesh, density);
+    graspd_mass_properties r{};
+    r.volume = mp.volume;
+    r.mass = mp.mass;
+    for (int i = 0; i < 3; ++i) {
+      r.com[i] = mp.com[i];
+      for (int j = 0; j < 3; ++j) r.inertia[3 * i + j] = mp.inertia(i, j);
+    }
+    *out = r;
+  });
+}
+
+void graspd_sim_params_default(graspd_sim_params* p) {
+  if (!p) return;
+  *p = graspd_sim_params{};
+  p->dt = 1e-5;
+  p->mass = 0.1;
+  for (int i = 0; i < 3; ++i) p->inertia[4 * i] = 1e-4;
+  p->length = 0.05;
+}
+
+namespace {
+graspd::SimParams to_sim(const graspd_sim_params* p, int64_t M, const double* initial) {
+  need(p, "sim params");
+  const double* all[] = {&p->dt, &p->mass, p->com, p->inertia, p->gravity, &p->length};
+  const int sizes[] = {1, 1, 3, 9, 3, 1};
+  for (int k = 0; k < 6; ++k) need_finite(all[k], sizes[k], "sim params");
+  if (!(p->dt > 0) || !(p->mass > 0) || !(p->length >= 0))
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: dt and mass must be positive, length >= 0");
+  graspd::SimParams S;
+  S.dt = p->dt;
+  S.mass = p->mass;
+  S.com = graspd::load3(p->com);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) S.inertia(i, j) = p->inertia[3 * i + j];
+  if ((S.inertia - S.inertia.transpose()).norm() > 1e-9 * S.inertia.norm() ||
+      Eigen::SelfAdjointEigenSolver<graspd::Mat3>(S.inertia).eigenvalues().minCoeff() <= 0)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: inertia must be symmetric positive definite");
+  S.gravity = graspd::load3(p->gravity);
+  S.length = p->length;
+  need_count(M, "M");
+  if (M > 0) {
+    need(initial, "initial");
+    need_finite(initial, 6 * M, "initial");
+  }
+  S.initial.assign(initial, initial + 6 * M);
+  return S;
+}
+}  // namespace
+
+graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_contact_params* contact,
+                                  const graspd_sim_params* sim, int64_t M, const double* initial, int64_t B,
+                                  const double* base, const double* q, double* L, double* per_sim) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    const graspd::SdfGrid& g = grid_of(sdf);
+    const graspd::ContactParams P = graspd::to_params(contact);
+    const graspd::SimParams S = to_sim(sim, M, initial);
+    need_count(B, "B");
+    if (B == 0) return;
+    check_base(base, B);
+    check_q(h, q, B);
+    need(L, "L");
+    const int nd = h.num_dofs();
+    batch(B, h, [&](int64_t b, graspd::HandWork& w) {
+      L[b] = graspd::grasp_metric(h, g, P, S, base + 7 * b, q ? q + nd * b : nullptr, per_sim ? per_sim + M * b : nullptr, w);
+    });
+  });
+}
+
+graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const graspd_sdf* sdf,
+                                      const graspd_contact_params* contact, const graspd_sim_params* sim, int64_t M,
+                                      const double* initial, int64_t B, const double* base, const double* q,
+                                      double* adj_base, double* adj_q, const double* adj_L) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    const graspd::SdfGrid& g = grid_of(sdf);
+    const graspd::ContactParams P = graspd::to_params(contact);
+    const graspd::SimParams S = to_sim(sim, M, initial);
+    need_count(B, "B");
+    if (B == 0) return;
+    check_base(base, B);
+    check_q(h, q, B);
+    need(adj_base, "adj_base");
+    if (h.num_dofs() > 0) need(adj_q, "adj_q");
+    need(adj_L, "adj_L");
+    need_finite(adj_L, B, "adj_L");
+    const int nd = h.num_dofs();
+    batch(B, h, [&](int64_t b, graspd::HandWork& w) {
+      graspd::adj_grasp_metric(h, g, P, S, base + 7 * b, q ? q + nd * b : nullptr, adj_base + 7 * b,
+                               adj_q ? adj_q + nd * b : nullptr, adj_L[b], w);
+    });
   });
 }
 
