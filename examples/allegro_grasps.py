@@ -100,7 +100,7 @@ def main():
     print(f"wrote {path}")
     from graspd._cli import eval_main
 
-    return eval_main([path, "-o", args.out, "-j", str(args.workers)])
+    return eval_main([path, "-o", args.out, "-j", str(args.workers), "--render", "1"])
 
 
 if __name__ == "__main__":

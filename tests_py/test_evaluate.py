@@ -182,9 +182,12 @@ def test_grasp_file_cli_and_pool(tmp_path):
         assert a["ca_cm2"] == b["ca_cm2"] and a["epsilon"] == b["epsilon"]
     assert one[0]["epsilon"] > 0 and one[1]["ca_cm2"] == 0
     out = tmp_path / "out"
-    res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(path), "--top-k", "1", "-o", str(out), "-q"],
-                         capture_output=True, text=True)
+    res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(path), "--top-k", "1", "-o", str(out), "-q",
+                          "--render", "1", "--export", "obj"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
+    png = (out / "grasp_box_squeeze.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 1000
+    assert (out / "hand_box_squeeze.obj").stat().st_size > 0
     assert "| box | 1 |" in res.stdout and "overall" in res.stdout
     csv = (out / "results.csv").read_text().splitlines()
     assert csv[0].startswith("object,grasps,CA [cm^2],IV [cm^3],CA/IV [cm^-1],epsilon,Vol,SD [cm],hold rate")
@@ -222,3 +225,11 @@ def test_objects_the_grid_refuses_are_evaluated_exactly():
     hand = box_hand([("plate", (0.02, 0.02, 0.004), (0, 0, 0))])
     r = graspd.evaluate(grasp_at([0.0003, 0.0004, 0.0021]), hand, sheet, metrics=("ca", "iv"))
     assert 3.5 <= r["ca_cm2"] <= 5.5 and r["iv_cm3"] < 0.05
+
+
+def test_render_shows_the_object():
+    box = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    img = graspd.render_meshes([(box.vertices, box.faces, (1.0, 0.0, 0.0, 1.0))], None, size=(64, 48))
+    assert img.shape == (48, 64, 3)
+    red = (img[..., 0] > 120) & (img[..., 1] < 60) & (img[..., 2] < 60)
+    assert 100 < red.sum() < 64 * 48  # the box fills part of the frame

@@ -16,6 +16,7 @@ from .grasps import Grasp, GraspFile, load_grasps, save_grasps
 from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
+from .render import render_grasp, render_meshes
 
 __version__ = _lib.graspd_version_string().decode()
 
@@ -41,6 +42,8 @@ __all__ = [
     "load_grasps",
     "save_grasps",
     "ExactMesh",
+    "render_grasp",
+    "render_meshes",
     "set_num_threads",
     "get_num_threads",
     "assets",

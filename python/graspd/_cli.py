@@ -27,6 +27,10 @@ def eval_main(argv) -> int:
                     help="comma-separated subset of ca,iv,iv_exact,epsilon,sd,hold")
     ap.add_argument("--voxel-size", type=float, default=None, help="voxel size of CA and IV [m] (1e-3)")
     ap.add_argument("--mu", type=float, default=None, help="friction coefficient of the wrench space (0.8)")
+    ap.add_argument("--render", type=int, default=0, metavar="N",
+                    help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
+    ap.add_argument("--export", default=None, metavar="EXT",
+                    help="also write each evaluated grasp's posed hand mesh to DIR as hand_<id>.EXT (obj, ply, glb, stl)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     args = ap.parse_args(argv)
 
@@ -70,7 +74,43 @@ def eval_main(argv) -> int:
     (out / "grasps.csv").write_text("\n".join(lines) + "\n")
     (out / "records.json").write_text(json.dumps(records, indent=1, default=float) + "\n")
     print(f"wrote {out}/results.md, results.csv, grasps.csv, records.json")
+    if args.render or args.export:
+        try:
+            _pictures_and_meshes(args, records, out)
+        except graspd.GraspdError as e:
+            print(f"graspd_cli eval: {e}", file=sys.stderr)
+            return 1
     return 0
+
+
+def _pictures_and_meshes(args, records, out):
+    """Render the best grasps and export posed hand meshes, per grasp file."""
+    import graspd
+    from graspd.evaluate import _hand_kwargs
+    from graspd.render import render_grasp
+
+    wanted = {(r["object"], r["id"]) for r in records}
+    ranked = sorted(records, key=lambda r: r.get("sd_cm", 0.0))
+    best = {(r["object"], r["id"]) for r in ranked[:args.render]}
+    for f in args.files:
+        gf = graspd.load_grasps(f)
+        hand = graspd.Hand.from_urdf(**_hand_kwargs(gf.hand))
+        for g in gf.grasps:
+            obj = g.object or gf.object
+            key = (obj["name"], g.id)
+            if key not in wanted:
+                continue
+            safe = "".join(c if c.isalnum() or c in "-_+." else "_" for c in f"{obj['name']}_{g.id}")
+            if args.export:
+                q = hand.q_from_dict(g.joint_positions)
+                path = out / f"hand_{safe}.{args.export}"
+                hand.mesh(g.base_pose(), q).export(path)
+                print(f"wrote {path}")
+            if key in best:
+                mesh = graspd.ExactMesh.from_file(obj["mesh"], obj["scale"])
+                path = out / f"grasp_{safe}.png"
+                render_grasp(hand, mesh, g, str(path))
+                print(f"wrote {path}")
 
 
 def main(argv=None):
