@@ -131,6 +131,21 @@ static std::unique_ptr<HandModel> finger(int64_t n) {
   return build_hand(parse_urdf(kFinger, "finger.urdf"), "", o);
 }
 
+// Whether a configuration is a good finite-difference point: at least 5 points touch
+// and none sits within 1e-6 m of the kink of min(d, 0).
+static bool touches_away_from_kink(const HandModel& h, const SdfGrid& g, const ContactParams& P,
+                                   const std::vector<double>& x, const double* twist) {
+  std::vector<double> phi(h.num_points());
+  HandWork w;
+  hand_contact(h, g, P, x.data(), x.data() + 7, twist, nullptr, nullptr, phi.data(), w);
+  int inside = 0;
+  for (double p : phi) {
+    inside += p < 0;
+    if (std::abs(p) < 1e-6) return false;
+  }
+  return inside >= 5;
+}
+
 // Composition points -> forces -> wrench through FK: L = w_f . forces + w_w . wrench.
 TEST(adj_hand_contact) {
   auto h = finger(400);
@@ -151,17 +166,10 @@ TEST(adj_hand_contact) {
     x[6] = 0.05;
     for (int d = 0; d < nd; ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
     const double twist[6] = {0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5), -0.01, 0.1, -0.2, 0.05};
-    std::vector<double> wf(3 * np), ww(6), phi(np);
+    std::vector<double> wf(3 * np), ww(6);
     for (auto& v : wf) v = 2 * rng.uniform() - 1;
     for (auto& v : ww) v = 2 * rng.uniform() - 1;
-    hand_contact(*h, g, P, x.data(), x.data() + 7, twist, nullptr, nullptr, phi.data(), w);
-    int inside = 0;
-    bool near_kink = false;
-    for (double p : phi) {
-      inside += p < 0;
-      near_kink |= std::abs(p) < 1e-6;
-    }
-    if (inside < 5 || near_kink) continue;
+    if (!touches_away_from_kink(*h, g, P, x, twist)) continue;
     ++tried;
     auto L = [&](const std::vector<double>& v) {
       std::vector<double> f(3 * np), wr(6);
@@ -264,15 +272,7 @@ TEST(adj_grasp_metric) {
     std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.052 + 0.004 * rng.uniform(),
                              1.0 + 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.05};
     for (int d = 0; d < nd; ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
-    std::vector<double> phi(h->num_points());
-    hand_contact(*h, g, P, x.data(), x.data() + 7, nullptr, nullptr, nullptr, phi.data(), w);
-    int inside = 0;
-    bool near_kink = false;
-    for (double p : phi) {
-      inside += p < 0;
-      near_kink |= std::abs(p) < 1e-6;
-    }
-    if (inside < 5 || near_kink) continue;
+    if (!touches_away_from_kink(*h, g, P, x, nullptr)) continue;
     ++tried;
     auto L = [&](const std::vector<double>& v) {
       HandWork ww;

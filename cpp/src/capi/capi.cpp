@@ -217,6 +217,29 @@ void batch(int64_t B, const graspd::HandModel& h, Fn fn) {
   errors.rethrow();
 }
 
+// Validated inputs shared by the calls that evaluate a hand against an object for B
+// configurations; `adj` also requires the adjoint outputs.
+struct HandObjectCall {
+  const graspd::HandModel& h;
+  const graspd::SdfGrid& g;
+  int64_t B;
+};
+HandObjectCall hand_object_call(const graspd_hand* hand, const graspd_sdf* sdf, int64_t B, const double* base,
+                                const double* q, bool adj, const double* adj_base, const double* adj_q) {
+  const graspd::HandModel& h = model_of(hand);
+  const graspd::SdfGrid& g = grid_of(sdf);
+  need_count(B, "B");
+  if (B > 0) {
+    check_base(base, B);
+    check_q(h, q, B);
+    if (adj) {
+      need(adj_base, "adj_base");
+      if (h.num_dofs() > 0) need(adj_q, "adj_q");
+    }
+  }
+  return HandObjectCall{h, g, B};
+}
+
 }  // namespace
 
 graspd::ContactParams graspd::to_params(const graspd_contact_params* p) {
@@ -747,13 +770,11 @@ graspd_status graspd_hand_contact(const graspd_hand* hand, const graspd_sdf* sdf
                                   int64_t B, const double* base, const double* q, const double* twist, double* forces,
                                   double* wrench, double* phi) {
   return guard([&] {
-    const graspd::HandModel& h = model_of(hand);
-    const graspd::SdfGrid& g = grid_of(sdf);
+    const HandObjectCall call = hand_object_call(hand, sdf, B, base, q, false, nullptr, nullptr);
+    const graspd::HandModel& h = call.h;
+    const graspd::SdfGrid& g = call.g;
     const graspd::ContactParams P = graspd::to_params(params);
-    need_count(B, "B");
-    if (B == 0) return;
-    check_base(base, B);
-    check_q(h, q, B);
+    if (call.B == 0) return;
     if (twist) need_finite(twist, 6 * B, "twist");
     const int np = h.num_points(), nd = h.num_dofs();
     batch(B, h, [&](int64_t b, graspd::HandWork& w) {
@@ -769,15 +790,11 @@ graspd_status graspd_hand_contact_adj(const graspd_hand* hand, const graspd_sdf*
                                       const double* q, const double* twist, double* adj_base, double* adj_q,
                                       const double* adj_forces, const double* adj_wrench, double* forces_out) {
   return guard([&] {
-    const graspd::HandModel& h = model_of(hand);
-    const graspd::SdfGrid& g = grid_of(sdf);
+    const HandObjectCall call = hand_object_call(hand, sdf, B, base, q, true, adj_base, adj_q);
+    const graspd::HandModel& h = call.h;
+    const graspd::SdfGrid& g = call.g;
     const graspd::ContactParams P = graspd::to_params(params);
-    need_count(B, "B");
-    if (B == 0) return;
-    check_base(base, B);
-    check_q(h, q, B);
-    need(adj_base, "adj_base");
-    if (h.num_dofs() > 0) need(adj_q, "adj_q");
+    if (call.B == 0) return;
     if (twist) need_finite(twist, 6 * B, "twist");
     const int np = h.num_points(), nd = h.num_dofs();
     batch(B, h, [&](int64_t b, graspd::HandWork& w) {
@@ -996,14 +1013,12 @@ graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf
                                   const graspd_sim_params* sim, int64_t M, const double* initial, int64_t B,
                                   const double* base, const double* q, double* L, double* per_sim) {
   return guard([&] {
-    const graspd::HandModel& h = model_of(hand);
-    const graspd::SdfGrid& g = grid_of(sdf);
+    const HandObjectCall call = hand_object_call(hand, sdf, B, base, q, false, nullptr, nullptr);
+    const graspd::HandModel& h = call.h;
+    const graspd::SdfGrid& g = call.g;
     const graspd::ContactParams P = graspd::to_params(contact);
     const graspd::SimParams S = to_sim(sim, M, initial);
-    need_count(B, "B");
-    if (B == 0) return;
-    check_base(base, B);
-    check_q(h, q, B);
+    if (call.B == 0) return;
     need(L, "L");
     const int nd = h.num_dofs();
     batch(B, h, [&](int64_t b, graspd::HandWork& w) {
@@ -1017,16 +1032,12 @@ graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const graspd_sdf*
                                       const double* initial, int64_t B, const double* base, const double* q,
                                       double* adj_base, double* adj_q, const double* adj_L) {
   return guard([&] {
-    const graspd::HandModel& h = model_of(hand);
-    const graspd::SdfGrid& g = grid_of(sdf);
+    const HandObjectCall call = hand_object_call(hand, sdf, B, base, q, true, adj_base, adj_q);
+    const graspd::HandModel& h = call.h;
+    const graspd::SdfGrid& g = call.g;
     const graspd::ContactParams P = graspd::to_params(contact);
     const graspd::SimParams S = to_sim(sim, M, initial);
-    need_count(B, "B");
-    if (B == 0) return;
-    check_base(base, B);
-    check_q(h, q, B);
-    need(adj_base, "adj_base");
-    if (h.num_dofs() > 0) need(adj_q, "adj_q");
+    if (call.B == 0) return;
     need(adj_L, "adj_L");
     need_finite(adj_L, B, "adj_L");
     const int nd = h.num_dofs();
