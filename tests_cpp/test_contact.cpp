@@ -1,5 +1,6 @@
 // Contact forces (adj_contact_force), the fused hand pipeline (adj_hand_contact)
 // and self-collision (adj_hand_self_collision) against central finite differences.
+#include <algorithm>
 #include <cstdio>
 
 #include "check.hpp"
@@ -188,6 +189,53 @@ TEST(adj_hand_contact) {
   std::printf("    adj_hand_contact: %d configurations, max relative error %.3g\n", tried, worst);
   CHECK(tried >= 4);
   CHECK(worst < 1e-6);
+}
+
+// The blocked pipeline's short path for points that do not touch gives exactly what the
+// per-point adjoint (adj_contact_force, leak included) gives, accumulated through FK.
+TEST(adj_hand_contact_matches_per_point_adjoints) {
+  auto h = finger(400);
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0.3;
+  P.r = 0.004;
+  Rng rng(61);
+  HandWork w;
+  double worst = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> x = {0.002, -0.001, 0.055 + 0.003 * rng.uniform(), 1.0, 0.05, -0.03, 0.05};
+    for (int d = 0; d < h->num_dofs(); ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
+    const double twist[6] = {0.01, -0.02, -0.01, 0.1, -0.2, 0.05};
+    std::vector<double> wf(3 * h->num_points());
+    for (auto& v : wf) v = 2 * rng.uniform() - 1;
+    std::vector<double> phi(h->num_points());
+    hand_contact(*h, g, P, x.data(), x.data() + 7, twist, nullptr, nullptr, phi.data(), w);
+    const int touching = int(std::count_if(phi.begin(), phi.end(), [](double p) { return p < 0; }));
+    CHECK(touching > 0 && touching < h->num_points());  // both paths are exercised
+    std::vector<double> fast(7 + h->num_dofs(), 0.0), ref(7 + h->num_dofs(), 0.0);
+    adj_hand_contact(*h, g, P, x.data(), x.data() + 7, twist, fast.data(), fast.data() + 7, wf.data(), nullptr, nullptr, w);
+    std::vector<Pose> poses(h->num_links());
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    std::vector<Vec3> F(h->num_links(), Vec3::Zero()), M(h->num_links(), Vec3::Zero());
+    const Vec3 v0(twist[0], twist[1], twist[2]), om(twist[3], twist[4], twist[5]);
+    for (int i = 0; i < h->num_points(); ++i) {
+      const int l = h->point_link[i];
+      const Vec3 p = poses[l].apply(h->point_local[i]);
+      Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
+      adj_contact_force(g, P, p, v0 + om.cross(p), gx, &gv, load3(wf.data() + 3 * i));
+      gx += gv.cross(om);
+      accumulate_point_adjoint(p, gx, F[l], M[l]);
+    }
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), ref.data(), ref.data() + 7);
+    double scale = 1e-12, diff = 0;
+    for (size_t k = 0; k < ref.size(); ++k) {
+      scale = std::max(scale, std::abs(ref[k]));
+      diff = std::max(diff, std::abs(ref[k] - fast[k]));
+    }
+    worst = std::max(worst, diff / scale);
+  }
+  std::printf("    blocked vs per-point adjoint (leaky): max relative difference %.2e\n", worst);
+  CHECK(worst < 1e-12);
 }
 
 TEST(adj_hand_self_collision) {
