@@ -43,6 +43,7 @@ set(GRASPD_SOURCES
   cpp/src/kinematics/fk.cpp
   cpp/src/contact/hand_contact.cpp
   cpp/src/contact/grasp_metric.cpp
+  cpp/src/contact/leak_block.cpp
   cpp/src/capi/capi.cpp)
 
 # The engine, compiled once: linked into the shared library and into the tests

@@ -1,5 +1,6 @@
 #include "contact/hand_contact.hpp"
 
+#include "contact/leak_block.hpp"
 #include "sdf/grid_sample_block.hpp"
 
 #include <algorithm>
@@ -86,28 +87,24 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
     Vec3 Fl = Vec3::Zero(), Ml = Vec3::Zero();
     for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
       fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
+      // Points that do not touch: no force, the leaked gradient only (many at once).
+      accumulate_leak_block(b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, P.r, leak,
+                            adj_forces ? adj_forces + 3 * i0 : nullptr, aF, aT, Fl, Ml);
       for (int j = 0; j < b.n; ++j) {
         const int i = i0 + j;
+        if (b.phi[j] - P.r >= 0) {
+          if (forces_out) store3(forces_out + 3 * i, Vec3::Zero());
+          continue;
+        }
+        // Touching: the full force and its adjoint.
         const Vec3 x = b.point(j);
         Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
         gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
-        Vec3 gx;
-        if (b.phi[j] - P.r >= 0) {
-          // Not touching: f = 0; only the leaked normal-force gradient
-          // alpha k_n (gf . n) grad phi (as in contact_force_adj).
-          if (forces_out) store3(forces_out + 3 * i, Vec3::Zero());
-          const Vec3 gr = b.grad(j);
-          const double ng = gr.norm();
-          if (leak == 0 || !(ng > 1e-12)) continue;
-          gx = (leak * gf.dot(gr * (1.0 / ng))) * gr;
-        } else {
-          gx = Vec3::Zero();
-          Vec3 gv = Vec3::Zero();
-          const Vec3 f = contact_force_adj(g, P, x, v0 + om.cross(x), gx, &gv, gf);
-          if (forces_out) store3(forces_out + 3 * i, f);
-          gx += f.cross(aT);
-          gx += gv.cross(om);  // v = v0 + w x x
-        }
+        Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
+        const Vec3 f = contact_force_adj(g, P, x, v0 + om.cross(x), gx, &gv, gf);
+        if (forces_out) store3(forces_out + 3 * i, f);
+        gx += f.cross(aT);
+        gx += gv.cross(om);  // v = v0 + w x x
         Fl += gx;
         Ml += x.cross(gx);
       }
