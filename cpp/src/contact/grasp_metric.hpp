@@ -22,7 +22,7 @@ struct SimParams {
 // L_grasp for one configuration; per_sim (M) may be null.
 double grasp_metric(const HandModel& h, const SdfGrid& g, const ContactParams& P, const SimParams& S,
                     const double* base, const double* q, double* per_sim, HandWork& w);
-// adj_base (7) +=, adj_q (nd) += adj_L * dL_grasp/d(base, q) (leaky normal forces).
+// adj_base: (7) +=, adj_q: (nd) += adj_L * dL_grasp/d(base, q) (leaky normal forces).
 void adj_grasp_metric(const HandModel& h, const SdfGrid& g, const ContactParams& P, const SimParams& S,
                       const double* base, const double* q, double* adj_base, double* adj_q, double adj_L,
                       HandWork& w);
