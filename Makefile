@@ -5,7 +5,7 @@ PYTHON      ?= python3
 VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
-DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev
+DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev python3-venv
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
