@@ -12,16 +12,12 @@ struct ContactParams {
 };
 ContactParams to_params(const graspd_contact_params* p);  // validates
 
-// Force on the object from a hand point at x [m] with object-relative velocity v.
-// Returns f; writes d = phi(x) - r.
-inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
-                          double* d_out) {
-  const SdfSample s = sdf_sample<false>(g, x);
-  const double d = s.phi - P.r;
-  if (d_out) *d_out = d;
-  const double ng = s.grad.norm();
+// Force on the object from a hand point with object-relative velocity v, given the SDF
+// sample there: d = phi - r and grad phi.
+inline Vec3 contact_force_at(const ContactParams& P, double d, const Vec3& grad, const Vec3& v) {
+  const double ng = grad.norm();
   if (d >= 0 || !(ng > 1e-12)) return Vec3::Zero();  // no normal force, so no friction
-  const Vec3 n = s.grad * (1.0 / ng);
+  const Vec3 n = grad * (1.0 / ng);
   const Vec3 fn = P.k_n * d * n;
   const Vec3 vt = v - v.dot(n) * n;
   const double st = vt.norm();
@@ -30,6 +26,16 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
   if (P.k_f * st <= cap) ft = -P.k_f * vt;
   else ft = -cap * Vec3(vt / st);  // same rounding as contact_force_adj
   return fn + ft;
+}
+
+// Force on the object from a hand point at x [m] with object-relative velocity v.
+// Returns f; writes d = phi(x) - r.
+inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                          double* d_out) {
+  const SdfSample s = sdf_sample<false>(g, x);
+  const double d = s.phi - P.r;
+  if (d_out) *d_out = d;
+  return contact_force_at(P, d, s.grad, v);
 }
 
 // Forward and adjoint in one pass (one SDF evaluation): returns f as contact_force

@@ -57,7 +57,7 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
           continue;
         }
         const Vec3 x = b.point(j);
-        const Vec3 f = contact_force(g, P, x, v0 + om.cross(x), nullptr);
+        const Vec3 f = contact_force_at(P, d, b.grad(j), v0 + om.cross(x));  // the block's sample
         if (forces) store3(forces + 3 * i, f);
         fsum += f;
         tsum += x.cross(f);
