@@ -157,11 +157,20 @@ TEST(sample_block_matches_scalar) {
     y[i] = (2 * rng.uniform() - 1) * s;
     z[i] = (2 * rng.uniform() - 1) * s;
   }
-  sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data());
+  std::vector<double> txy(n), txz(n), tyz(n), ex(n), ey(n), ez(n), dist(n);
+  std::vector<unsigned char> in(n);
+  SdfBlockHessian H;
+  H.txy = txy.data(), H.txz = txz.data(), H.tyz = tyz.data(), H.ex = ex.data(), H.ey = ey.data(), H.ez = ez.data();
+  H.dist = dist.data(), H.in = in.data();
+  sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data(), &H);
   int mismatches = 0;
   for (int i = 0; i < n; ++i) {
-    const SdfSample s = sdf_sample<false>(g, Vec3(x[i], y[i], z[i]));
+    const SdfSample s = sdf_sample<true>(g, Vec3(x[i], y[i], z[i]));
+    const SdfSample b = H.sample(i, phi[i], Vec3(gx[i], gy[i], gz[i]));
     mismatches += !(s.phi == phi[i] && s.grad.x() == gx[i] && s.grad.y() == gy[i] && s.grad.z() == gz[i]);
+    mismatches += !(s.txy == b.txy && s.txz == b.txz && s.tyz == b.tyz && s.e == b.e && s.dist == b.dist &&
+                    s.in[0] == b.in[0] && s.in[1] == b.in[1] && s.in[2] == b.in[2]);
+    mismatches += !(sdf_hessian(s) == sdf_hessian(b));
   }
   std::printf("    sample block (%s): %d of %d differ from scalar\n", sdf_sample_block_uses_avx2() ? "AVX2" : "scalar",
               mismatches, n);

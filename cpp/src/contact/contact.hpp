@@ -38,12 +38,11 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
   return contact_force_at(P, d, s.grad, v);
 }
 
-// Forward and adjoint in one pass (one SDF evaluation): returns f as contact_force
+// Forward and adjoint in one pass, from one SDF sample s (with its Hessian fields): returns f as contact_force
 // does and accumulates adj_x, adj_v: (may be null) += given adj_f. The normal-force
 // path uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
-inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
-                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
-  const SdfSample s = sdf_sample(g, x);
+inline Vec3 contact_force_adj_at(const SdfSample& s, const ContactParams& P, const Vec3& v, Vec3& adj_x,
+                                 Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
   const Vec3& gr = s.grad;
   const double d = s.phi - P.r;
   if (d_out) *d_out = d;
@@ -85,6 +84,12 @@ inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Ve
   const Vec3 ggr = (gn - n * n.dot(gn)) * inv_ng;
   adj_x += gm * gr + sdf_hessian(s) * ggr;
   return fn + ft;
+}
+
+// The same, sampling the grid at x (with the Hessian).
+inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
+                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
+  return contact_force_adj_at(sdf_sample(g, x), P, v, adj_x, adj_v, adj_f, d_out);
 }
 
 // Adjoint of contact_force alone.

@@ -18,12 +18,21 @@ constexpr int kBlock = 64;
 struct Block {
   double x[kBlock], y[kBlock], z[kBlock];         // positions [m], structure of arrays
   double phi[kBlock], gx[kBlock], gy[kBlock], gz[kBlock];
+  // Second-derivative fields, for the adjoint of the points that touch.
+  double txy[kBlock], txz[kBlock], tyz[kBlock], ex[kBlock], ey[kBlock], ez[kBlock], dist[kBlock];
+  unsigned char in[kBlock];
   int n = 0;
   Vec3 point(int j) const { return Vec3(x[j], y[j], z[j]); }
   Vec3 grad(int j) const { return Vec3(gx[j], gy[j], gz[j]); }
+  SdfBlockHessian hessian() {
+    SdfBlockHessian H;
+    H.txy = txy, H.txz = txz, H.tyz = tyz, H.ex = ex, H.ey = ey, H.ez = ez, H.dist = dist, H.in = in;
+    return H;
+  }
 };
 
-void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, Block& b) {
+void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, Block& b,
+                bool with_hessian) {
   b.n = end - begin;
   for (int j = 0; j < b.n; ++j) {
     const Vec3 p = T.apply(h.point_local[begin + j]);
@@ -31,7 +40,8 @@ void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, 
     b.y[j] = p.y();
     b.z[j] = p.z();
   }
-  sdf_sample_block(g, b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz);
+  const SdfBlockHessian H = b.hessian();
+  sdf_sample_block(g, b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, with_hessian ? &H : nullptr);
 }
 }  // namespace
 
@@ -47,7 +57,7 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
   for (int l = 0; l < h.num_links(); ++l) {
     const Pose& T = w.poses[l];
     for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
-      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
+      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b, false);
       for (int j = 0; j < b.n; ++j) {
         const int i = i0 + j;
         const double d = b.phi[j] - P.r;
@@ -86,7 +96,8 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
     const Pose& T = w.poses[l];
     Vec3 Fl = Vec3::Zero(), Ml = Vec3::Zero();
     for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
-      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b);
+      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b, true);
+      const SdfBlockHessian H = b.hessian();
       // Points that do not touch: no force, the leaked gradient only (many at once).
       accumulate_leak_block(b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, P.r, leak,
                             adj_forces ? adj_forces + 3 * i0 : nullptr, aF, aT, Fl, Ml);
@@ -101,7 +112,7 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
         Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
         gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
         Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
-        const Vec3 f = contact_force_adj(g, P, x, v0 + om.cross(x), gx, &gv, gf);
+        const Vec3 f = contact_force_adj_at(H.sample(j, b.phi[j], b.grad(j)), P, v0 + om.cross(x), gx, &gv, gf);
         if (forces_out) store3(forces_out + 3 * i, f);
         gx += f.cross(aT);
         gx += gv.cross(om);  // v = v0 + w x x

@@ -9,13 +9,23 @@ namespace graspd {
 namespace {
 
 void block_scalar(const SdfGrid& g, int begin, int n, const double* x, const double* y, const double* z,
-                  double* phi, double* gx, double* gy, double* gz) {
+                  double* phi, double* gx, double* gy, double* gz, const SdfBlockHessian* H) {
   for (int i = begin; i < n; ++i) {
-    const SdfSample s = sdf_sample<false>(g, Vec3(x[i], y[i], z[i]));
+    const SdfSample s = sdf_sample<true>(g, Vec3(x[i], y[i], z[i]));
     phi[i] = s.phi;
     gx[i] = s.grad.x();
     gy[i] = s.grad.y();
     gz[i] = s.grad.z();
+    if (H) {
+      H->txy[i] = s.txy;
+      H->txz[i] = s.txz;
+      H->tyz[i] = s.tyz;
+      H->ex[i] = s.e.x();
+      H->ey[i] = s.e.y();
+      H->ez[i] = s.e.z();
+      H->dist[i] = s.dist;
+      H->in[i] = (s.in[0] ? 1 : 0) | (s.in[1] ? 2 : 0) | (s.in[2] ? 4 : 0);
+    }
   }
 }
 
@@ -34,7 +44,8 @@ GRASPD_AVX2 __m256d corner(const float* V, const int* idx, int off) {
 // to the scalar path.
 __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const double* x, const double* y,
                                                 const double* z, double* phi, double* gx, double* gy,
-                                                double* gz) {
+                                                double* gz, const SdfBlockHessian* H) {
+  const __m256d inv_h2 = _mm256_set1_pd((1.0 / g.h) * (1.0 / g.h));
   const double inv_h_s = 1.0 / g.h;
   const __m256d inv_h = _mm256_set1_pd(inv_h_s), h = _mm256_set1_pd(g.h), zero = _mm256_setzero_pd();
   const __m256d o[3] = {_mm256_set1_pd(g.origin[0]), _mm256_set1_pd(g.origin[1]), _mm256_set1_pd(g.origin[2])};
@@ -95,8 +106,22 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
     _mm256_storeu_pd(gx + i, G[0]);
     _mm256_storeu_pd(gy + i, G[1]);
     _mm256_storeu_pd(gz + i, G[2]);
+    if (H) {  // as sdf_sample<true>: (mixed derivative in cell units) * inv_h^2
+      const __m256d txy = _mm256_add_pd(_mm256_sub_pd(ax1, ax0),
+                                        _mm256_mul_pd(tz, _mm256_sub_pd(_mm256_sub_pd(ax3, ax2), _mm256_sub_pd(ax1, ax0))));
+      _mm256_storeu_pd(H->txy + i, _mm256_mul_pd(txy, inv_h2));
+      _mm256_storeu_pd(H->txz + i, _mm256_mul_pd(_mm256_sub_pd(dx1, dx0), inv_h2));
+      _mm256_storeu_pd(H->tyz + i, _mm256_mul_pd(_mm256_sub_pd(d11, d10), inv_h2));
+      _mm256_storeu_pd(H->ex + i, e[0]);
+      _mm256_storeu_pd(H->ey + i, e[1]);
+      _mm256_storeu_pd(H->ez + i, e[2]);
+      _mm256_storeu_pd(H->dist + i, dist);
+      const int m0 = _mm256_movemask_pd(inm[0]), m1 = _mm256_movemask_pd(inm[1]), m2 = _mm256_movemask_pd(inm[2]);
+      for (int k = 0; k < 4; ++k)
+        H->in[i + k] = (unsigned char)(((m0 >> k) & 1) | (((m1 >> k) & 1) << 1) | (((m2 >> k) & 1) << 2));
+    }
   }
-  block_scalar(g, i, n, x, y, z, phi, gx, gy, gz);
+  block_scalar(g, i, n, x, y, z, phi, gx, gy, gz, H);
 }
 #endif
 
@@ -116,16 +141,16 @@ bool sdf_sample_block_uses_avx2() {
 }
 
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
-                      double* gx, double* gy, double* gz) {
+                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess) {
 #ifdef GRASPD_HAVE_AVX2_PATH
   // The lanes index nodes with 32-bit integers: grids of 2^31 nodes or more go scalar.
   const int64_t last = g.dims[0] * g.dims[1] * g.dims[2] + g.dims[0] * g.dims[1] + g.dims[0] + 1;
   if (sdf_sample_block_uses_avx2() && last < (int64_t(1) << 31)) {
-    block_avx2(g, n, x, y, z, phi, gx, gy, gz);
+    block_avx2(g, n, x, y, z, phi, gx, gy, gz, hess);
     return;
   }
 #endif
-  block_scalar(g, 0, n, x, y, z, phi, gx, gy, gz);
+  block_scalar(g, 0, n, x, y, z, phi, gx, gy, gz, hess);
 }
 
 }  // namespace graspd

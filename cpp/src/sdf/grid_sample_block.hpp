@@ -6,9 +6,30 @@
 
 namespace graspd {
 
-// points (n x 3) as SoA: x, y, z (n each) [m]; out: phi, gx, gy, gz (n each).
+// Optional second-derivative outputs (n each; all null or all set): the SdfSample fields
+// txy, txz, tyz, e (ex, ey, ez), dist and the in-grid flags (bit k = axis k).
+struct SdfBlockHessian {
+  double *txy = nullptr, *txz = nullptr, *tyz = nullptr, *ex = nullptr, *ey = nullptr, *ez = nullptr,
+         *dist = nullptr;
+  unsigned char* in = nullptr;
+  // The full sample of point j, as sdf_sample<true> gives it.
+  SdfSample sample(int j, double phi, const Vec3& grad) const {
+    SdfSample s;
+    s.phi = phi;
+    s.grad = grad;
+    s.txy = txy[j];
+    s.txz = txz[j];
+    s.tyz = tyz[j];
+    for (int k = 0; k < 3; ++k) s.in[k] = (in[j] >> k) & 1;
+    s.e = Vec3(ex[j], ey[j], ez[j]);
+    s.dist = dist[j];
+    return s;
+  }
+};
+
+// points (n x 3) as SoA: x, y, z (n each) [m]; out: phi, gx, gy, gz (n each); hess may be null.
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
-                      double* gx, double* gy, double* gz);
+                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess = nullptr);
 
 bool sdf_sample_block_uses_avx2();
 
