@@ -180,6 +180,8 @@ def test_bad_inputs(allegro, tmp_path):
         allegro.link_poses([0, 0, 0, 1], allegro.neutral())
     with pytest.raises(graspd.GraspdError, match="quaternion .* is zero"):
         allegro.link_poses([0, 0, 0, 0, 0, 0, 0], allegro.neutral())
+    with pytest.raises(graspd.GraspdError, match=r"adj_points: expected shape \(1, 3000, 3\)"):
+        allegro.points_world_adj([0, 0, 0, 0, 0, 0, 1], allegro.neutral(), np.zeros((10, 3)))
     with pytest.raises(graspd.GraspdError, match="unknown joint 'thumb'"):
         allegro.q_from_dict({"thumb": 0.3})
     with pytest.raises(graspd.GraspdError, match="geometry must be"):

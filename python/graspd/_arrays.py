@@ -32,3 +32,16 @@ def batch(x, width, name):
     single = a.ndim == 1
     a = as_array(a[None] if single else a, (None, width), name)
     return a, single
+
+
+def per_config(x, B, shape, name):
+    """An array of B per-configuration blocks of `shape`: (B,) + shape, also accepted as
+    `shape` alone when B == 1 (or any layout of the same size). None stays None; a wrong
+    size raises GraspdError naming the expected shape."""
+    if x is None:
+        return None
+    full = (B,) + tuple(shape)
+    a = np.asarray(x, dtype=np.float64)
+    if a.size == int(np.prod(full)):
+        a = a.reshape(full)
+    return as_array(a, full, name)

@@ -7,7 +7,7 @@ import os
 
 import numpy as np
 
-from ._arrays import as_array, batch
+from ._arrays import as_array, batch, per_config
 from ._capi import GraspdError, HandOptions, JointInfo, call, encode, lib
 from .assets import default_package_dirs
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
@@ -176,8 +176,7 @@ class Hand:
     def link_poses_adj(self, base_pose, q, adj_poses):
         """Adjoint of link_poses_batch: (adj_base, adj_q) from dL/dposes (B, nl, 4, 4)."""
         base, qq, B, single = self._config(base_pose, q)
-        g = as_array(np.reshape(adj_poses, (B, self.num_links, 4, 4)) if np.size(adj_poses) == B * self.num_links * 16
-                     else adj_poses, (B, self.num_links, 4, 4), "adj_poses")
+        g = per_config(adj_poses, B, (self.num_links, 4, 4), "adj_poses")
         ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
         call(lib.graspd_hand_link_poses_adj, self._handle, B, base, qq, ab, aq if self.num_dofs else None, g)
         return (ab[0], aq[0]) if single else (ab, aq)
@@ -195,9 +194,8 @@ class Hand:
     def points_world_adj(self, base_pose, q, adj_points, adj_normals=None):
         """Adjoint of points_world: (adj_base, adj_q) from dL/dpoints (and dL/dnormals)."""
         base, qq, B, single = self._config(base_pose, q)
-        gp = as_array(np.reshape(adj_points, (B, self.num_points, 3)), (B, self.num_points, 3), "adj_points")
-        gn = None if adj_normals is None else as_array(np.reshape(adj_normals, (B, self.num_points, 3)),
-                                                       (B, self.num_points, 3), "adj_normals")
+        gp = per_config(adj_points, B, (self.num_points, 3), "adj_points")
+        gn = per_config(adj_normals, B, (self.num_points, 3), "adj_normals")
         ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
         call(lib.graspd_hand_points_world_adj, self._handle, B, base, qq, ab, aq if self.num_dofs else None, gp, gn)
         return (ab[0], aq[0]) if single else (ab, aq)
@@ -235,8 +233,7 @@ class Hand:
         _check_object(obj)
         params = params or ContactParams()
         base, qq, B, single = self._config(base_pose, q)
-        tw = None if twist is None else as_array(np.reshape(twist, (B, 6)) if np.size(twist) == 6 * B else twist,
-                                                 (B, 6), "twist")
+        tw = per_config(twist, B, (6,), "twist")
         f = np.empty((B, self.num_points, 3))
         w = np.empty((B, 6))
         phi = np.empty((B, self.num_points))
@@ -254,11 +251,9 @@ class Hand:
         _check_object(obj)
         params = params or ContactParams()
         base, qq, B, single = self._config(base_pose, q)
-        tw = None if twist is None else as_array(np.reshape(twist, (B, 6)) if np.size(twist) == 6 * B else twist,
-                                                 (B, 6), "twist")
-        gf = None if adj_forces is None else as_array(np.reshape(adj_forces, (B, self.num_points, 3)),
-                                                      (B, self.num_points, 3), "adj_forces")
-        gw = None if adj_wrench is None else as_array(np.reshape(adj_wrench, (B, 6)), (B, 6), "adj_wrench")
+        tw = per_config(twist, B, (6,), "twist")
+        gf = per_config(adj_forces, B, (self.num_points, 3), "adj_forces")
+        gw = per_config(adj_wrench, B, (6,), "adj_wrench")
         ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
         f = np.empty((B, self.num_points, 3))
         call(lib.graspd_hand_contact_adj, self._handle, obj._handle, params._c(), B, base, qq, tw, ab,
