@@ -44,7 +44,11 @@ set(GRASPD_SOURCES
   cpp/src/contact/hand_contact.cpp
   cpp/src/contact/grasp_metric.cpp
   cpp/src/contact/leak_block.cpp
-  cpp/src/capi/capi.cpp)
+  cpp/src/synth/energy.cpp
+  cpp/src/synth/hand_frame.cpp
+  cpp/src/synth/synthesize.cpp
+  cpp/src/capi/capi.cpp
+  cpp/src/capi/capi_synth.cpp)
 
 # The engine, compiled once: linked into the shared library and into the tests
 # (which reach the C++ internals).
@@ -74,7 +78,7 @@ endif()
 
 include(GNUInstallDirs)
 if(GRASPD_BUILD_CLI)
-  add_executable(graspd_cli cpp/cli/graspd_cli.cpp)
+  add_executable(graspd_cli cpp/cli/graspd_cli.cpp cpp/cli/cmd_synth.cpp)
   target_link_libraries(graspd_cli PRIVATE graspd)
   if(GRASPD_PYTHON)
     set_target_properties(graspd_cli PROPERTIES INSTALL_RPATH "$ORIGIN")
@@ -114,7 +118,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi)
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

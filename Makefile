@@ -66,7 +66,7 @@ test: setup test-cpp test-asan test-py example-cpp
 ## ---- demo, examples, benchmarks ------------------------------------------
 demo: install-py
 	$(VPY) examples/demo.py
-	$(VPY) examples/allegro_grasps.py --out out/allegro_mug
+	$(VPY) examples/synthesize_mug.py --out out/synth_mug
 
 example-cpp: build install-py
 	cmake --install build --prefix build/prefix >/dev/null

@@ -12,6 +12,20 @@
 
 #include <unistd.h>
 
+int cmd_synth(int argc, char** argv);  // cmd_synth.cpp
+
+bool parse_double_arg(const char* s, double* out) {
+  char* end = nullptr;
+  *out = std::strtod(s, &end);
+  return end && *end == 0 && end != s && std::isfinite(*out);
+}
+
+bool parse_int_arg(const char* s, long long* out) {
+  char* end = nullptr;
+  *out = std::strtoll(s, &end, 10);
+  return end && *end == 0 && end != s;
+}
+
 namespace {
 
 const char* kUsage =
@@ -29,6 +43,8 @@ const char* kUsage =
     "      print a saved grid's size, spacing, bounds and value range\n"
     "  sdf query GRID X Y Z [--r R]\n"
     "      signed distance [m] and gradient at a point of the object frame\n"
+    "  synth --hand URDF --object MESH --out FILE [--num N] [--steps K] [--seed S] ...\n"
+    "      synthesise grasps (Grasp'D) and write a grasp file; 'synth --help' lists every option\n"
     "  eval FILE... [--top-k K] [-o DIR] [-j N]\n"
     "      evaluate grasp files (CA, IV, epsilon, Vol, SD in PyBullet, hold test) and write\n"
     "      the results table; runs 'python3 -m graspd eval' (needs the Python package)\n"
@@ -246,6 +262,7 @@ int main(int argc, char** argv) {
   }
   if (cmd == "hand") return cmd_hand(argc - 2, argv + 2);
   if (cmd == "sdf") return cmd_sdf(argc - 2, argv + 2);
+  if (cmd == "synth") return cmd_synth(argc - 2, argv + 2);
   if (cmd == "eval") {
     // Evaluation needs PyBullet and SciPy: hand over to the Python package.
     const char* py = std::getenv("GRASPD_PYTHON");

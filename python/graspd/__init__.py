@@ -17,6 +17,7 @@ from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
 from .render import render_grasp, render_meshes
+from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, SynthOptions, object_sim_params, synthesize
 
 __version__ = _lib.graspd_version_string().decode()
 
@@ -44,6 +45,13 @@ __all__ = [
     "ExactMesh",
     "render_grasp",
     "render_meshes",
+    "synthesize",
+    "GraspEnergy",
+    "HandFrame",
+    "SynthOptions",
+    "DISTURBANCES",
+    "TERMS",
+    "object_sim_params",
     "set_num_threads",
     "get_num_threads",
     "assets",

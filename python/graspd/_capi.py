@@ -29,6 +29,7 @@ STATUS_NAMES = {
     6: "NON_FINITE",
     7: "OUT_OF_MEMORY",
     8: "INTERNAL",
+    9: "CANCELLED",
 }
 
 
@@ -124,6 +125,26 @@ class SimParamsC(ctypes.Structure):
                 ("gravity", c_double * 3), ("length", c_double)]
 
 
+class HandFrameC(ctypes.Structure):
+    _fields_ = [("palm_link", c_int64), ("center", c_double * 3), ("normal", c_double * 3), ("finger", c_double * 3)]
+
+
+class EnergySetupC(ctypes.Structure):
+    _fields_ = [("contact", ContactParamsC), ("sim", SimParamsC), ("num_sims", c_int64),
+                ("initial", POINTER(c_double)), ("relaxed", c_int)]
+
+
+class SynthOptionsC(ctypes.Structure):
+    _fields_ = [("steps", c_int64), ("c2f_fraction", c_double), ("c2f_margin", c_double), ("coarse_to_fine", c_int),
+                ("lr_pose", c_double), ("lr_force", c_double), ("lr_multiplier", c_double), ("c_task", c_double),
+                ("c_limit", c_double), ("damping", c_double), ("w_range", c_double), ("w_inter", c_double),
+                ("approach_distance", c_double), ("history_every", c_int64),
+                ("project_limits", c_int)]
+
+
+PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)
+U64_IN = _ndp(np.uint64)
+
 _P = c_void_p  # opaque handles
 _SIGNATURES = {
     "graspd_last_error": (c_char_p, []),
@@ -196,6 +217,17 @@ _SIGNATURES = {
         c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
                 D_OUT_OPT, D_IN]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
+    # synthesis
+    "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT]),
+    "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT]),
+    "graspd_energy_num_params": (c_int, [_P, POINTER(EnergySetupC), POINTER(c_int64)]),
+    "graspd_energy_scales": (c_int, [POINTER(EnergySetupC), POINTER(c_double), POINTER(c_double)]),
+    "graspd_energy": (c_int, [_P, _P, POINTER(EnergySetupC), c_int64, D_IN, D_IN_OPT, c_int, D_OUT, D_OUT_OPT]),
+    "graspd_synth_options_default": (None, [POINTER(SynthOptionsC)]),
+    "graspd_synth_initial": (c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, c_double, c_int64, U64_IN, D_OUT]),
+    "graspd_synthesize": (
+        c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, POINTER(EnergySetupC), POINTER(SynthOptionsC), c_int64, U64_IN,
+                D_OUT, D_OUT, D_OUT_OPT, D_OUT_OPT, PROGRESS_FN, c_void_p]),
 }
 
 

@@ -69,3 +69,15 @@ def pybullet_data_path(name: str) -> str:
     if not p.exists():
         raise GraspdError(f"{name} is not part of pybullet_data ({p})", "IO")
     return os.fspath(p)
+
+
+def allegro_right_hand_spec() -> str:
+    """The hand-spec file (palm frame and open pose) shipped for allegro_right_hand_urdf()."""
+    return str(Path(__file__).resolve().parent / "hands" / "allegro_right_hand.xml")
+
+
+def hand_spec_for(urdf_path) -> str | None:
+    """The shipped hand-spec for a URDF graspd knows (by file name), else None."""
+    if Path(str(urdf_path)).name == "allegro_right_hand.urdf":
+        return allegro_right_hand_spec()
+    return None

@@ -54,7 +54,8 @@ typedef enum graspd_status {
   GRASPD_ERR_INVALID_MESH = 5,     /* empty, degenerate or volume-less mesh */
   GRASPD_ERR_NON_FINITE = 6,       /* NaN or inf in an input */
   GRASPD_ERR_OUT_OF_MEMORY = 7,
-  GRASPD_ERR_INTERNAL = 8
+  GRASPD_ERR_INTERNAL = 8,
+  GRASPD_ERR_CANCELLED = 9         /* a progress callback asked to stop */
 } graspd_status;
 
 /* Message of the last failure on this thread ("" if none). Never NULL. */
@@ -378,6 +379,106 @@ GRASPD_API graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const 
                                                  const double* initial, int64_t B, const double* base,
                                                  const double* q, double* adj_base, double* adj_q,
                                                  const double* adj_L);
+
+/* ======================================================================== */
+/* Grasp synthesis (paper sec. 3.4-3.5, appendix A.2, A.7; docs/method.md)   */
+/* ======================================================================== */
+
+/* Loss terms, in this order in every terms array (GRASPD_NUM_TERMS). */
+#define GRASPD_TERM_TASK 0  /* relaxed task loss: mean final speed / v_ref, prescribed forces */
+#define GRASPD_TERM_PHYS 1  /* physics violation || |f_n(q)| - lambda || / F_ref */
+#define GRASPD_TERM_RANGE 2 /* || q - mid-range || [rad] */
+#define GRASPD_TERM_LIMIT 3 /* sum of joint-limit violations [rad] */
+#define GRASPD_TERM_INTER 4 /* || self-collision forces || / F_ref */
+#define GRASPD_TERM_GRASP 5 /* L_grasp / v_ref with the real contact forces */
+#define GRASPD_NUM_TERMS 6
+
+/* The palm and open pose of a hand (synthesis initialisation). */
+typedef struct graspd_hand_frame {
+  int64_t palm_link;  /* link index */
+  double center[3];   /* [m] palm-link frame, on the palm's inner face */
+  double normal[3];   /* unit, palm-link frame, out of the palm */
+  double finger[3];   /* unit, orthogonal to normal, toward the fingertips */
+} graspd_hand_frame;
+
+/* Defaults derived from the kinematics alone; open_q (num_dofs) [rad or m] gets the open pose. */
+GRASPD_API graspd_status graspd_hand_frame_default(const graspd_hand* hand, graspd_hand_frame* out,
+                                                   double* open_q);
+/* The defaults overridden by a hand-spec XML file (docs/method.md#hand-spec). */
+GRASPD_API graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* spec_path,
+                                                     graspd_hand_frame* out, double* open_q);
+
+/* The simulation set-up shared by the energy and the synthesis. */
+typedef struct graspd_energy_setup {
+  graspd_contact_params contact; /* k_n, k_f, mu, alpha; r = coarse-to-fine radius [m] */
+  graspd_sim_params sim;         /* object dynamics */
+  int64_t num_sims;              /* M */
+  const double* initial;         /* (M x 6) initial (v_com [m/s], w [rad/s]) per simulation */
+  int relaxed;                   /* 1: parameters carry the prescribed forces lambda */
+} graspd_energy_setup;
+
+/* Length of one grasp's parameter vector: 7 + num_dofs (+ num_points when relaxed):
+ *   [0, 3) base position [m] | [3, 7) base quaternion (x, y, z, w) | [7, 7 + nd) joints
+ *   | [7 + nd, + np) lambda_i >= 0, prescribed normal-force magnitudes [N].
+ * Scales: v_ref = the largest initial speed, F_ref = mass v_ref / dt. */
+GRASPD_API graspd_status graspd_energy_num_params(const graspd_hand* hand, const graspd_energy_setup* setup,
+                                                  int64_t* out);
+/* v_ref [m/s] and F_ref [N] of a set-up. */
+GRASPD_API graspd_status graspd_energy_scales(const graspd_energy_setup* setup, double* v_ref, double* F_ref);
+
+/*
+ * The objective for B parameter vectors params (B x n): terms (B x GRASPD_NUM_TERMS) and,
+ * when grad (B x n) is not NULL, the gradient of sum_k weights[k] terms[k] (weights:
+ * GRASPD_NUM_TERMS). GRASPD_TERM_GRASP is computed only when its weight is nonzero or
+ * with_grasp is 1 (it costs M contact passes); TASK and PHYS are 0 unless relaxed.
+ */
+GRASPD_API graspd_status graspd_energy(const graspd_hand* hand, const graspd_sdf* sdf,
+                                       const graspd_energy_setup* setup, int64_t B, const double* params,
+                                       const double* weights, int with_grasp, double* terms, double* grad);
+
+typedef struct graspd_synth_options {
+  int64_t steps;            /* optimiser steps (7000) */
+  double c2f_fraction;      /* share of steps over which r falls linearly to 0 (5/7) */
+  double c2f_margin;        /* [m] r0 = initial hand-object distance - margin (0.01) */
+  int coarse_to_fine;       /* 1 (0: r = 0 throughout, the ablation) */
+  double lr_pose;           /* Adamax learning rate, base pose and joints (3e-3) */
+  double lr_force;          /* Adamax learning rate, lambda [N] (1e-2) */
+  double lr_multiplier;     /* MDMM multiplier ascent rate (1e-2) */
+  double c_task;            /* [m/s] constraint L_task < c_task (1e-4) */
+  double c_limit;           /* [rad] constraint L_limit < c_limit (1e-4) */
+  double damping;           /* MDMM damping (1.0) */
+  double w_range;           /* weight of L_range (1e-2) */
+  double w_inter;           /* weight of L_inter (1.0) */
+  double approach_distance; /* [m] initial palm centre distance along the approach (0.1) */
+  int64_t history_every;    /* record the terms every k steps (0: never) */
+  int project_limits;       /* 1: clamp joints into their limits after every step (1) */
+} graspd_synth_options;
+
+GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);
+
+/* Progress callback: steps done over all grasps, and the total; return nonzero to cancel
+ * (the call then fails with GRASPD_ERR_CANCELLED). Called from one thread at a time,
+ * not always the caller's. */
+typedef int (*graspd_progress_fn)(int64_t done, int64_t total, void* user);
+
+/* Initial hand parameters (N x (7 + nd)) for seeds (N): appendix A.2 initialisation. */
+GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf,
+                                              const graspd_hand_frame* frame, const double* open_q,
+                                              double approach_distance, int64_t N, const uint64_t* seeds,
+                                              double* out);
+
+/*
+ * N grasps from seeds (N), in parallel; each depends only on its seed. Outputs: params
+ * (N x n, n from graspd_energy_num_params), terms (N x GRASPD_NUM_TERMS) at r = 0 (GRASP
+ * always computed), r0 (N) [m] initial radius or NULL, history (N x H x (1 + NUM_TERMS),
+ * H = steps / history_every: step, terms) or NULL. progress may be NULL.
+ */
+GRASPD_API graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf,
+                                           const graspd_hand_frame* frame, const double* open_q,
+                                           const graspd_energy_setup* setup, const graspd_synth_options* options,
+                                           int64_t N, const uint64_t* seeds, double* params, double* terms,
+                                           double* r0, double* history, graspd_progress_fn progress,
+                                           void* user);
 
 #ifdef __cplusplus
 }

@@ -23,75 +23,12 @@
 #include "mesh/mesh_query.hpp"
 #include "sdf/grid.hpp"
 
-struct graspd_sdf {
-  graspd::SdfGrid grid;
-  graspd::TriMesh mesh;  // source mesh (empty for loaded grids)
-};
-
-struct graspd_mesh {
-  std::unique_ptr<graspd::MeshQuery> query;
-};
-
-struct graspd_hand {
-  std::unique_ptr<graspd::HandModel> model;
-};
+#include "capi/capi_internal.hpp"
 
 namespace {
-
-thread_local std::string t_last_error;
-
-template <typename Body>
-graspd_status guard(Body&& body) {
-  try {
-    t_last_error.clear();
-    body();
-    return GRASPD_OK;
-  } catch (const graspd::Error& e) {
-    t_last_error = e.what();
-    return e.status();
-  } catch (const std::bad_alloc&) {
-    t_last_error = "out of memory";
-    return GRASPD_ERR_OUT_OF_MEMORY;
-  } catch (const std::exception& e) {
-    t_last_error = std::string("internal error: ") + e.what();
-    return GRASPD_ERR_INTERNAL;
-  } catch (...) {
-    t_last_error = "internal error: unknown exception";
-    return GRASPD_ERR_INTERNAL;
-  }
-}
-
+using namespace graspd::capi;
+using graspd::RegionErrors;
 using graspd::fail;
-
-void need(const void* p, const char* name) {
-  if (!p) fail(GRASPD_ERR_INVALID_ARGUMENT, name, " must not be NULL");
-}
-
-void need_count(int64_t n, const char* name) {
-  if (n < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, name, " must be >= 0, got ", n);
-}
-
-void need_finite(const double* x, int64_t n, const char* name) {
-  for (int64_t i = 0; i < n; ++i)
-    if (!std::isfinite(x[i])) fail(GRASPD_ERR_NON_FINITE, name, "[", i, "] is not finite (", x[i], ")");
-}
-
-void check_base(const double* base, int64_t B) {
-  need(base, "base");
-  need_finite(base, 7 * B, "base");
-  for (int64_t b = 0; b < B; ++b) {
-    const double* qq = base + 7 * b + 3;
-    const double n2 = qq[0] * qq[0] + qq[1] * qq[1] + qq[2] * qq[2] + qq[3] * qq[3];
-    if (!(n2 > 1e-24))
-      fail(GRASPD_ERR_INVALID_ARGUMENT, "base quaternion of configuration ", b, " is zero");
-  }
-}
-
-void check_q(const graspd::HandModel& h, const double* q, int64_t B) {
-  if (h.num_dofs() == 0) return;
-  need(q, "q");
-  need_finite(q, B * h.num_dofs(), "q");
-}
 
 // Two-call mesh export: counts always, arrays when the buffers are given and large enough.
 void export_mesh(const graspd::TriMesh& m, double* vertices, int64_t* nv, int32_t* faces, int64_t* nf) {
@@ -109,16 +46,6 @@ void export_mesh(const graspd::TriMesh& m, double* vertices, int64_t* nv, int32_
   }
   *nv = int64_t(m.vertices.size());
   *nf = int64_t(m.faces.size());
-}
-
-const graspd::SdfGrid& grid_of(const graspd_sdf* s) {
-  need(s, "sdf");
-  return s->grid;
-}
-
-const graspd::HandModel& model_of(const graspd_hand* h) {
-  need(h, "hand");
-  return *h->model;
 }
 
 graspd::HandOptions to_options(const graspd_hand_options* o) {
@@ -183,24 +110,6 @@ graspd_status create_hand(const char* path, const char* xml, const char* base_di
 
 // Runs fn over a range in an OpenMP region; an exception inside (bad_alloc, ...) cannot
 // cross the region, so the first one is kept and rethrown after it.
-class RegionErrors {
- public:
-  template <typename Fn>
-  void run(Fn&& fn) {
-    try {
-      fn();
-    } catch (...) {
-#pragma omp critical(graspd_region_errors)
-      if (!first_) first_ = std::current_exception();
-    }
-  }
-  void rethrow() const {
-    if (first_) std::rethrow_exception(first_);
-  }
-
- private:
-  std::exception_ptr first_;
-};
 
 /* Batched loops: one HandWork per thread. */
 template <typename Fn>
@@ -258,9 +167,85 @@ graspd::ContactParams graspd::to_params(const graspd_contact_params* p) {
   return out;
 }
 
+namespace graspd::capi {
+
+thread_local std::string t_last_error;
+
+
+
+using graspd::fail;
+
+void need(const void* p, const char* name) {
+  if (!p) fail(GRASPD_ERR_INVALID_ARGUMENT, name, " must not be NULL");
+}
+
+void need_count(int64_t n, const char* name) {
+  if (n < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, name, " must be >= 0, got ", n);
+}
+
+void need_finite(const double* x, int64_t n, const char* name) {
+  for (int64_t i = 0; i < n; ++i)
+    if (!std::isfinite(x[i])) fail(GRASPD_ERR_NON_FINITE, name, "[", i, "] is not finite (", x[i], ")");
+}
+
+void check_base(const double* base, int64_t B) {
+  need(base, "base");
+  need_finite(base, 7 * B, "base");
+  for (int64_t b = 0; b < B; ++b) {
+    const double* qq = base + 7 * b + 3;
+    const double n2 = qq[0] * qq[0] + qq[1] * qq[1] + qq[2] * qq[2] + qq[3] * qq[3];
+    if (!(n2 > 1e-24))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "base quaternion of configuration ", b, " is zero");
+  }
+}
+
+void check_q(const graspd::HandModel& h, const double* q, int64_t B) {
+  if (h.num_dofs() == 0) return;
+  need(q, "q");
+  need_finite(q, B * h.num_dofs(), "q");
+}
+
+const graspd::SdfGrid& grid_of(const graspd_sdf* s) {
+  need(s, "sdf");
+  return s->grid;
+}
+
+const graspd::HandModel& model_of(const graspd_hand* h) {
+  need(h, "hand");
+  return *h->model;
+}
+
+graspd::SimParams to_sim(const graspd_sim_params* p, int64_t M, const double* initial) {
+  need(p, "sim params");
+  const double* all[] = {&p->dt, &p->mass, p->com, p->inertia, p->gravity, &p->length};
+  const int sizes[] = {1, 1, 3, 9, 3, 1};
+  for (int k = 0; k < 6; ++k) need_finite(all[k], sizes[k], "sim params");
+  if (!(p->dt > 0) || !(p->mass > 0) || !(p->length >= 0))
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: dt and mass must be positive, length >= 0");
+  graspd::SimParams S;
+  S.dt = p->dt;
+  S.mass = p->mass;
+  S.com = graspd::load3(p->com);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) S.inertia(i, j) = p->inertia[3 * i + j];
+  if ((S.inertia - S.inertia.transpose()).norm() > 1e-9 * S.inertia.norm() ||
+      Eigen::SelfAdjointEigenSolver<graspd::Mat3>(S.inertia).eigenvalues().minCoeff() <= 0)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: inertia must be symmetric positive definite");
+  S.gravity = graspd::load3(p->gravity);
+  S.length = p->length;
+  need_count(M, "M");
+  if (M > 0) {
+    need(initial, "initial");
+    need_finite(initial, 6 * M, "initial");
+  }
+  S.initial.assign(initial, initial + 6 * M);
+  return S;
+}
+}  // namespace graspd::capi
+
 extern "C" {
 
-const char* graspd_last_error(void) { return t_last_error.c_str(); }
+const char* graspd_last_error(void) { return graspd::capi::t_last_error.c_str(); }
 int graspd_version(void) { return GRASPD_VERSION_NUMBER; }
 const char* graspd_version_string(void) {
 #define GRASPD_STR2(x) #x
@@ -980,34 +965,6 @@ void graspd_sim_params_default(graspd_sim_params* p) {
   p->length = 0.05;
 }
 
-namespace {
-graspd::SimParams to_sim(const graspd_sim_params* p, int64_t M, const double* initial) {
-  need(p, "sim params");
-  const double* all[] = {&p->dt, &p->mass, p->com, p->inertia, p->gravity, &p->length};
-  const int sizes[] = {1, 1, 3, 9, 3, 1};
-  for (int k = 0; k < 6; ++k) need_finite(all[k], sizes[k], "sim params");
-  if (!(p->dt > 0) || !(p->mass > 0) || !(p->length >= 0))
-    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: dt and mass must be positive, length >= 0");
-  graspd::SimParams S;
-  S.dt = p->dt;
-  S.mass = p->mass;
-  S.com = graspd::load3(p->com);
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j) S.inertia(i, j) = p->inertia[3 * i + j];
-  if ((S.inertia - S.inertia.transpose()).norm() > 1e-9 * S.inertia.norm() ||
-      Eigen::SelfAdjointEigenSolver<graspd::Mat3>(S.inertia).eigenvalues().minCoeff() <= 0)
-    fail(GRASPD_ERR_INVALID_ARGUMENT, "sim params: inertia must be symmetric positive definite");
-  S.gravity = graspd::load3(p->gravity);
-  S.length = p->length;
-  need_count(M, "M");
-  if (M > 0) {
-    need(initial, "initial");
-    need_finite(initial, 6 * M, "initial");
-  }
-  S.initial.assign(initial, initial + 6 * M);
-  return S;
-}
-}  // namespace
 
 graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_contact_params* contact,
                                   const graspd_sim_params* sim, int64_t M, const double* initial, int64_t B,

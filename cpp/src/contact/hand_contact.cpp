@@ -1,49 +1,15 @@
 #include "contact/hand_contact.hpp"
 
 #include "contact/leak_block.hpp"
-#include "sdf/grid_sample_block.hpp"
+#include "contact/point_block.hpp"
 
 #include <algorithm>
 
 namespace graspd {
 
-// Points are processed link by link in blocks: first every position, then every SDF
-// sample, then the forces. Short loops over independent points let the CPU overlap
-// their long dependency chains (one point's chain alone is longer than its reorder
-// window). Points that do not touch (d >= 0, most of them) take a short path; the
-// few that touch take the full scalar functions of contact.hpp.
-namespace {
-constexpr int kBlock = 64;
-
-struct Block {
-  double x[kBlock], y[kBlock], z[kBlock];         // positions [m], structure of arrays
-  double phi[kBlock], gx[kBlock], gy[kBlock], gz[kBlock];
-  // Second-derivative fields, for the adjoint of the points that touch.
-  double txy[kBlock], txz[kBlock], tyz[kBlock], ex[kBlock], ey[kBlock], ez[kBlock], dist[kBlock];
-  unsigned char in[kBlock];
-  int n = 0;
-  Vec3 point(int j) const { return Vec3(x[j], y[j], z[j]); }
-  Vec3 grad(int j) const { return Vec3(gx[j], gy[j], gz[j]); }
-  SdfBlockHessian hessian() {
-    SdfBlockHessian H;
-    H.txy = txy, H.txz = txz, H.tyz = tyz, H.ex = ex, H.ey = ey, H.ez = ez, H.dist = dist, H.in = in;
-    return H;
-  }
-};
-
-void fill_block(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, Block& b,
-                bool with_hessian) {
-  b.n = end - begin;
-  for (int j = 0; j < b.n; ++j) {
-    const Vec3 p = T.apply(h.point_local[begin + j]);
-    b.x[j] = p.x();
-    b.y[j] = p.y();
-    b.z[j] = p.z();
-  }
-  const SdfBlockHessian H = b.hessian();
-  sdf_sample_block(g, b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, with_hessian ? &H : nullptr);
-}
-}  // namespace
+// Points are processed link by link in blocks (contact/point_block.hpp). Points that do
+// not touch (d >= 0, most of them) take a short path; the few that touch take the full
+// scalar functions of contact.hpp.
 
 void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
                   const double* q, const double* twist, double* forces, double* wrench, double* phi,
@@ -53,11 +19,7 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
   const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
   const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
   Vec3 fsum = Vec3::Zero(), tsum = Vec3::Zero();
-  Block b;
-  for (int l = 0; l < h.num_links(); ++l) {
-    const Pose& T = w.poses[l];
-    for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
-      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b, false);
+  for_each_point_block(h, g, w.poses.data(), false, [&](int, int i0, const PointBlock& b) {
       for (int j = 0; j < b.n; ++j) {
         const int i = i0 + j;
         const double d = b.phi[j] - P.r;
@@ -72,8 +34,7 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
         fsum += f;
         tsum += x.cross(f);
       }
-    }
-  }
+  });
   if (wrench) {
     store3(wrench, fsum);
     store3(wrench + 3, tsum);
@@ -91,12 +52,10 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
   const Vec3 aF = adj_wrench ? Vec3(adj_wrench[0], adj_wrench[1], adj_wrench[2]) : Vec3::Zero();
   const Vec3 aT = adj_wrench ? Vec3(adj_wrench[3], adj_wrench[4], adj_wrench[5]) : Vec3::Zero();
   const double leak = P.alpha * P.k_n;
-  Block b;
-  for (int l = 0; l < h.num_links(); ++l) {
-    const Pose& T = w.poses[l];
-    Vec3 Fl = Vec3::Zero(), Ml = Vec3::Zero();
-    for (int i0 = h.link_point_begin[l]; i0 < h.link_point_begin[l + 1]; i0 += kBlock) {
-      fill_block(h, g, T, i0, std::min(i0 + kBlock, h.link_point_begin[l + 1]), b, true);
+  for (int l = 0; l < h.num_links(); ++l) w.F[l] = w.M[l] = Vec3::Zero();
+  for_each_point_block(h, g, w.poses.data(), true, [&](int l, int i0, PointBlock& b) {
+      Vec3& Fl = w.F[l];
+      Vec3& Ml = w.M[l];
       const SdfBlockHessian H = b.hessian();
       // Points that do not touch: no force, the leaked gradient only (many at once).
       accumulate_leak_block(b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, P.r, leak,
@@ -119,10 +78,7 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
         Fl += gx;
         Ml += x.cross(gx);
       }
-    }
-    w.F[l] = Fl;
-    w.M[l] = Ml;
-  }
+  });
   adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
 }
 
@@ -135,6 +91,9 @@ void for_each_pair_point(const HandModel& h, const std::vector<Pose>& poses, Vis
     const SdfGrid& g = *h.link_sdf[b];
     const Pose& Ta = poses[a];
     const Pose& Tb = poses[b];
+    // Broad phase: disjoint bounding spheres, no point of a inside b.
+    const Vec3 ca = Ta.apply(h.point_sphere_center[a]), cb = Tb.apply(h.geom_sphere_center[b]);
+    if ((ca - cb).norm() > h.point_sphere_radius[a] + h.geom_sphere_radius[b]) continue;
     const Mat3 RbT = Tb.R.transpose();
     for (int i = h.link_point_begin[a]; i < h.link_point_begin[a + 1]; ++i) {
       const Vec3 x = Ta.apply(h.point_local[i]);

@@ -363,6 +363,28 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
     }
     h->collision_pairs.swap(kept);
   }
+  // Bounding spheres (box centre, farthest point) for the self-collision broad phase.
+  auto sphere = [](const std::vector<Vec3>& pts, Vec3& c, double& r) {
+    c = Vec3::Zero();
+    r = 0;
+    if (pts.empty()) return;
+    Vec3 lo = pts[0], hi = pts[0];
+    for (const Vec3& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    c = 0.5 * (lo + hi);
+    for (const Vec3& p : pts) r = std::max(r, (p - c).norm());
+    r *= 1 + 1e-9;
+  };
+  const int nl = h->num_links();
+  h->point_sphere_center.resize(nl);
+  h->point_sphere_radius.resize(nl);
+  h->geom_sphere_center.resize(nl);
+  h->geom_sphere_radius.resize(nl);
+  for (int l = 0; l < nl; ++l) {
+    const std::vector<Vec3> pts(h->point_local.begin() + h->link_point_begin[l],
+                                h->point_local.begin() + h->link_point_begin[l + 1]);
+    sphere(pts, h->point_sphere_center[l], h->point_sphere_radius[l]);
+    sphere(h->link_mesh[l].vertices, h->geom_sphere_center[l], h->geom_sphere_radius[l]);
+  }
   return h;
 }
 

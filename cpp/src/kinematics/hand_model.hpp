@@ -49,6 +49,10 @@ struct HandModel {
   std::vector<int> point_link;          // (np)
   std::vector<int> link_point_begin;    // (nl + 1): points of link l are [begin[l], begin[l+1])
   std::vector<std::pair<int, int>> collision_pairs;  // (a, b): points of a against SDF of b
+  // Bounding spheres in link frames (broad phase of self-collision): of each link's contact
+  // points and of its geometry (the inside of its SDF).
+  std::vector<Vec3> point_sphere_center, geom_sphere_center;  // (nl) [m]
+  std::vector<double> point_sphere_radius, geom_sphere_radius;  // (nl) [m]
 
   int num_links() const { return int(link_names.size()); }
   int num_dofs() const { return int(dof_names.size()); }

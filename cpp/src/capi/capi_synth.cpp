@@ -1,0 +1,264 @@
+// C ABI of grasp synthesis: hand frames, the objective and the optimiser.
+#include <fstream>
+#include <sstream>
+
+#include "capi/capi_internal.hpp"
+#include "common/parallel.hpp"
+#include "synth/synthesize.hpp"
+
+using namespace graspd::capi;
+using graspd::fail;
+
+namespace {
+
+void frame_out(const graspd::HandModel& h, const graspd::HandFrame& f, graspd_hand_frame* out, double* open_q) {
+  need(out, "out");
+  if (h.num_dofs() > 0) need(open_q, "open_q");
+  out->palm_link = f.palm_link;
+  for (int k = 0; k < 3; ++k) {
+    out->center[k] = f.center[k];
+    out->normal[k] = f.normal[k];
+    out->finger[k] = f.finger[k];
+  }
+  std::copy(f.open_q.begin(), f.open_q.end(), open_q);
+}
+
+graspd::HandFrame frame_in(const graspd::HandModel& h, const graspd_hand_frame* fr, const double* open_q) {
+  need(fr, "frame");
+  if (fr->palm_link < 0 || fr->palm_link >= h.num_links())
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "frame.palm_link ", fr->palm_link, " is not a link index");
+  need_finite(fr->center, 3, "frame.center");
+  need_finite(fr->normal, 3, "frame.normal");
+  need_finite(fr->finger, 3, "frame.finger");
+  graspd::HandFrame f;
+  f.palm_link = int(fr->palm_link);
+  f.center = graspd::load3(fr->center);
+  f.normal = graspd::load3(fr->normal);
+  f.finger = graspd::load3(fr->finger);
+  if (!(f.normal.norm() > 1e-9)) fail(GRASPD_ERR_INVALID_ARGUMENT, "frame.normal is zero");
+  f.normal.normalize();
+  f.finger -= f.finger.dot(f.normal) * f.normal;
+  if (!(f.finger.norm() > 1e-9)) fail(GRASPD_ERR_INVALID_ARGUMENT, "frame.finger is zero or parallel to normal");
+  f.finger.normalize();
+  const int nd = h.num_dofs();
+  if (nd > 0) {
+    need(open_q, "open_q");
+    need_finite(open_q, nd, "open_q");
+  }
+  f.open_q.assign(open_q, open_q + nd);
+  return f;
+}
+
+graspd::EnergySetup setup_in(const graspd_energy_setup* s) {
+  need(s, "setup");
+  graspd::EnergySetup e;
+  e.contact = graspd::to_params(&s->contact);
+  e.sim = to_sim(&s->sim, s->num_sims, s->initial);
+  if (s->relaxed != 0 && s->relaxed != 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "setup.relaxed must be 0 or 1");
+  e.relaxed = s->relaxed == 1;
+  if (e.relaxed && e.sim.num_sims() == 0)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "setup: the relaxed objective needs at least one simulation");
+  e.finish();
+  return e;
+}
+
+void check_params(const graspd::HandModel& h, const graspd::EnergySetup& s, int64_t B, const double* params) {
+  need(params, "params");
+  const int n = graspd::energy_num_params(h, s);
+  need_finite(params, B * n, "params");
+  for (int64_t b = 0; b < B; ++b) {
+    const double* x = params + n * b;
+    if (!(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6] > 1e-24))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "base quaternion of parameter vector ", b, " is zero");
+    if (s.relaxed)
+      for (int i = 7 + h.num_dofs(); i < n; ++i)
+        if (x[i] < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "lambda must be >= 0 (params[", b, "][", i, "] = ", x[i], ")");
+  }
+}
+
+graspd::SynthOptions options_in(const graspd_synth_options* o) {
+  graspd::SynthOptions r;
+  if (!o) return r;
+  const double vals[] = {o->c2f_fraction, o->c2f_margin, o->lr_pose, o->lr_force, o->lr_multiplier,
+                         o->c_task,       o->c_limit,    o->damping, o->w_range,  o->w_inter,
+                         o->approach_distance};
+  need_finite(vals, 11, "synth options");
+  if (o->steps < 0 || o->steps > 100000000) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.steps must be in [0, 1e8]");
+  if (o->c2f_fraction < 0 || o->c2f_fraction > 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.c2f_fraction must be in [0, 1]");
+  for (double v : {o->lr_pose, o->lr_force, o->lr_multiplier, o->damping, o->w_range, o->w_inter, o->c2f_margin})
+    if (v < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "synth options: rates, weights, damping and margin must be >= 0");
+  if (!(o->approach_distance > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.approach_distance must be > 0");
+  if (o->history_every < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.history_every must be >= 0");
+  r.steps = o->steps;
+  r.c2f_fraction = o->c2f_fraction;
+  r.c2f_margin = o->c2f_margin;
+  r.coarse_to_fine = o->coarse_to_fine != 0;
+  r.lr_pose = o->lr_pose;
+  r.lr_force = o->lr_force;
+  r.lr_multiplier = o->lr_multiplier;
+  r.c_task = o->c_task;
+  r.c_limit = o->c_limit;
+  r.damping = o->damping;
+  r.w_range = o->w_range;
+  r.w_inter = o->w_inter;
+  r.approach_distance = o->approach_distance;
+  r.history_every = o->history_every;
+  r.project_limits = o->project_limits != 0;
+  return r;
+}
+
+// B independent evaluations in an OpenMP region, one EnergyWork per thread.
+template <typename Fn>
+void batch_energy(int64_t B, Fn fn) {
+  const int nt = graspd::num_threads();
+  graspd::RegionErrors errors;
+#pragma omp parallel num_threads(nt) if (B > 1)
+  {
+    graspd::EnergyWork w;
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
+  }
+  errors.rethrow();
+}
+
+}  // namespace
+
+extern "C" {
+
+graspd_status graspd_hand_frame_default(const graspd_hand* hand, graspd_hand_frame* out, double* open_q) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    frame_out(h, graspd::default_hand_frame(h), out, open_q);
+  });
+}
+
+graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* spec_path, graspd_hand_frame* out,
+                                          double* open_q) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    need(spec_path, "spec_path");
+    std::ifstream in(spec_path, std::ios::binary);
+    if (!in) fail(GRASPD_ERR_IO, "cannot open hand-spec file '", spec_path, "'");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    graspd::HandFrame f = graspd::default_hand_frame(h);
+    graspd::apply_hand_spec(h, ss.str(), spec_path, f);
+    frame_out(h, f, out, open_q);
+  });
+}
+
+graspd_status graspd_energy_num_params(const graspd_hand* hand, const graspd_energy_setup* setup, int64_t* out) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    need(setup, "setup");
+    need(out, "out");
+    graspd::EnergySetup s;
+    s.relaxed = setup->relaxed != 0;
+    *out = graspd::energy_num_params(h, s);
+  });
+}
+
+graspd_status graspd_energy_scales(const graspd_energy_setup* setup, double* v_ref, double* F_ref) {
+  return guard([&] {
+    const graspd::EnergySetup s = setup_in(setup);
+    if (v_ref) *v_ref = s.v_ref;
+    if (F_ref) *F_ref = s.F_ref;
+  });
+}
+
+graspd_status graspd_energy(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_energy_setup* setup,
+                            int64_t B, const double* params, const double* weights, int with_grasp, double* terms,
+                            double* grad) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    const graspd::SdfGrid& g = grid_of(sdf);
+    const graspd::EnergySetup s = setup_in(setup);
+    need_count(B, "B");
+    if (B == 0) return;
+    check_params(h, s, B, params);
+    need(terms, "terms");
+    double w[graspd::kNumTerms] = {};
+    if (weights) {
+      need_finite(weights, graspd::kNumTerms, "weights");
+      std::copy(weights, weights + graspd::kNumTerms, w);
+    } else if (grad) {
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "weights must not be NULL when grad is asked for");
+    }
+    bool needed[graspd::kNumTerms] = {true, true, true, true, true, with_grasp != 0 || w[graspd::kTermGrasp] != 0};
+    const int n = graspd::energy_num_params(h, s);
+    batch_energy(B, [&](int64_t b, graspd::EnergyWork& work) {
+      graspd::grasp_energy(h, g, s, params + n * b, w, needed, terms + graspd::kNumTerms * b,
+                           grad ? grad + n * b : nullptr, work);
+    });
+  });
+}
+
+void graspd_synth_options_default(graspd_synth_options* o) {
+  if (!o) return;
+  const graspd::SynthOptions d;
+  o->steps = d.steps;
+  o->c2f_fraction = d.c2f_fraction;
+  o->c2f_margin = d.c2f_margin;
+  o->coarse_to_fine = d.coarse_to_fine ? 1 : 0;
+  o->lr_pose = d.lr_pose;
+  o->lr_force = d.lr_force;
+  o->lr_multiplier = d.lr_multiplier;
+  o->c_task = d.c_task;
+  o->c_limit = d.c_limit;
+  o->damping = d.damping;
+  o->w_range = d.w_range;
+  o->w_inter = d.w_inter;
+  o->approach_distance = d.approach_distance;
+  o->history_every = d.history_every;
+  o->project_limits = d.project_limits ? 1 : 0;
+}
+
+graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_hand_frame* frame,
+                                   const double* open_q, double approach_distance, int64_t N, const uint64_t* seeds,
+                                   double* out) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    need(sdf, "sdf");
+    const graspd::HandFrame f = frame_in(h, frame, open_q);
+    if (!(approach_distance > 0) || !std::isfinite(approach_distance))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "approach_distance must be a positive number");
+    need_count(N, "N");
+    if (N == 0) return;
+    need(seeds, "seeds");
+    need(out, "out");
+    const int n = 7 + h.num_dofs();
+    for (int64_t k = 0; k < N; ++k)
+      graspd::initial_hand_params(h, sdf->grid, sdf->mesh, f, approach_distance, seeds[k], out + n * k);
+  });
+}
+
+graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_hand_frame* frame,
+                                const double* open_q, const graspd_energy_setup* setup,
+                                const graspd_synth_options* options, int64_t N, const uint64_t* seeds, double* params,
+                                double* terms, double* r0, double* history, graspd_progress_fn progress, void* user) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    need(sdf, "sdf");
+    const graspd::HandFrame f = frame_in(h, frame, open_q);
+    const graspd::EnergySetup s = setup_in(setup);
+    const graspd::SynthOptions o = options_in(options);
+    need_count(N, "N");
+    if (N == 0) return;
+    need(seeds, "seeds");
+    need(params, "params");
+    need(terms, "terms");
+    std::vector<graspd::SynthResult> res;
+    graspd::SynthProgress cb;
+    if (progress) cb = [&](int64_t d, int64_t t) { return progress(d, t, user) == 0; };
+    graspd::synthesize(h, sdf->grid, sdf->mesh, f, s, o, N, seeds, res, cb);
+    const int n = graspd::energy_num_params(h, s);
+    for (int64_t k = 0; k < N; ++k) {
+      std::copy(res[k].params.begin(), res[k].params.end(), params + n * k);
+      std::copy(res[k].terms, res[k].terms + graspd::kNumTerms, terms + graspd::kNumTerms * k);
+      if (r0) r0[k] = res[k].r0;
+      if (history) std::copy(res[k].history.begin(), res[k].history.end(), history + res[k].history.size() * k);
+    }
+  });
+}
+
+}  // extern "C"

@@ -1,0 +1,55 @@
+// The synthesis objective of one grasp (docs/method.md): the relaxed task loss with
+// prescribed normal forces, the physics-violation loss, the paper's L_grasp (for the
+// ablation without relaxation) and the heuristic losses; forward and adjoint together.
+#pragma once
+#include <vector>
+
+#include "contact/grasp_metric.hpp"
+
+namespace graspd {
+
+// Loss terms, in this order everywhere (C ABI included).
+enum EnergyTerm { kTermTask = 0, kTermPhys, kTermRange, kTermLimit, kTermInter, kTermGrasp, kNumTerms };
+
+struct EnergySetup {
+  ContactParams contact;  // k_n, k_f, mu, alpha; r is the coarse-to-fine radius [m]
+  SimParams sim;          // dt, mass, com, inertia, the M initial twists (v_com, w)
+  bool relaxed = true;    // parameters carry the prescribed forces lambda (np)
+  // Reference scales, set by finish(): v_ref = largest initial |v_com| [m/s] (or length x
+  // largest |w|), F_ref = mass v_ref / dt [N], the force that stops the object in one step.
+  double v_ref = 1, F_ref = 1;
+  void finish();
+};
+
+// Parameter vector of one grasp (n_params = 7 + nd [+ np when relaxed]):
+//   [0, 3)        base position [m], object frame
+//   [3, 7)        base orientation, quaternion (x, y, z, w), need not be unit
+//   [7, 7+nd)     joint positions [rad or m]
+//   [7+nd, +np)   prescribed normal-force magnitudes lambda_i >= 0 [N]
+inline int energy_num_params(const HandModel& h, const EnergySetup& s) {
+  return 7 + h.num_dofs() + (s.relaxed ? h.num_points() : 0);
+}
+
+// Per-thread scratch.
+struct EnergyWork {
+  HandWork hand;
+  std::vector<double> pt;  // per-point forward values kept for the adjoint
+};
+
+// terms (kNumTerms): the loss values; only those with need[k] are computed (need may be
+// null = all but kTermGrasp unless weights[kTermGrasp] != 0). When grad is not null it
+// receives (overwritten, n_params) the gradient of sum_k weights[k] * terms[k].
+//   task  = mean_m |final object velocity of simulation m| / v_ref, forces = prescribed
+//   phys  = || |f_n(q)| - lambda ||_2 / F_ref over the points (leaky |f_n|)
+//   range = || q - (lower + upper) / 2 ||_2                [rad]
+//   limit = sum max(q - upper, 0) + max(lower - q, 0)      [rad]
+//   inter = || self-collision forces ||_2 / F_ref
+//   grasp = L_grasp / v_ref (paper sec. 3.4, real contact forces)
+// weigh(terms, weights), when given, is called once every needed term is known and before
+// any gradient is taken: it may set the weights from the values (MDMM does).
+using EnergyWeigh = void (*)(const double* terms, double* weights, void* user);
+void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, const double* params,
+                  const double* weights, const bool* need, double* terms, double* grad, EnergyWork& w,
+                  EnergyWeigh weigh = nullptr, void* weigh_user = nullptr);
+
+}  // namespace graspd

@@ -1,0 +1,239 @@
+#include "synth/synthesize.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <mutex>
+
+#include "common/error.hpp"
+#include "common/parallel.hpp"
+#include "common/rng.hpp"
+#include "kinematics/fk.hpp"
+
+namespace graspd {
+namespace {
+
+// Rotation taking the orthonormal pair (a0, b0) to (a1, b1).
+Mat3 frame_rotation(const Vec3& a0, const Vec3& b0, const Vec3& a1, const Vec3& b1) {
+  Mat3 F0, F1;
+  F0 << a0, b0, a0.cross(b0);
+  F1 << a1, b1, a1.cross(b1);
+  return F1 * F0.transpose();
+}
+
+// A point on the surface, uniform by area, and the outward normal there.
+void sample_surface(const SdfGrid& g, const TriMesh& m, Rng& rng, Vec3& x, Vec3& n) {
+  if (!m.faces.empty()) {
+    // Cumulative areas are rebuilt per call: cheap next to an optimisation.
+    std::vector<double> cum(m.faces.size());
+    double total = 0;
+    for (size_t f = 0; f < m.faces.size(); ++f) {
+      const auto& t = m.faces[f];
+      total += 0.5 * (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
+      cum[f] = total;
+    }
+    if (!(total > 0)) fail(GRASPD_ERR_INVALID_MESH, "the object mesh has zero area");
+    const double pick = rng.uniform() * total;
+    const size_t f = std::min(size_t(std::upper_bound(cum.begin(), cum.end(), pick) - cum.begin()), cum.size() - 1);
+    double u = rng.uniform(), v = rng.uniform();
+    if (u + v > 1) u = 1 - u, v = 1 - v;
+    const auto& t = m.faces[f];
+    x = m.vertices[t[0]] + u * (m.vertices[t[1]] - m.vertices[t[0]]) + v * (m.vertices[t[2]] - m.vertices[t[0]]);
+    Vec3 gr;
+    sdf_eval(g, x, gr, nullptr);
+    const Vec3 fn = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
+    n = gr.norm() > 1e-9 ? Vec3(gr.normalized()) : Vec3(fn.normalized());
+    return;
+  }
+  // No mesh (a loaded grid): random points in the mesh box projected onto phi = 0.
+  for (int attempt = 0; attempt < 1000; ++attempt) {
+    Vec3 p;
+    for (int k = 0; k < 3; ++k) p[k] = g.bbox_min[k] + rng.uniform() * (g.bbox_max[k] - g.bbox_min[k]);
+    Vec3 gr;
+    for (int it = 0; it < 8; ++it) {
+      const double phi = sdf_eval(g, p, gr, nullptr);
+      if (!(gr.norm() > 1e-9)) break;
+      p -= phi * gr.normalized();
+    }
+    const double phi = sdf_eval(g, p, gr, nullptr);
+    if (std::abs(phi) < 0.25 * g.h && gr.norm() > 1e-9) {
+      x = p;
+      n = gr.normalized();
+      return;
+    }
+  }
+  fail(GRASPD_ERR_INVALID_MESH, "could not find the object's surface in its SDF grid");
+}
+
+struct Adamax {
+  std::vector<double> m, u;
+  int64_t t = 0;
+  void init(size_t n) {
+    m.assign(n, 0.0);
+    u.assign(n, 0.0);
+    t = 0;
+  }
+  // One step on x[b, e) with learning rate lr (t advanced by the caller once per step).
+  void step(double* x, const double* g, size_t b, size_t e, double lr) {
+    const double b1 = 0.9, b2 = 0.999, eps = 1e-12;
+    const double a = lr / (1 - std::pow(b1, double(t)));
+    for (size_t i = b; i < e; ++i) {
+      m[i] = b1 * m[i] + (1 - b1) * g[i];
+      u[i] = std::max(b2 * u[i], std::abs(g[i]));
+      x[i] -= a * m[i] / (u[i] + eps);
+    }
+  }
+};
+
+struct Mdmm {
+  int task_term;
+  double c_task, c_limit, damping;
+  double mult_task = 0, mult_limit = 0;
+  double w_phys, w_range, w_inter;
+  double g_task = 0, g_limit = 0;  // violations at this step
+};
+
+// Sets the weights of this step from the current values (MDMM: d/dx of
+// f + lambda max(g, 0) + damping/2 max(g, 0)^2).
+void mdmm_weigh(const double* terms, double* w, void* user) {
+  Mdmm& s = *static_cast<Mdmm*>(user);
+  s.g_task = terms[s.task_term] - s.c_task;
+  s.g_limit = terms[kTermLimit] - s.c_limit;
+  for (int k = 0; k < kNumTerms; ++k) w[k] = 0;
+  w[kTermPhys] = s.w_phys;
+  w[kTermRange] = s.w_range;
+  w[kTermInter] = s.w_inter;
+  w[s.task_term] = s.mult_task + s.damping * std::max(s.g_task, 0.0);
+  w[kTermLimit] = s.mult_limit + s.damping * std::max(s.g_limit, 0.0);
+}
+
+// Smallest phi over the hand's contact points.
+double closest_distance(const HandModel& h, const SdfGrid& g, const double* base, const double* q) {
+  std::vector<Pose> poses(h.num_links());
+  fk_link_poses(h, base, q, poses.data());
+  double d = INFINITY;
+  for (int i = 0; i < h.num_points(); ++i) {
+    Vec3 gr;
+    d = std::min(d, sdf_eval(g, poses[h.point_link[i]].apply(h.point_local[i]), gr, nullptr));
+  }
+  return d;
+}
+
+}  // namespace
+
+void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
+                         double approach_distance, uint64_t seed, double* params) {
+  Rng rng(seed);
+  Vec3 a, n;
+  sample_surface(g, surface, rng, a, n);
+  const double roll = 2 * M_PI * rng.uniform();
+  // Palm frame relative to the base at the open pose.
+  std::vector<Pose> poses(h.num_links());
+  const double id[7] = {0, 0, 0, 0, 0, 0, 1};
+  fk_link_poses(h, id, f.open_q.data(), poses.data());
+  const Pose& Tp = poses[f.palm_link];
+  const Vec3 nb = Tp.R * f.normal, fb = Tp.R * f.finger, cb = Tp.apply(f.center);
+  // Target: palm normal against the surface normal, finger direction rolled about it.
+  const Vec3 t0 = n.unitOrthogonal();
+  const Vec3 t = std::cos(roll) * t0 + std::sin(roll) * n.cross(t0);
+  const Mat3 R = frame_rotation(nb, fb, -n, t);
+  const Vec3 p = a + approach_distance * n - R * cb;
+  const Eigen::Quaterniond qr(R);
+  params[0] = p.x();
+  params[1] = p.y();
+  params[2] = p.z();
+  params[3] = qr.x();
+  params[4] = qr.y();
+  params[5] = qr.z();
+  params[6] = qr.w();
+  std::copy(f.open_q.begin(), f.open_q.end(), params + 7);
+}
+
+void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
+                const EnergySetup& setup, const SynthOptions& o, int64_t N, const uint64_t* seeds,
+                std::vector<SynthResult>& out, const SynthProgress& progress) {
+  if (o.steps < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "steps must be >= 0");
+  if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
+  const int n = energy_num_params(h, setup), nd = h.num_dofs();
+  out.assign(size_t(N), SynthResult());
+  for (int64_t k = 0; k < N; ++k) {
+    out[k].params.assign(n, 0.0);
+    initial_hand_params(h, g, surface, f, o.approach_distance, seeds[k], out[k].params.data());
+    out[k].r0 = o.coarse_to_fine ? std::max(closest_distance(h, g, out[k].params.data(), out[k].params.data() + 7) -
+                                                o.c2f_margin, 0.0)
+                                 : 0.0;
+  }
+  const int64_t c2f_steps = int64_t(std::llround(o.c2f_fraction * double(o.steps)));
+  const int64_t report_every = std::max<int64_t>(1, o.steps / 100);
+  std::atomic<int64_t> done{0};
+  std::atomic<bool> cancelled{false};
+  RegionErrors errors;
+  const int64_t hist_n = o.history_every > 0 ? o.steps / o.history_every : 0;
+
+  std::mutex report_mutex;
+  int64_t next_report = 0;
+  // Grasps are independent: each runs all its steps on one thread. Whichever thread
+  // passes the next 1% mark reports (one at a time).
+  const int nt = num_threads();
+#pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
+  for (int64_t k = 0; k < N; ++k) {
+    errors.run([&] {
+      SynthResult& res = out[k];
+      EnergySetup s = setup;
+      EnergyWork w;
+      std::vector<double> grad(n);
+      double terms[kNumTerms];
+      Mdmm md{setup.relaxed ? kTermTask : kTermGrasp, o.c_task / setup.v_ref, o.c_limit, o.damping};
+      md.w_phys = setup.relaxed ? 1.0 : 0.0;
+      md.w_range = o.w_range;
+      md.w_inter = o.w_inter;
+      bool need[kNumTerms] = {true, true, true, true, true, false};
+      need[kTermGrasp] = !setup.relaxed;
+      Adamax opt;
+      opt.init(n);
+      res.history.assign(size_t(hist_n) * (1 + kNumTerms), 0.0);
+      double* x = res.params.data();
+      for (int64_t step = 0; step < o.steps; ++step) {
+        if (cancelled.load(std::memory_order_relaxed)) return;
+        const double frac = c2f_steps > 0 ? std::max(0.0, 1.0 - double(step) / double(c2f_steps)) : 0.0;
+        s.contact.r = res.r0 * frac;
+        grasp_energy(h, g, s, x, nullptr, need, terms, grad.data(), w, mdmm_weigh, &md);
+        if (!all_finite(grad.data(), n)) fail(GRASPD_ERR_NON_FINITE, "synthesis produced a non-finite gradient at step ", step);
+        ++opt.t;
+        opt.step(x, grad.data(), 0, size_t(7 + nd), o.lr_pose);
+        if (setup.relaxed) {
+          opt.step(x, grad.data(), size_t(7 + nd), size_t(n), o.lr_force);
+          for (int i = 7 + nd; i < n; ++i) x[i] = std::max(x[i], 0.0);
+        }
+        if (o.project_limits)
+          for (int j = 0; j < nd; ++j) x[7 + j] = std::clamp(x[7 + j], h.dof_lower[j], h.dof_upper[j]);
+        const double qn = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
+        for (int c = 3; c < 7; ++c) x[c] /= qn;
+        md.mult_task = std::max(0.0, md.mult_task + o.lr_multiplier * md.g_task);
+        md.mult_limit = std::max(0.0, md.mult_limit + o.lr_multiplier * md.g_limit);
+        if (hist_n && (step + 1) % o.history_every == 0 && (step + 1) / o.history_every <= hist_n) {
+          double* hrow = res.history.data() + size_t((step + 1) / o.history_every - 1) * (1 + kNumTerms);
+          hrow[0] = double(step + 1);
+          std::copy(terms, terms + kNumTerms, hrow + 1);
+        }
+        const int64_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
+        if (progress && d >= next_report && report_mutex.try_lock()) {
+          if (d >= next_report) {
+            next_report = d + report_every;
+            if (!progress(d, o.steps * N)) cancelled = true;
+          }
+          report_mutex.unlock();
+        }
+      }
+      s.contact.r = 0;
+      bool all[kNumTerms] = {true, true, true, true, true, true};
+      all[kTermTask] = all[kTermPhys] = setup.relaxed;
+      grasp_energy(h, g, s, x, nullptr, all, res.terms, nullptr, w);
+    });
+  }
+  errors.rethrow();
+  if (cancelled) fail(GRASPD_ERR_CANCELLED, "synthesis cancelled");
+  if (progress) progress(o.steps * N, o.steps * N);
+}
+
+}  // namespace graspd

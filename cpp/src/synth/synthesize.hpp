@@ -1,0 +1,55 @@
+// Grasp synthesis (paper sec. 3.5, appendix A.2 and A.7): initialisation, the coarse-to-fine
+// schedule, MDMM constraints and Adamax, for a batch of grasps in parallel.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "mesh/mesh.hpp"
+#include "synth/energy.hpp"
+#include "synth/hand_frame.hpp"
+
+namespace graspd {
+
+struct SynthOptions {
+  int64_t steps = 7000;
+  double c2f_fraction = 5.0 / 7.0;   // share of the steps over which r falls linearly to 0
+  double c2f_margin = 0.01;          // [m] r0 = initial closest hand-object distance - margin
+  bool coarse_to_fine = true;
+  double lr_pose = 3e-3;             // Adamax learning rate of base pose and joints
+  double lr_force = 1e-2;            // Adamax learning rate of lambda
+  double lr_multiplier = 1e-2;       // MDMM multiplier ascent rate (per unit of violation)
+  double c_task = 1e-4;              // [m/s] constraint L_task < c_task (L_grasp without relaxation)
+  double c_limit = 1e-4;             // [rad] constraint L_limit < c_limit
+  double damping = 1.0;              // MDMM damping of both constraints
+  double w_range = 1e-2;             // weight of L_range
+  double w_inter = 1.0;              // weight of L_inter
+  double approach_distance = 0.1;    // [m] palm centre out along the approach vector
+  bool project_limits = true;        // clamp joints into their limits after every step
+  int64_t history_every = 0;         // record the terms every k steps (0: never)
+};
+
+struct SynthResult {
+  std::vector<double> params;        // final parameters (energy_num_params)
+  double terms[kNumTerms] = {};      // at the final parameters, with r = 0
+  double r0 = 0;                     // [m] initial coarse-to-fine radius
+  std::vector<double> history;       // (steps / history_every) x (1 + kNumTerms): step, terms
+};
+
+// Initial hand parameters (7 + nd) for one seed: an approach point sampled uniformly (by
+// area) on `surface` (or from the SDF when it has no faces), palm normal against the surface
+// normal there, a uniform roll about it, the palm centre approach_distance out, joints open.
+void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
+                         double approach_distance, uint64_t seed, double* params);
+
+// progress(steps_done, steps_total) is called from the calling thread about every 1%;
+// returning false cancels (throws GRASPD_ERR_CANCELLED).
+using SynthProgress = std::function<bool(int64_t, int64_t)>;
+
+// N grasps from seeds[0..N): each grasp is optimised on one thread by itself, so its result
+// depends only on its seed (never on N, the other seeds or the thread count).
+void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
+                const EnergySetup& setup, const SynthOptions& o, int64_t N, const uint64_t* seeds,
+                std::vector<SynthResult>& out, const SynthProgress& progress);
+
+}  // namespace graspd

@@ -1,0 +1,313 @@
+"""Grasp synthesis (paper sec. 3.4-3.5; docs/method.md): the objective as a step-level API
+(:class:`GraspEnergy`) and the full optimiser (:func:`synthesize`), both in the C++ core."""
+
+from __future__ import annotations
+
+import ctypes
+import sys
+import time
+from dataclasses import asdict, dataclass, fields
+
+import numpy as np
+
+from . import _capi
+from ._arrays import as_array
+from ._capi import GraspdError, call, lib
+from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
+from .grasps import Grasp
+
+#: Loss terms, in the order of every terms array.
+TERMS = ("task", "phys", "range", "limit", "inter", "grasp")
+
+_V = 0.01 * np.sqrt(3.0)  # the paper's disturbance speed |0.01 (1, 1, 1)| [m/s]
+#: Initial object velocities (v_com [m/s], w [rad/s]) of the simulations.
+DISTURBANCES = {
+    # The paper's: at rest and +-0.01 (1, 1, 1) m/s.
+    "paper": PAPER_INITIAL_VELOCITIES,
+    # At rest and the same speed along +-x, +-y, +-z (the hold test's six directions).
+    "axes": np.array([[0, 0, 0, 0, 0, 0]] + [[s * _V * (k == a) for k in range(3)] + [0, 0, 0]
+                                              for a in range(3) for s in (1, -1)], dtype=np.float64),
+    # At rest and the same speed along the eight cube diagonals (+-1, +-1, +-1) / sqrt(3).
+    "diagonals": np.array([[0, 0, 0, 0, 0, 0]] + [[0.01 * sx, 0.01 * sy, 0.01 * sz, 0, 0, 0]
+                                                   for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)],
+                          dtype=np.float64),
+}
+
+
+@dataclass
+class HandFrame:
+    """The palm and open pose used to initialise synthesis.
+
+    palm_link: link name; center (3) [m], normal (3), finger (3) in the palm link's frame
+    (normal points out of the palm, finger from the palm toward the fingertips);
+    open_q (num_dofs) [rad or m]: the open pose.
+    """
+
+    palm_link: str
+    center: np.ndarray
+    normal: np.ndarray
+    finger: np.ndarray
+    open_q: np.ndarray
+
+    @classmethod
+    def default(cls, hand):
+        """Derived from the kinematics alone (docs/method.md#initialisation)."""
+        return cls._get(hand, None)
+
+    @classmethod
+    def from_spec(cls, hand, path):
+        """The defaults overridden by a hand-spec XML file (docs/method.md#hand-spec)."""
+        return cls._get(hand, path)
+
+    @classmethod
+    def _get(cls, hand, path):
+        c = _capi.HandFrameC()
+        q = np.zeros(hand.num_dofs)
+        if path is None:
+            call(lib.graspd_hand_frame_default, hand._handle, ctypes.byref(c), q)
+        else:
+            call(lib.graspd_hand_frame_from_spec, hand._handle, _capi.encode(path), ctypes.byref(c), q)
+        return cls(hand.link_names[c.palm_link], np.array(c.center[:]), np.array(c.normal[:]),
+                   np.array(c.finger[:]), q)
+
+    def _c(self, hand):
+        if self.palm_link not in hand.link_names:
+            raise GraspdError(f"palm link {self.palm_link!r} is not a link of the hand")
+        c = _capi.HandFrameC()
+        c.palm_link = hand.link_names.index(self.palm_link)
+        for k in range(3):
+            c.center[k], c.normal[k], c.finger[k] = float(self.center[k]), float(self.normal[k]), float(self.finger[k])
+        return c, as_array(self.open_q, (hand.num_dofs,), "open_q")
+
+
+@dataclass
+class SynthOptions:
+    """Optimiser settings (paper appendix A.2 and A.7; docs/method.md)."""
+
+    steps: int = 7000
+    c2f_fraction: float = 5.0 / 7.0  # share of the steps over which r falls to 0
+    c2f_margin: float = 0.01  # [m] r0 = initial hand-object distance - margin
+    coarse_to_fine: bool = True
+    lr_pose: float = 3e-3
+    lr_force: float = 1e-2
+    lr_multiplier: float = 1e-2
+    c_task: float = 1e-4  # [m/s]
+    c_limit: float = 1e-4  # [rad]
+    damping: float = 1.0
+    w_range: float = 1e-2
+    w_inter: float = 1.0
+    approach_distance: float = 0.1  # [m]
+    history_every: int = 0
+    project_limits: bool = True  # clamp joints into their limits after every step
+
+    def _c(self):
+        c = _capi.SynthOptionsC()
+        for f in fields(self):
+            v = getattr(self, f.name)
+            setattr(c, f.name, int(v) if f.name in ("steps", "coarse_to_fine", "history_every", "project_limits") else float(v))
+        return c
+
+
+def object_sim_params(obj, mass=0.1, **kw):
+    """SimParams of `obj` at total `mass` [kg]: mass properties of its mesh when it is closed,
+    else a solid box of its bounding box (com at the box centre)."""
+    try:
+        return SimParams.from_object(obj, mass=mass, **kw)
+    except GraspdError:
+        lo, hi = obj.bbox_min, obj.bbox_max
+        e = np.asarray(hi) - np.asarray(lo)
+        inertia = mass / 12.0 * np.diag([e[1] ** 2 + e[2] ** 2, e[0] ** 2 + e[2] ** 2, e[0] ** 2 + e[1] ** 2])
+        kw.setdefault("length", float(np.sqrt(np.trace(inertia) / (2 * mass))))
+        return SimParams(mass=mass, com=tuple(0.5 * (np.asarray(lo) + np.asarray(hi))),
+                         inertia=tuple(map(tuple, inertia)), **kw)
+
+
+def _disturbances(d):
+    if isinstance(d, str):
+        if d not in DISTURBANCES:
+            raise GraspdError(f"unknown disturbance set {d!r}; choose from {sorted(DISTURBANCES)}")
+        return DISTURBANCES[d]
+    return as_array(d, (None, 6), "disturbances")
+
+
+class GraspEnergy:
+    """The synthesis objective of a hand and an object, for batches of parameter vectors.
+
+    Parameter layout of one grasp (``num_params`` = 7 + num_dofs [+ num_points when relaxed]):
+    ``[0:3]`` base position [m] (object frame), ``[3:7]`` base quaternion (x, y, z, w; need
+    not be unit), ``[7:7+nd]`` joint positions (``hand.joint_names``), ``[7+nd:]`` the
+    prescribed normal-force magnitudes lambda_i >= 0 [N] of the hand's contact points.
+    ``layout`` gives these slices. Scales: ``v_ref`` (largest initial speed [m/s]) and
+    ``F_ref`` = mass v_ref / dt [N].
+
+    Terms (``TERMS``): task (relaxed task loss / v_ref), phys (physics violation), range,
+    limit, inter (self-collision), grasp (the paper's L_grasp / v_ref with real contact
+    forces). ``value_and_grad`` returns the terms and the gradient of their weighted sum; the
+    coarse-to-fine radius is the ``r`` argument.
+    """
+
+    def __init__(self, hand, obj, *, relaxed=True, disturbances="axes", contact: ContactParams | None = None,
+                 sim: SimParams | None = None, mass=0.1):
+        self.hand, self.obj = hand, obj
+        self.relaxed = bool(relaxed)
+        self.contact = contact or ContactParams()
+        self.sim = sim or object_sim_params(obj, mass=mass)
+        self.initial = np.ascontiguousarray(_disturbances(disturbances), dtype=np.float64)
+        s = self._setup()
+        n = ctypes.c_int64()
+        call(lib.graspd_energy_num_params, hand._handle, ctypes.byref(s), ctypes.byref(n))
+        self.num_params = int(n.value)
+        v, f = ctypes.c_double(), ctypes.c_double()
+        call(lib.graspd_energy_scales, ctypes.byref(s), ctypes.byref(v), ctypes.byref(f))
+        self.v_ref, self.F_ref = v.value, f.value
+        nd = hand.num_dofs
+        self.layout = dict(position=slice(0, 3), quaternion=slice(3, 7), joints=slice(7, 7 + nd))
+        if self.relaxed:
+            self.layout["forces"] = slice(7 + nd, self.num_params)
+
+    def _setup(self, r=None):
+        s = _capi.EnergySetupC()
+        c = self.contact
+        s.contact = ContactParams(c.k_n, c.k_f, c.mu, c.alpha, c.r if r is None else float(r))._c()
+        s.sim = self.sim._c()
+        s.num_sims = self.initial.shape[0]
+        s.initial = self.initial.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+        s.relaxed = int(self.relaxed)
+        return s
+
+    def initial_params(self, seeds, frame: HandFrame | None = None, approach_distance=0.1):
+        """Parameter vectors (len(seeds), num_params) of the paper's initialisation: joints
+        open, palm against a uniformly sampled surface point, random roll; lambda = 0."""
+        frame = frame or HandFrame.default(self.hand)
+        fc, q = frame._c(self.hand)
+        seeds = np.ascontiguousarray(np.atleast_1d(seeds), dtype=np.uint64)
+        nh = 7 + self.hand.num_dofs
+        hp = np.empty((len(seeds), nh))
+        call(lib.graspd_synth_initial, self.hand._handle, self.obj._handle, ctypes.byref(fc), q,
+             float(approach_distance), len(seeds), seeds, hp)
+        out = np.zeros((len(seeds), self.num_params))
+        out[:, :nh] = hp
+        return out
+
+    def value_and_grad(self, params, weights=None, r=0.0, grasp=False):
+        """params (B, num_params) or (num_params,) -> (terms (B, 6), total (B), grad (B, num_params)).
+
+        weights (6) multiply the terms in the total (default: task 1, phys 1, range 1e-2, limit 1,
+        inter 1, grasp 0 when relaxed; grasp 1 instead of task and phys otherwise); r [m] is the
+        coarse-to-fine radius; grasp=True computes the grasp term even at weight 0."""
+        x = np.asarray(params, dtype=np.float64)
+        single = x.ndim == 1
+        x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
+        if weights is None:
+            weights = [1, 1, 1e-2, 1, 1, 0] if self.relaxed else [0, 0, 1e-2, 1, 1, 1]
+        w = as_array(weights, (6,), "weights")
+        B = x.shape[0]
+        terms = np.empty((B, 6))
+        grad = np.empty((B, self.num_params))
+        s = self._setup(r)
+        call(lib.graspd_energy, self.hand._handle, self.obj._handle, ctypes.byref(s), B, x, w, int(bool(grasp)),
+             terms, grad)
+        total = terms @ w
+        return (terms[0], total[0], grad[0]) if single else (terms, total, grad)
+
+    def terms(self, params, r=0.0):
+        """The terms alone (B, 6) (grasp included)."""
+        x = np.asarray(params, dtype=np.float64)
+        single = x.ndim == 1
+        x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
+        terms = np.empty((x.shape[0], 6))
+        s = self._setup(r)
+        call(lib.graspd_energy, self.hand._handle, self.obj._handle, ctypes.byref(s), x.shape[0], x, None, 1, terms,
+             None)
+        return terms[0] if single else terms
+
+
+class _Progress:
+    """A one-line progress display on a terminal (stderr), silent otherwise."""
+
+    def __init__(self, label, enabled):
+        self.label, self.t0, self.last = label, time.time(), 0.0
+        self.enabled = enabled is True or (enabled is None and sys.stderr.isatty())
+
+    def __call__(self, done, total, _user=None):
+        if self.enabled:
+            now = time.time()
+            if now - self.last > 0.2 or done >= total:
+                self.last = now
+                el = now - self.t0
+                eta = el * (total - done) / done if done else 0
+                sys.stderr.write(f"\r{self.label}: {100.0 * done / max(total, 1):5.1f}%  {el:6.1f} s elapsed, "
+                                 f"~{eta:5.1f} s left ")
+                if done >= total:
+                    sys.stderr.write("\n")
+                sys.stderr.flush()
+        return 0
+
+
+def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=True, coarse_to_fine=True, leaky=True,
+               hand_frame: HandFrame | None = None, hand_spec=None, disturbances="axes", mass=0.1,
+               contact: ContactParams | None = None, threads=None, progress=None, history_every=0, **options):
+    """Synthesise `num` grasps of `hand` on `obj` (graspd.Object) in parallel.
+
+    Grasp k starts from seed ``seed + k`` (or ``seeds[k]``); its result depends only on that
+    seed. relaxed=False optimises the paper's L_grasp directly (the "basic procedure"),
+    coarse_to_fine=False keeps r = 0, leaky=False sets alpha = 0: the ablations.
+    hand_spec: a hand-spec XML file (or hand_frame: a HandFrame) for the palm and open pose.
+    disturbances: "axes" (default), "paper" or an (M, 6) array of initial object velocities.
+    mass [kg]: object mass for the simulations. options: SynthOptions fields (lr_pose, ...).
+    progress: True/False, or None for a display only on a terminal. threads: OpenMP threads.
+
+    Returns a list of graspd.Grasp (base pose, joint positions by name; extra holds the seed,
+    the final loss terms, and the history every `history_every` steps), which graspd.evaluate
+    accepts."""
+    o = SynthOptions(steps=int(steps), coarse_to_fine=bool(coarse_to_fine), history_every=int(history_every))
+    for k, v in options.items():
+        if not hasattr(o, k):
+            raise GraspdError(f"unknown synthesis option {k!r}; known: {[f.name for f in fields(o)]}")
+        setattr(o, k, v)
+    c = contact or ContactParams()
+    if not leaky:
+        c = ContactParams(c.k_n, c.k_f, c.mu, 0.0, c.r)
+    energy = GraspEnergy(hand, obj, relaxed=relaxed, disturbances=disturbances, contact=c, mass=mass)
+    if hand_frame is None:
+        hand_frame = HandFrame.from_spec(hand, hand_spec) if hand_spec else HandFrame.default(hand)
+    fc, q = hand_frame._c(hand)
+    if seeds is None:
+        seeds = [int(seed) + k for k in range(int(num))]
+    seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
+    N = len(seeds)
+    params = np.empty((N, energy.num_params))
+    terms = np.empty((N, 6))
+    r0 = np.empty(N)
+    H = o.steps // o.history_every if o.history_every > 0 else 0
+    history = np.empty((N, H, 7)) if H else None
+    prog = _Progress(f"synthesising {N} grasps", progress)
+    cb = _capi.PROGRESS_FN(prog)
+    from . import get_num_threads, set_num_threads
+
+    old = get_num_threads()
+    if threads is not None:
+        set_num_threads(threads)
+    t0 = time.time()
+    try:
+        call(lib.graspd_synthesize, hand._handle, obj._handle, ctypes.byref(fc), q, ctypes.byref(energy._setup()),
+             ctypes.byref(o._c()), N, seeds, params, terms, r0, history, cb, None)
+    finally:
+        if threads is not None:
+            set_num_threads(old)
+    wall = time.time() - t0
+    out = []
+    obj_spec = None
+    if isinstance(getattr(obj, "source", None), str):
+        obj_spec = {"mesh": obj.source, "scale": obj.scale}
+    for k in range(N):
+        extra = dict(seed=int(seeds[k]), losses={t: float(v) for t, v in zip(TERMS, terms[k])},
+                     synthesis=dict(steps=o.steps, relaxed=bool(relaxed), coarse_to_fine=o.coarse_to_fine,
+                                    leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
+                                    else "custom", r0=float(r0[k]), wall_s_batch=wall))
+        if H:
+            extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),
+                                    values=history[k].tolist())
+        out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
+                                     object=obj_spec, extra=extra))
+    return out

@@ -1,0 +1,232 @@
+// The synthesis objective (grasp_energy) against central finite differences, the hand
+// frame defaults and hand-spec errors, and the optimiser's independence of batch and
+// thread count.
+#include <algorithm>
+#include <cstdio>
+
+#include "check.hpp"
+#include "common/error.hpp"
+#include "common/parallel.hpp"
+#include "common/rng.hpp"
+#include "mesh/mass_properties.hpp"
+#include "synth/synthesize.hpp"
+
+using namespace graspd;
+
+static const TriMesh& sphere_mesh() {
+  static const TriMesh m = make_sphere(0.04, 3);
+  return m;
+}
+static const SdfGrid& object_grid() {
+  static const SdfGrid g = build_sdf(sphere_mesh(), 40, 0.01);
+  return g;
+}
+
+static const char* kFinger = R"(<robot name="finger">
+  <link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.06 0.06 0.02"/></geometry></collision></link>
+  <link name="p1"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.015 0.015 0.04"/></geometry></collision></link>
+  <link name="p2"><collision><origin xyz="0 0 0.015"/><geometry><cylinder radius="0.008" length="0.03"/></geometry></collision></link>
+  <link name="p3"><collision><origin xyz="0 0 0.01"/><geometry><sphere radius="0.009"/></geometry></collision></link>
+  <link name="t1"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.015 0.015 0.04"/></geometry></collision></link>
+  <joint name="a" type="revolute"><parent link="palm"/><child link="p1"/><origin xyz="0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-0.2" upper="1.5"/></joint>
+  <joint name="b" type="revolute"><parent link="p1"/><child link="p2"/><origin xyz="0 0 0.04"/><axis xyz="0 1 0"/><limit lower="0" upper="1.5"/></joint>
+  <joint name="c" type="revolute"><parent link="p2"/><child link="p3"/><origin xyz="0 0 0.03"/><axis xyz="0 1 0"/><limit lower="0" upper="1.5"/>
+    <mimic joint="b" multiplier="0.8"/></joint>
+  <joint name="t" type="revolute"><parent link="palm"/><child link="t1"/><origin xyz="-0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-1.5" upper="0.2"/></joint>
+</robot>)";
+
+static std::unique_ptr<HandModel> finger(int64_t n) {
+  HandOptions o;
+  o.n_points = n;
+  o.link_sdf_resolution = 16;
+  return build_hand(parse_urdf(kFinger, "finger.urdf"), "", o);
+}
+
+static EnergySetup setup(bool relaxed) {
+  EnergySetup s;
+  s.contact.alpha = 0;  // the exact gradient; the leak is checked in test_contact
+  s.contact.r = 0.004;
+  const MassProperties mp = mass_properties(sphere_mesh(), 400.0);
+  s.sim.mass = mp.mass;
+  s.sim.com = mp.com + Vec3(0.003, -0.002, 0.001);
+  s.sim.inertia = mp.inertia;
+  s.sim.gravity = Vec3(0, 0, -9.8);
+  // At rest, the paper's diagonal pair and one with spin.
+  s.sim.initial = {0, 0, 0, 0, 0, 0, 0.01, 0.01, 0.01, 0, 0, 0, -0.01, -0.01, -0.01, 0, 0, 0,
+                   0.004, -0.01, 0.002, 0.3, -0.2, 0.1};
+  s.relaxed = relaxed;
+  s.finish();
+  return s;
+}
+
+// A configuration with the fingers over the sphere, many points touching.
+static std::vector<double> random_params(const HandModel& h, const EnergySetup& s, Rng& rng) {
+  std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.052 + 0.004 * rng.uniform(),
+                           1.0 + 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5),
+                           0.05};
+  for (int d = 0; d < h.num_dofs(); ++d)
+    x.push_back(h.dof_lower[d] - 0.1 + (h.dof_upper[d] - h.dof_lower[d] + 0.2) * rng.uniform());  // some outside
+  if (s.relaxed)
+    for (int i = 0; i < h.num_points(); ++i) x.push_back(rng.uniform() < 0.2 ? 0.0 : 0.01 * rng.uniform());
+  return x;
+}
+
+static void check_energy_gradient(bool relaxed) {
+  auto h = finger(300);
+  const SdfGrid& g = object_grid();
+  const EnergySetup s = setup(relaxed);
+  Rng rng(relaxed ? 71 : 72);
+  double worst = 0;
+  int tried = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    std::vector<double> x = random_params(*h, s, rng);
+    double w[kNumTerms];
+    for (double& v : w) v = 0.2 + rng.uniform();
+    EnergyWork work;
+    double terms[kNumTerms];
+    std::vector<double> an(x.size());
+    grasp_energy(*h, g, s, x.data(), w, nullptr, terms, an.data(), work);
+    if (relaxed ? !(terms[kTermPhys] > 0 && terms[kTermTask] > 0) : !(terms[kTermGrasp] > 0)) continue;
+    if (!(terms[kTermInter] > 0) && trial < 4) continue;  // want self-collision active in some
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      EnergyWork ww;
+      double t[kNumTerms];
+      grasp_energy(*h, g, s, v.data(), w, nullptr, t, nullptr, ww);
+      double sum = 0;
+      for (int k = 0; k < kNumTerms; ++k) sum += w[k] * t[k];
+      return sum;
+    };
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
+  }
+  std::printf("    grasp_energy (%s): %d configurations, max relative error %.3g\n",
+              relaxed ? "relaxed" : "L_grasp", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+}
+
+TEST(energy_gradient_relaxed) { check_energy_gradient(true); }
+TEST(energy_gradient_without_relaxation) { check_energy_gradient(false); }
+
+TEST(energy_terms_known_values) {
+  // lambda = 0: prescribed forces vanish, every simulation keeps its initial speed.
+  auto h = finger(100);
+  EnergySetup s = setup(true);
+  s.sim.gravity = Vec3::Zero();
+  s.finish();
+  std::vector<double> x(energy_num_params(*h, s), 0.0);
+  x[2] = 0.3;  // far above the sphere: no contact
+  x[6] = 1;
+  for (int d = 0; d < h->num_dofs(); ++d) x[7 + d] = 0.5 * (h->dof_lower[d] + h->dof_upper[d]);
+  EnergyWork w;
+  double t[kNumTerms];
+  grasp_energy(*h, object_grid(), s, x.data(), nullptr, nullptr, t, nullptr, w);
+  double mean = 0;
+  for (int m = 0; m < s.sim.num_sims(); ++m) {
+    const double* u = s.sim.initial.data() + 6 * m;
+    mean += std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2] +
+                      s.sim.length * s.sim.length * (u[3] * u[3] + u[4] * u[4] + u[5] * u[5]));
+  }
+  mean /= s.sim.num_sims();
+  CHECK_NEAR(t[kTermTask], mean / s.v_ref, 1e-12);
+  CHECK_NEAR(t[kTermPhys], 0.0, 0.0);
+  CHECK_NEAR(t[kTermRange], 0.0, 1e-15);
+  CHECK_NEAR(t[kTermLimit], 0.0, 0.0);
+  // Joint 0 beyond its upper limit by 0.3: the limit term is exactly that.
+  x[7] = h->dof_upper[0] + 0.3;
+  grasp_energy(*h, object_grid(), s, x.data(), nullptr, nullptr, t, nullptr, w);
+  CHECK_NEAR(t[kTermLimit], 0.3, 1e-12);
+}
+
+TEST(default_hand_frame) {
+  auto h = finger(300);
+  const HandFrame f = default_hand_frame(*h);
+  CHECK(h->link_names[f.palm_link] == "palm");
+  // Fingers along +z; the two-joint finger closing toward +x outweighs the one-joint
+  // thumb closing toward -x, so the palm faces +x.
+  CHECK(f.finger.z() > 0.99);
+  CHECK(f.normal.x() > 0.99);
+  CHECK(std::abs(f.normal.dot(f.finger)) < 1e-9);
+  CHECK(std::abs(f.normal.norm() - 1) < 1e-12);
+  CHECK(f.open_q.size() == 3u);
+  CHECK_NEAR(f.open_q[1], 0.0, 0.0);  // b: clamp(0) into [0, 1.5]
+  CHECK(std::abs(f.center.x() - 0.03) < 0.002);  // on the palm box's +x face
+}
+
+TEST(hand_spec_overrides_and_errors) {
+  auto h = finger(50);
+  HandFrame f = default_hand_frame(*h);
+  apply_hand_spec(*h, R"(<graspd_hand_spec><palm link="palm" center="0 0 0.001" normal="0 0 1" finger="1 0 0"/>
+    <open_pose><joint name="a" value="0.5"/></open_pose></graspd_hand_spec>)", "spec.xml", f);
+  CHECK_NEAR(f.center.z(), 0.001, 1e-15);
+  CHECK_NEAR(f.normal.z(), 1.0, 1e-15);
+  CHECK_NEAR(f.finger.x(), 1.0, 1e-15);
+  CHECK_NEAR(f.open_q[0], 0.5, 0.0);
+  auto fails = [&](const char* xml, const char* needle) {
+    HandFrame g = default_hand_frame(*h);
+    try {
+      apply_hand_spec(*h, xml, "spec.xml", g);
+    } catch (const Error& e) {
+      const bool ok = e.status() == GRASPD_ERR_PARSE && std::string(e.what()).find(needle) != std::string::npos;
+      if (!ok) std::printf("    unexpected message: %s\n", e.what());
+      return ok;
+    }
+    return false;
+  };
+  CHECK(fails("<graspd_hand_spec><palm link=\"nope\"/></graspd_hand_spec>", "'nope' is not in the hand"));
+  CHECK(fails("<graspd_hand_spec><open_pose><joint name=\"a\" value=\"9\"/></open_pose></graspd_hand_spec>",
+              "outside its limits"));
+  CHECK(fails("<graspd_hand_spec><open_pose><joint name=\"zz\" value=\"0\"/></open_pose></graspd_hand_spec>",
+              "not a degree of freedom"));
+  CHECK(fails("<graspd_hand_spec><palm normal=\"1 0\"/></graspd_hand_spec>", "three numbers"));
+  CHECK(fails("<graspd_hand_spec><palm normal=\"0 0 1\" finger=\"0 0 2\"/></graspd_hand_spec>", "parallel"));
+  CHECK(fails("<robot/>", "<graspd_hand_spec>"));
+  CHECK(fails("<graspd_hand_spec><palm", "spec.xml"));
+}
+
+TEST(initialisation_faces_the_object) {
+  auto h = finger(300);
+  const HandFrame f = default_hand_frame(*h);
+  std::vector<double> x(7 + h->num_dofs());
+  for (uint64_t seed = 0; seed < 20; ++seed) {
+    initial_hand_params(*h, object_grid(), sphere_mesh(), f, 0.1, seed, x.data());
+    std::vector<Pose> poses(h->num_links());
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    const Vec3 c = poses[f.palm_link].apply(f.center);
+    const Vec3 n = poses[f.palm_link].R * f.normal;
+    // Palm centre 10 cm out from a surface point of the r = 4 cm sphere, normal toward it.
+    CHECK(std::abs(c.norm() - 0.14) < 0.002);
+    CHECK(n.dot(-c.normalized()) > 0.999);
+  }
+}
+
+TEST(synthesis_is_independent_of_batch_and_threads) {
+  auto h = finger(200);
+  const HandFrame f = default_hand_frame(*h);
+  EnergySetup s = setup(true);
+  s.contact.alpha = 0.1;
+  SynthOptions o;
+  o.steps = 120;
+  o.history_every = 40;
+  const uint64_t seeds[3] = {5, 6, 7};
+  std::vector<SynthResult> a, b, c;
+  set_num_threads(2);
+  synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 3, seeds, a, nullptr);
+  set_num_threads(1);
+  synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 1, seeds + 1, b, nullptr);
+  set_num_threads(0);
+  CHECK(a[1].params == b[0].params);
+  CHECK(a[1].history == b[0].history);
+  CHECK(a[1].history.size() == 3u * (1 + kNumTerms));
+  CHECK(a[0].params != a[1].params);
+  // Cancelling from the progress callback.
+  bool threw = false;
+  try {
+    synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 2, seeds, c, [](int64_t d, int64_t) { return d < 10; });
+  } catch (const Error& e) {
+    threw = e.status() == GRASPD_ERR_CANCELLED;
+  }
+  CHECK(threw);
+}
+
+TEST_MAIN("synth")

@@ -1,0 +1,136 @@
+"""Synthesis from Python: the step-level objective (GraspEnergy) against finite differences,
+hand frames and hand-specs, bad input, repeatability, the CLI, and a small end-to-end run
+with a quality assertion (PyBullet SD)."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import trimesh
+
+import graspd
+from graspd import assets
+
+
+@pytest.fixture(scope="module")
+def hand1k():
+    return graspd.Hand.from_urdf(assets.allegro_right_hand_urdf(), n_points=1000)
+
+
+@pytest.fixture(scope="module")
+def ball():
+    m = trimesh.creation.icosphere(3, 0.04)
+    return m, graspd.Object.from_mesh(m, resolution=64)
+
+
+def test_energy_layout_and_gradient(hand1k, ball):
+    _, obj = ball
+    E = graspd.GraspEnergy(hand1k, obj, contact=graspd.ContactParams(alpha=0.0))  # exact gradient
+    nd, np_ = hand1k.num_dofs, hand1k.num_points
+    assert E.num_params == 7 + nd + np_
+    assert E.layout["forces"] == slice(7 + nd, 7 + nd + np_)
+    assert E.F_ref == pytest.approx(E.sim.mass * E.v_ref / E.sim.dt)
+    rng = np.random.default_rng(3)
+    x = E.initial_params([4], approach_distance=0.03)[0]
+    x[7:7 + nd] += rng.uniform(0, 0.6, nd)
+    x[7 + nd:] = rng.uniform(0, 2.0, np_)
+    w = np.array([1.3, 0.7, 0.05, 1.0, 0.4, 0.0])
+    r = 0.02
+    terms, total, g = E.value_and_grad(x, w, r=r)
+    assert terms[0] > 0 and terms[1] > 0 and total == pytest.approx(terms @ w)
+    idx = list(range(7 + nd)) + list(rng.choice(np.arange(7 + nd, E.num_params), 8, replace=False))
+    for i in idx:
+        eps = 1e-9 if i < 3 else 1e-7
+        xp, xm = x.copy(), x.copy()
+        xp[i] += eps
+        xm[i] -= eps
+        fd = (E.value_and_grad(xp, w, r=r)[1] - E.value_and_grad(xm, w, r=r)[1]) / (2 * eps)
+        assert fd == pytest.approx(g[i], rel=1e-4, abs=1e-6 * np.abs(g).max()), i
+    # batched = one by one
+    X = np.stack([x, x * 1.0 + np.r_[np.zeros(7), np.full(nd, 0.05), np.zeros(np_)]])
+    tb, _, gb = E.value_and_grad(X, w, r=r)
+    assert np.array_equal(tb[0], terms) and np.array_equal(gb[0], g)
+
+
+def test_energy_bad_input(hand1k, ball):
+    _, obj = ball
+    E = graspd.GraspEnergy(hand1k, obj)
+    x = E.initial_params([0])[0]
+    bad = x.copy()
+    bad[9] = np.nan
+    with pytest.raises(graspd.GraspdError) as e:
+        E.value_and_grad(bad)
+    assert e.value.status == "NON_FINITE"
+    bad = x.copy()
+    bad[-1] = -1.0
+    with pytest.raises(graspd.GraspdError, match="lambda must be >= 0"):
+        E.value_and_grad(bad)
+    with pytest.raises(graspd.GraspdError):
+        E.value_and_grad(x[:-1])
+    with pytest.raises(graspd.GraspdError, match="unknown disturbance"):
+        graspd.GraspEnergy(hand1k, obj, disturbances="sideways")
+    with pytest.raises(graspd.GraspdError, match="unknown synthesis option"):
+        graspd.synthesize(hand1k, obj, num=1, steps=1, learning_rate=1)
+
+
+def test_hand_frames(hand1k, tmp_path):
+    d = graspd.HandFrame.default(hand1k)
+    assert d.palm_link == "palm_link"
+    assert d.normal[0] > 0.9  # the Allegro palm faces +x
+    assert abs(d.normal @ d.finger) < 1e-9 and d.finger[2] > 0.9
+    s = graspd.HandFrame.from_spec(hand1k, assets.allegro_right_hand_spec())
+    assert s.open_q[hand1k.joint_names.index("joint_12.0")] == pytest.approx(1.396)
+    with pytest.raises(graspd.GraspdError) as e:
+        graspd.HandFrame.from_spec(hand1k, tmp_path / "missing.xml")
+    assert e.value.status == "IO"
+    p = tmp_path / "bad.xml"
+    p.write_text('<graspd_hand_spec><palm link="wrist"/></graspd_hand_spec>')
+    with pytest.raises(graspd.GraspdError, match="'wrist' is not in the hand") as e:
+        graspd.HandFrame.from_spec(hand1k, p)
+    assert e.value.status == "PARSE"
+
+
+def test_synthesis_repeatable_and_batch_independent(hand1k, ball):
+    _, obj = ball
+    a = graspd.synthesize(hand1k, obj, num=2, steps=60, seed=7, history_every=20, threads=2)
+    b = graspd.synthesize(hand1k, obj, seeds=[8], steps=60, history_every=20, threads=1)
+    assert a[1].to_dict() == {**b[0].to_dict(), "synthesis": a[1].to_dict()["synthesis"]}
+    assert a[1].extra["seed"] == 8 and len(a[1].extra["history"]["values"]) == 3
+    assert a[0].base_position != a[1].base_position
+
+
+def test_end_to_end_synthesis_quality(hand1k, ball):
+    mesh, obj = ball
+    gs = graspd.synthesize(hand1k, obj, num=2, steps=1500, seed=0, hand_spec=assets.allegro_right_hand_spec())
+    for g in gs:
+        assert g.extra["losses"]["task"] < 0.5  # started at 6/7 (nothing resists the motion)
+    recs = graspd.evaluate(gs, hand1k, mesh, metrics=("ca", "sd"), workers=1)
+    assert all(r["ca_cm2"] > 1.0 for r in recs)  # in contact
+    assert min(r["sd_cm"] for r in recs) < 1.0  # held (free fall would be 10.7 cm)
+
+
+def cli(*args):
+    return subprocess.run([sys.executable, "-m", "graspd", *map(str, args)], capture_output=True, text=True)
+
+
+def test_cli_synth(tmp_path):
+    out = tmp_path / "g.json"
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(2, 0.04).export(mesh)
+    cmd = ["synth", "--hand", assets.allegro_right_hand_urdf(), "--hand-spec",
+           assets.allegro_right_hand_spec(), "--object", str(mesh), "--num", "2", "--steps", "30", "--points", "500",
+           "--resolution", "48", "--history-every", "10", "--out", str(out)]
+    r = cli(*cmd)
+    assert r.returncode == 0, r.stderr
+    gf = graspd.load_grasps(out)
+    assert len(gf.grasps) == 2 and gf.grasps[1].extra["seed"] == 1
+    assert set(gf.grasps[0].extra["losses"]) == set(graspd.TERMS)
+    assert len(json.loads(out.read_text())["grasps"][0]["history"]["values"]) == 3
+    h = cli("synth", "--help").stdout
+    for opt in ("--hand", "--hand-spec", "--object", "--scale", "--num", "--steps", "--seed", "--threads", "--out",
+                "--no-relaxation", "--no-coarse-to-fine", "--no-leaky"):
+        assert opt in h
+    bad = cli("synth", "--hand", "nope.urdf", "--object", mesh, "--out", out)
+    assert bad.returncode == 1 and "cannot open URDF file" in bad.stderr
