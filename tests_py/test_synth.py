@@ -81,7 +81,7 @@ def test_hand_frames(hand1k, tmp_path):
     assert d.normal[0] > 0.9  # the Allegro palm faces +x
     assert abs(d.normal @ d.finger) < 1e-9 and d.finger[2] > 0.9
     s = graspd.HandFrame.from_spec(hand1k, assets.allegro_right_hand_spec())
-    assert s.open_q[hand1k.joint_names.index("joint_12.0")] == pytest.approx(1.396)
+    assert s.open_q[hand1k.joint_names.index("joint_12.0")] == pytest.approx(0.6)
     with pytest.raises(graspd.GraspdError) as e:
         graspd.HandFrame.from_spec(hand1k, tmp_path / "missing.xml")
     assert e.value.status == "IO"

@@ -83,54 +83,68 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
 }
 
 namespace {
-// Points of link a in the frame of link b: y = R_b^T (x - p_b).
+// Points of link a in the frame of link b: y = R_b^T (x - p_b). Pairs whose bounding
+// spheres are apart, and points outside b's sphere, cannot be inside b: skipped (exact).
 template <typename Visit>
-void for_each_pair_point(const HandModel& h, const std::vector<Pose>& poses, Visit visit) {
+void for_each_pair_point(const HandModel& h, const Pose* poses, Visit visit) {
   for (const auto& pr : h.collision_pairs) {
     const int a = pr.first, b = pr.second;
     const SdfGrid& g = *h.link_sdf[b];
     const Pose& Ta = poses[a];
     const Pose& Tb = poses[b];
-    // Broad phase: disjoint bounding spheres, no point of a inside b.
     const Vec3 ca = Ta.apply(h.point_sphere_center[a]), cb = Tb.apply(h.geom_sphere_center[b]);
-    if ((ca - cb).norm() > h.point_sphere_radius[a] + h.geom_sphere_radius[b]) continue;
+    const double rb = h.geom_sphere_radius[b];
+    if ((ca - cb).norm() > h.point_sphere_radius[a] + rb) continue;
     const Mat3 RbT = Tb.R.transpose();
     for (int i = h.link_point_begin[a]; i < h.link_point_begin[a + 1]; ++i) {
       const Vec3 x = Ta.apply(h.point_local[i]);
+      if ((x - cb).squaredNorm() > rb * rb) continue;
       visit(a, b, g, x, RbT * (x - Tb.p), Tb);
     }
   }
 }
 }  // namespace
 
+double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* poses,
+                                    std::vector<SelfContact>* contacts) {
+  if (contacts) contacts->clear();
+  double e = 0;
+  for_each_pair_point(h, poses, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
+    Vec3 gr;
+    const double d = sdf_eval(g, y, gr, nullptr);
+    if (d >= 0) return;
+    e += 0.5 * (k_n * d) * (k_n * d);
+    if (contacts) contacts->push_back(SelfContact{a, b, d, x, Tb.R * gr});
+  });
+  return e;
+}
+
+void adj_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy, Vec3* F,
+                                 Vec3* M) {
+  // dE/dx (world) = adj_energy k_n^2 d R_b grad_b(y); moving link b by (dp, dw) moves y
+  // as if x moved by -(dp + dw x (x - p_b)).
+  for (const SelfContact& c : contacts) {
+    const Vec3 gx = (adj_energy * k_n * k_n * c.d) * c.grad_world;
+    F[c.a] += gx;
+    M[c.a] += c.x.cross(gx);
+    F[c.b] -= gx;
+    M[c.b] -= c.x.cross(gx);
+  }
+}
+
 double hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q, HandWork& w) {
   w.resize(h.num_links());
   fk_link_poses(h, base, q, w.poses.data());
-  double e = 0;
-  for_each_pair_point(h, w.poses, [&](int, int, const SdfGrid& g, const Vec3&, const Vec3& y, const Pose&) {
-    Vec3 gr;
-    const double d = sdf_eval(g, y, gr, nullptr);
-    if (d < 0) e += 0.5 * (k_n * d) * (k_n * d);
-  });
-  return e;
+  return hand_self_collision_contacts(h, k_n, w.poses.data(), nullptr);
 }
 
 void adj_hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q,
                              double* adj_base, double* adj_q, double adj_energy, HandWork& w) {
   w.resize(h.num_links());
   fk_link_poses(h, base, q, w.poses.data());
-  for_each_pair_point(h, w.poses, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
-    Vec3 gr;
-    const double d = sdf_eval(g, y, gr, nullptr);
-    if (d >= 0) return;
-    // dE/dx (world) = adj_energy k_n^2 d R_b grad_b(y); moving link b by (dp, dw)
-    // moves y as if x moved by -(dp + dw x (x - p_b)).
-    const Vec3 gx = (adj_energy * k_n * k_n * d) * (Tb.R * gr);
-    w.F[a] += gx;
-    w.M[a] += x.cross(gx);
-    w.F[b] -= gx;
-    w.M[b] -= x.cross(gx);
-  });
+  std::vector<SelfContact> contacts;
+  hand_self_collision_contacts(h, k_n, w.poses.data(), &contacts);
+  adj_self_collision_contacts(contacts, k_n, adj_energy, w.F.data(), w.M.data());
   adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
 }
 

@@ -61,6 +61,33 @@ inline double adj_friction(double k_f, double cap, const Vec3& vel, const Vec3& 
   return gcap;
 }
 
+// Simulations grouped by how friction enters: at rest (none), opposite pairs without spin
+// (u, -u: one friction evaluation serves both, with opposite signs) and the rest.
+struct SimGroup {
+  int m, m2;  // m2 = -1: a single simulation
+};
+std::vector<SimGroup> group_sims(const std::vector<Sim>& sims, std::vector<bool>& rest) {
+  const int M = int(sims.size());
+  std::vector<SimGroup> groups;
+  std::vector<bool> used(M, false);
+  rest.assign(M, false);
+  for (int m = 0; m < M; ++m) {
+    if (used[m]) continue;
+    used[m] = true;
+    if (sims[m].w.isZero(0) && sims[m].v.isZero(0)) {
+      rest[m] = true;
+      continue;
+    }
+    int pair = -1;
+    if (sims[m].w.isZero(0))
+      for (int k = m + 1; k < M && pair < 0; ++k)
+        if (!used[k] && sims[k].w.isZero(0) && sims[k].v == -sims[m].v) pair = k;
+    if (pair >= 0) used[pair] = true;
+    groups.push_back(SimGroup{m, pair});
+  }
+  return groups;
+}
+
 struct TaskState {
   std::vector<Sim> sims;
   std::vector<Vec3> F, T;  // per simulation: net force [N], torque about com [N m]
@@ -104,9 +131,11 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     terms[kTermRange] = std::sqrt(rr);
     terms[kTermLimit] = lim;
   }
+  w.hand.resize(h.num_links());
+  fk_link_poses(h, base, q, w.hand.poses.data());
   double E_inter = 0;
   if (need[kTermInter]) {
-    E_inter = hand_self_collision(h, P.k_n, base, q, w.hand);
+    E_inter = hand_self_collision_contacts(h, P.k_n, w.hand.poses.data(), grad ? &w.self : nullptr);
     terms[kTermInter] = std::sqrt(2 * E_inter) / s.F_ref;
   }
   if (need[kTermGrasp]) terms[kTermGrasp] = grasp_metric(h, g, P, S, base, q, nullptr, w.hand) / s.v_ref;
@@ -123,8 +152,11 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
       }
     }
     const double f = std::sqrt(2 * E_inter);
-    if (need[kTermInter] && f > 0 && wt(kTermInter) != 0)
-      adj_hand_self_collision(h, P.k_n, base, q, adj_base, adj_q, wt(kTermInter) / (s.F_ref * f), w.hand);
+    if (need[kTermInter] && f > 0 && wt(kTermInter) != 0) {
+      std::vector<Vec3> F(h.num_links(), Vec3::Zero()), Mo(h.num_links(), Vec3::Zero());
+      adj_self_collision_contacts(w.self, P.k_n, wt(kTermInter) / (s.F_ref * f), F.data(), Mo.data());
+      adj_fk_link_poses(h, base, q, w.hand.poses.data(), F.data(), Mo.data(), adj_base, adj_q);
+    }
     if (need[kTermGrasp] && wt(kTermGrasp) != 0)
       adj_grasp_metric(h, g, P, S, base, q, adj_base, adj_q, wt(kTermGrasp) / s.v_ref, w.hand);
   };
@@ -144,11 +176,13 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     const double* u = S.initial.data() + 6 * m;
     ts.sims[m] = Sim{Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5])};
   }
+  std::vector<bool> rest;
+  const std::vector<SimGroup> groups = group_sims(ts.sims, rest);
   const double F = s.F_ref, inv_F = 1.0 / F;
   const double leak = P.alpha;
-  w.hand.resize(h.num_links());
-  fk_link_poses(h, base, q, w.hand.poses.data());
+  fk_link_poses(h, base, q, w.hand.poses.data());  // the grasp-metric adjoint may have reused the scratch
   double S2 = 0;
+  Vec3 Fn = Vec3::Zero(), Tn = Vec3::Zero();  // the prescribed normal forces, the same in every simulation
   for_each_point_block(h, g, w.hand.poses.data(), false, [&](int, int i0, const PointBlock& b) {
     for (int j = 0; j < b.n; ++j) {
       const int i = i0 + j;
@@ -163,15 +197,28 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
       if (!(ng > 1e-12)) continue;
       const Vec3 n = gr / ng, r = b.point(j) - S.com;
       const double cap = P.mu * l;
-      for (int m = 0; m < M; ++m) {
+      const Vec3 fn_i = -l * n;
+      Fn += fn_i;
+      Tn += r.cross(fn_i);
+      for (const SimGroup& gp : groups) {
         Vec3 u;
         bool capped;
-        const Vec3 f = -l * n + friction(P.k_f, cap, ts.sims[m].v + ts.sims[m].w.cross(r), n, &u, &capped);
-        ts.F[m] += f;
-        ts.T[m] += r.cross(f);
+        const Sim& sm = ts.sims[gp.m];
+        const Vec3 ft = friction(P.k_f, cap, sm.v + sm.w.cross(r), n, &u, &capped);
+        const Vec3 tt = r.cross(ft);
+        ts.F[gp.m] += ft;
+        ts.T[gp.m] += tt;
+        if (gp.m2 >= 0) {  // friction of -u is exactly -ft
+          ts.F[gp.m2] -= ft;
+          ts.T[gp.m2] -= tt;
+        }
       }
     }
   });
+  for (int m = 0; m < M; ++m) {
+    ts.F[m] += Fn;
+    ts.T[m] += Tn;
+  }
   const double Lp = std::sqrt(S2);
   terms[kTermPhys] = Lp;
   const Mat3 Iinv = S.inertia.inverse();
@@ -201,6 +248,14 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   }
 
   // ---- adjoint: re-sample with second derivatives ----
+  Vec3 SA = Vec3::Zero(), SB = Vec3::Zero();
+  for (int m = 0; m < M; ++m) SA += ts.A[m], SB += ts.B[m];
+  std::vector<Vec3> gA(groups.size()), gB(groups.size());
+  for (size_t k = 0; k < groups.size(); ++k) {
+    const SimGroup& gp = groups[k];
+    gA[k] = gp.m2 >= 0 ? Vec3(ts.A[gp.m] - ts.A[gp.m2]) : ts.A[gp.m];
+    gB[k] = gp.m2 >= 0 ? Vec3(ts.B[gp.m] - ts.B[gp.m2]) : ts.B[gp.m];
+  }
   const double ge_scale = Lp > 0 ? wt(kTermPhys) / Lp : 0.0;
   for (int l = 0; l < h.num_links(); ++l) w.hand.F[l] = w.hand.M[l] = Vec3::Zero();
   for_each_point_block(h, g, w.hand.poses.data(), true, [&](int link, int i0, PointBlock& b) {
@@ -224,19 +279,26 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
         const Vec3 n = gr / ng, r = x - S.com;
         const double cap = P.mu * l;
         Vec3 gn = Vec3::Zero(), grr = Vec3::Zero();
-        double gl = 0;
-        for (int m = 0; m < M; ++m) {
-          const Vec3 vel = ts.sims[m].v + ts.sims[m].w.cross(r);
+        // Normal part -l n, in every simulation: sum of the force adjoints.
+        const Vec3 G = SA + SB.cross(r);
+        grr += (-l * n).cross(SB);
+        double gl = -G.dot(n);
+        gn += -l * G;
+        for (size_t k = 0; k < groups.size(); ++k) {
+          const SimGroup& gp = groups[k];
+          const Sim& sm = ts.sims[gp.m];
+          const Vec3 vel = sm.v + sm.w.cross(r);
           Vec3 u;
           bool capped;
-          const Vec3 f = -l * n + friction(P.k_f, cap, vel, n, &u, &capped);
-          const Vec3 gf = ts.A[m] + ts.B[m].cross(r);
-          grr += f.cross(ts.B[m]);
-          gl += -gf.dot(n);
-          gn += -l * gf;
+          const Vec3 ft = friction(P.k_f, cap, vel, n, &u, &capped);
+          // A pair sees +ft and -ft: its adjoint is that of +ft under the difference.
+          const Vec3& DA = gA[k];
+          const Vec3& DB = gB[k];
+          const Vec3 gf = DA + DB.cross(r);
+          grr += ft.cross(DB);
           Vec3 gvel = Vec3::Zero();
           gl += P.mu * adj_friction(P.k_f, cap, vel, n, gf, gvel, gn);
-          grr += gvel.cross(ts.sims[m].w);
+          grr += gvel.cross(sm.w);
         }
         adj_lam[i] += gl;
         const Vec3 ggr = (gn - n * n.dot(gn)) / ng;

@@ -33,7 +33,7 @@ inline int energy_num_params(const HandModel& h, const EnergySetup& s) {
 // Per-thread scratch.
 struct EnergyWork {
   HandWork hand;
-  std::vector<double> pt;  // per-point forward values kept for the adjoint
+  std::vector<SelfContact> self;  // self-collision contacts of the forward pass
 };
 
 // terms (kNumTerms): the loss values; only those with need[k] are computed (need may be

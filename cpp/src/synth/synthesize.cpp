@@ -86,10 +86,10 @@ struct Adamax {
 };
 
 struct Mdmm {
-  int task_term;
-  double c_task, c_limit, damping;
+  int task_term = kTermTask;
+  double c_task = 0, c_limit = 0, damping = 0;
   double mult_task = 0, mult_limit = 0;
-  double w_phys, w_range, w_inter;
+  double w_phys = 0, w_range = 0, w_inter = 0;
   double g_task = 0, g_limit = 0;  // violations at this step
 };
 
@@ -183,7 +183,11 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
       EnergyWork w;
       std::vector<double> grad(n);
       double terms[kNumTerms];
-      Mdmm md{setup.relaxed ? kTermTask : kTermGrasp, o.c_task / setup.v_ref, o.c_limit, o.damping};
+      Mdmm md;
+      md.task_term = setup.relaxed ? kTermTask : kTermGrasp;
+      md.c_task = o.c_task / setup.v_ref;
+      md.c_limit = o.c_limit;
+      md.damping = o.damping;
       md.w_phys = setup.relaxed ? 1.0 : 0.0;
       md.w_range = o.w_range;
       md.w_inter = o.w_inter;

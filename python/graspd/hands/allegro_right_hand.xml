@@ -5,7 +5,8 @@
 <graspd_hand_spec>
   <palm link="palm_link" center="0.011 0 -0.03" normal="1 0 0" finger="0 0 1"/>
   <open_pose>
-    <!-- Thumb rotated under the palm (opposed); every other joint straight (0). -->
-    <joint name="joint_12.0" value="1.396"/>
+    <!-- Thumb turned partly under the palm, its tip 3 cm clear of the object at the start;
+         every other joint straight (0). -->
+    <joint name="joint_12.0" value="0.6"/>
   </open_pose>
 </graspd_hand_spec>
