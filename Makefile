@@ -11,7 +11,7 @@ PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all setup deps-debian venv build build-asan install-py test test-cpp test-asan test-py \
-        demo bench example-cpp clean
+        demo bench results example-cpp clean
 
 all: build
 
@@ -78,6 +78,11 @@ example-cpp: build install-py
 bench: install-py
 	$(VPY) benchmarks/bench_sdf.py
 	$(VPY) benchmarks/bench_contact.py
+	$(VPY) benchmarks/bench_synth.py
+
+# docs/results.md: Grasp'D and its ablations on four objects (about 30 minutes on 2 cores).
+results: install-py
+	$(VPY) examples/results_table.py --out docs/results.md
 
 clean:
 	rm -rf build build-asan

@@ -217,7 +217,10 @@ TEST(synthesis_is_independent_of_batch_and_threads) {
   set_num_threads(0);
   CHECK(a[1].params == b[0].params);
   CHECK(a[1].history == b[0].history);
-  CHECK(a[1].history.size() == 3u * (1 + kNumTerms));
+  CHECK(a[1].history.size() == 3u * size_t(synth_history_row(*h)));
+  // The last history row holds the final hand.
+  const double* last = a[1].history.data() + 2 * synth_history_row(*h) + 1 + kNumTerms;
+  CHECK(std::equal(last, last + 7 + h->num_dofs(), a[1].params.begin()));
   CHECK(a[0].params != a[1].params);
   // Cancelling from the progress callback.
   bool threw = false;

@@ -97,7 +97,9 @@ def test_synthesis_repeatable_and_batch_independent(hand1k, ball):
     a = graspd.synthesize(hand1k, obj, num=2, steps=60, seed=7, history_every=20, threads=2)
     b = graspd.synthesize(hand1k, obj, seeds=[8], steps=60, history_every=20, threads=1)
     assert a[1].to_dict() == {**b[0].to_dict(), "synthesis": a[1].to_dict()["synthesis"]}
-    assert a[1].extra["seed"] == 8 and len(a[1].extra["history"]["values"]) == 3
+    hist = a[1].extra["history"]
+    assert a[1].extra["seed"] == 8 and len(hist["values"]) == 3 and len(hist["joint_positions"][2]) == 16
+    assert np.allclose(hist["base_pose"][2][:3], a[1].base_position, rtol=0, atol=0)
     assert a[0].base_position != a[1].base_position
 
 

@@ -43,7 +43,7 @@ const char* kSynthUsage =
     "  --alpha A              leaky-gradient factor (0.1)\n"
     "  --lr-pose X            Adamax learning rate of pose and joints (0.003)\n"
     "  --lr-force X           Adamax learning rate of the prescribed forces [N] (0.01)\n"
-    "  --history-every K      record the loss terms every K steps in the output (0: off)\n"
+    "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
     "  --out FILE             output grasp file (required)\n"
     "  --quiet                no progress display\n";
 
@@ -238,7 +238,8 @@ int cmd_synth(int argc, char** argv) {
   for (long long k = 0; k < num; ++k) seeds[k] = uint64_t(seed + k);
   std::vector<double> params(num * n), terms(num * GRASPD_NUM_TERMS), r0(num);
   const int64_t H = hist > 0 ? steps / hist : 0;
-  std::vector<double> history(size_t(num * H * (1 + GRASPD_NUM_TERMS)));
+  const int64_t row = 1 + GRASPD_NUM_TERMS + 7 + nd;
+  std::vector<double> history(size_t(num * H * row));
   Progress prog{!quiet && isatty(2)};
   if (!quiet && !prog.on)
     std::fprintf(stderr, "synthesising %lld grasps x %lld steps (%lld contact points, %s disturbances)\n", num, steps,
@@ -296,9 +297,23 @@ int cmd_synth(int argc, char** argv) {
       for (const char* nm : names) std::fprintf(f, ", \"%s\"", nm);
       std::fprintf(f, "], \"values\": [");
       for (int64_t r = 0; r < H; ++r) {
-        const double* row = history.data() + (k * H + r) * (1 + GRASPD_NUM_TERMS);
+        const double* hr = history.data() + (k * H + r) * row;
         std::fprintf(f, "%s[", r ? ", " : "");
-        for (int t = 0; t <= GRASPD_NUM_TERMS; ++t) std::fprintf(f, "%s%s", t ? ", " : "", fmt(row[t]).c_str());
+        for (int t = 0; t <= GRASPD_NUM_TERMS; ++t) std::fprintf(f, "%s%s", t ? ", " : "", fmt(hr[t]).c_str());
+        std::fprintf(f, "]");
+      }
+      std::fprintf(f, "], \"base_pose\": [");
+      for (int64_t r = 0; r < H; ++r) {
+        const double* hr = history.data() + (k * H + r) * row + 1 + GRASPD_NUM_TERMS;
+        std::fprintf(f, "%s[", r ? ", " : "");
+        for (int t = 0; t < 7; ++t) std::fprintf(f, "%s%s", t ? ", " : "", fmt(hr[t]).c_str());
+        std::fprintf(f, "]");
+      }
+      std::fprintf(f, "], \"joint_positions\": [");
+      for (int64_t r = 0; r < H; ++r) {
+        const double* hr = history.data() + (k * H + r) * row + 1 + GRASPD_NUM_TERMS + 7;
+        std::fprintf(f, "%s[", r ? ", " : "");
+        for (int64_t t = 0; t < nd; ++t) std::fprintf(f, "%s%s", t ? ", " : "", fmt(hr[t]).c_str());
         std::fprintf(f, "]");
       }
       std::fprintf(f, "]}");

@@ -280,7 +280,7 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     terms = np.empty((N, 6))
     r0 = np.empty(N)
     H = o.steps // o.history_every if o.history_every > 0 else 0
-    history = np.empty((N, H, 7)) if H else None
+    history = np.empty((N, H, 1 + 6 + 7 + hand.num_dofs)) if H else None
     prog = _Progress(f"synthesising {N} grasps", progress)
     cb = _capi.PROGRESS_FN(prog)
     from . import get_num_threads, set_num_threads
@@ -307,7 +307,8 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
                                     else "custom", r0=float(r0[k]), wall_s_batch=wall))
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),
-                                    values=history[k].tolist())
+                                    values=history[k, :, :7].tolist(), base_pose=history[k, :, 7:14].tolist(),
+                                    joint_positions=history[k, :, 14:].tolist())
         out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
                                      object=obj_spec, extra=extra))
     return out

@@ -450,7 +450,7 @@ typedef struct graspd_synth_options {
   double w_range;           /* weight of L_range (1e-2) */
   double w_inter;           /* weight of L_inter (1.0) */
   double approach_distance; /* [m] initial palm centre distance along the approach (0.1) */
-  int64_t history_every;    /* record the terms every k steps (0: never) */
+  int64_t history_every;    /* record the terms and the hand every k steps (0: never) */
   int project_limits;       /* 1: clamp joints into their limits after every step (1) */
 } graspd_synth_options;
 
@@ -470,8 +470,9 @@ GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const gra
 /*
  * N grasps from seeds (N), in parallel; each depends only on its seed. Outputs: params
  * (N x n, n from graspd_energy_num_params), terms (N x GRASPD_NUM_TERMS) at r = 0 (GRASP
- * always computed), r0 (N) [m] initial radius or NULL, history (N x H x (1 + NUM_TERMS),
- * H = steps / history_every: step, terms) or NULL. progress may be NULL.
+ * always computed), r0 (N) [m] initial radius or NULL, history (N x H x (1 + NUM_TERMS + 7 +
+ * num_dofs), H = steps / history_every: the step, the terms during that step, then the base
+ * pose and joints after it) or NULL. progress may be NULL.
  */
 GRASPD_API graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf,
                                            const graspd_hand_frame* frame, const double* open_q,

@@ -195,7 +195,8 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
       need[kTermGrasp] = !setup.relaxed;
       Adamax opt;
       opt.init(n);
-      res.history.assign(size_t(hist_n) * (1 + kNumTerms), 0.0);
+      const size_t row = size_t(synth_history_row(h));
+      res.history.assign(size_t(hist_n) * row, 0.0);
       double* x = res.params.data();
       for (int64_t step = 0; step < o.steps; ++step) {
         if (cancelled.load(std::memory_order_relaxed)) return;
@@ -216,9 +217,10 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
         md.mult_task = std::max(0.0, md.mult_task + o.lr_multiplier * md.g_task);
         md.mult_limit = std::max(0.0, md.mult_limit + o.lr_multiplier * md.g_limit);
         if (hist_n && (step + 1) % o.history_every == 0 && (step + 1) / o.history_every <= hist_n) {
-          double* hrow = res.history.data() + size_t((step + 1) / o.history_every - 1) * (1 + kNumTerms);
+          double* hrow = res.history.data() + size_t((step + 1) / o.history_every - 1) * row;
           hrow[0] = double(step + 1);
           std::copy(terms, terms + kNumTerms, hrow + 1);
+          std::copy(x, x + 7 + nd, hrow + 1 + kNumTerms);  // the hand after this step
         }
         const int64_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
         if (progress && d >= next_report && report_mutex.try_lock()) {

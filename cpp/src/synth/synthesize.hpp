@@ -29,11 +29,14 @@ struct SynthOptions {
   int64_t history_every = 0;         // record the terms every k steps (0: never)
 };
 
+// One history row: step, the terms (kNumTerms) at that step, then base (7) and joints (nd).
+inline int synth_history_row(const HandModel& h) { return 1 + kNumTerms + 7 + h.num_dofs(); }
+
 struct SynthResult {
   std::vector<double> params;        // final parameters (energy_num_params)
   double terms[kNumTerms] = {};      // at the final parameters, with r = 0
   double r0 = 0;                     // [m] initial coarse-to-fine radius
-  std::vector<double> history;       // (steps / history_every) x (1 + kNumTerms): step, terms
+  std::vector<double> history;       // (steps / history_every) x synth_history_row(h)
 };
 
 // Initial hand parameters (7 + nd) for one seed: an approach point sampled uniformly (by
