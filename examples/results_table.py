@@ -22,9 +22,9 @@ import graspd
 from graspd import assets
 
 VARIANTS = {
-    "Grasp'D": {},
+    "Grasp'D": {},  # graspd's defaults: r = 0 throughout
+    "with coarse-to-fine": {"coarse_to_fine": True},  # the paper's schedule
     "w/o relaxation": {"relaxed": False},
-    "w/o coarse-to-fine": {"coarse_to_fine": False},
     "w/o leaky gradient": {"leaky": False},
 }
 

@@ -31,14 +31,15 @@ const char* kSynthUsage =
     "  --object MESH          object mesh file: OBJ, STL, PLY, ... (required)\n"
     "  --scale s              mesh vertices times s (1)\n"
     "  --resolution R         SDF grid cells along the longest axis (256)\n"
-    "  --mass M               object mass [kg] for the simulations (0.1)\n"
+    "  --mass M               object mass [kg] the simulations assume (2)\n"
     "  --num N                grasps (10)\n"
     "  --steps K              optimiser steps per grasp (7000)\n"
     "  --seed S               grasp k starts from seed S + k (0)\n"
     "  --threads T            OpenMP threads (default: all cores)\n"
     "  --disturbances D       axes | paper | diagonals: initial object velocities (axes)\n"
     "  --no-relaxation        optimise L_grasp directly (ablation)\n"
-    "  --no-coarse-to-fine    r = 0 throughout (ablation)\n"
+    "  --coarse-to-fine       the paper's coarse-to-fine schedule (off by default)\n"
+    "  --no-coarse-to-fine    r = 0 throughout (the default)\n"
     "  --no-leaky             alpha = 0 (ablation)\n"
     "  --alpha A              leaky-gradient factor (0.1)\n"
     "  --lr-pose X            Adamax learning rate of pose and joints (0.003)\n"
@@ -120,9 +121,9 @@ int progress_cb(int64_t done, int64_t total, void* user) {
 
 int cmd_synth(int argc, char** argv) {
   std::string urdf, base_link, spec, package_dirs, mesh, out, dist = "axes";
-  double scale = 1, mass = 0.1, alpha = 0.1;
+  double scale = 1, mass = 2.0, alpha = 0.1;
   long long num = 10, steps = 7000, seed = 0, threads = 0, resolution = 256, points = 3000, hist = 0;
-  bool relaxed = true, c2f = true, quiet = false;
+  bool relaxed = true, c2f = false, quiet = false;
   graspd_synth_options so;
   graspd_synth_options_default(&so);
   for (int i = 0; i < argc; ++i) {
@@ -160,6 +161,7 @@ int cmd_synth(int argc, char** argv) {
     else if (a == "--disturbances") ok = str(dist) && !disturbances(dist).empty();
     else if (a == "--no-relaxation") relaxed = false;
     else if (a == "--no-coarse-to-fine") c2f = false;
+    else if (a == "--coarse-to-fine") c2f = true;
     else if (a == "--no-leaky") alpha = 0;
     else if (a == "--alpha") ok = dbl(alpha) && alpha >= 0 && alpha <= 1;
     else if (a == "--lr-pose") ok = dbl(so.lr_pose) && so.lr_pose >= 0;

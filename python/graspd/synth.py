@@ -87,7 +87,7 @@ class SynthOptions:
     steps: int = 7000
     c2f_fraction: float = 5.0 / 7.0  # share of the steps over which r falls to 0
     c2f_margin: float = 0.01  # [m] r0 = initial hand-object distance - margin
-    coarse_to_fine: bool = True
+    coarse_to_fine: bool = False  # the paper's schedule; off by default (docs/method.md)
     lr_pose: float = 3e-3
     lr_force: float = 1e-2
     lr_multiplier: float = 1e-2
@@ -147,7 +147,7 @@ class GraspEnergy:
     """
 
     def __init__(self, hand, obj, *, relaxed=True, disturbances="axes", contact: ContactParams | None = None,
-                 sim: SimParams | None = None, mass=0.1):
+                 sim: SimParams | None = None, mass=2.0):
         self.hand, self.obj = hand, obj
         self.relaxed = bool(relaxed)
         self.contact = contact or ContactParams()
@@ -244,17 +244,23 @@ class _Progress:
         return 0
 
 
-def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=True, coarse_to_fine=True, leaky=True,
-               hand_frame: HandFrame | None = None, hand_spec=None, disturbances="axes", mass=0.1,
+#: Object mass [kg] the synthesis simulations assume (docs/method.md#object-mass).
+SYNTH_MASS = 2.0
+
+
+def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=True, coarse_to_fine=False, leaky=True,
+               hand_frame: HandFrame | None = None, hand_spec=None, disturbances="axes", mass=SYNTH_MASS,
                contact: ContactParams | None = None, threads=None, progress=None, history_every=0, **options):
     """Synthesise `num` grasps of `hand` on `obj` (graspd.Object) in parallel.
 
     Grasp k starts from seed ``seed + k`` (or ``seeds[k]``); its result depends only on that
     seed. relaxed=False optimises the paper's L_grasp directly (the "basic procedure"),
-    coarse_to_fine=False keeps r = 0, leaky=False sets alpha = 0: the ablations.
+    leaky=False sets alpha = 0: the ablations; coarse_to_fine=True runs the paper's schedule
+    (off by default: measured worse with the Allegro hand, docs/method.md#coarse-to-fine).
     hand_spec: a hand-spec XML file (or hand_frame: a HandFrame) for the palm and open pose.
     disturbances: "axes" (default), "paper" or an (M, 6) array of initial object velocities.
-    mass [kg]: object mass for the simulations. options: SynthOptions fields (lr_pose, ...).
+    mass [kg]: object mass the simulations assume (SYNTH_MASS = 2 by default).
+    options: SynthOptions fields (lr_pose, ...).
     progress: True/False, or None for a display only on a terminal. threads: OpenMP threads.
 
     Returns a list of graspd.Grasp (base pose, joint positions by name; extra holds the seed,

@@ -440,7 +440,7 @@ typedef struct graspd_synth_options {
   int64_t steps;            /* optimiser steps (7000) */
   double c2f_fraction;      /* share of steps over which r falls linearly to 0 (5/7) */
   double c2f_margin;        /* [m] r0 = initial hand-object distance - margin (0.01) */
-  int coarse_to_fine;       /* 1 (0: r = 0 throughout, the ablation) */
+  int coarse_to_fine;       /* 1: the paper's schedule; 0 (default): r = 0 throughout */
   double lr_pose;           /* Adamax learning rate, base pose and joints (3e-3) */
   double lr_force;          /* Adamax learning rate, lambda [N] (1e-2) */
   double lr_multiplier;     /* MDMM multiplier ascent rate (1e-2) */

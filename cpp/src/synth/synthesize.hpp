@@ -15,7 +15,7 @@ struct SynthOptions {
   int64_t steps = 7000;
   double c2f_fraction = 5.0 / 7.0;   // share of the steps over which r falls linearly to 0
   double c2f_margin = 0.01;          // [m] r0 = initial closest hand-object distance - margin
-  bool coarse_to_fine = true;
+  bool coarse_to_fine = false;       // the paper's schedule; measured worse with the Allegro hand
   double lr_pose = 3e-3;             // Adamax learning rate of base pose and joints
   double lr_force = 1e-2;            // Adamax learning rate of lambda
   double lr_multiplier = 1e-2;       // MDMM multiplier ascent rate (per unit of violation)
