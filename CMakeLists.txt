@@ -38,6 +38,7 @@ set(GRASPD_SOURCES
   cpp/src/sdf/grid_build.cpp
   cpp/src/sdf/grid_io.cpp
   cpp/src/sdf/grid_sample_block.cpp
+  cpp/src/sdf/fusion.cpp
   cpp/src/kinematics/urdf.cpp
   cpp/src/kinematics/hand_model.cpp
   cpp/src/kinematics/fk.cpp
@@ -48,7 +49,8 @@ set(GRASPD_SOURCES
   cpp/src/synth/hand_frame.cpp
   cpp/src/synth/synthesize.cpp
   cpp/src/capi/capi.cpp
-  cpp/src/capi/capi_synth.cpp)
+  cpp/src/capi/capi_synth.cpp
+  cpp/src/capi/capi_fusion.cpp)
 
 # The engine, compiled once: linked into the shared library and into the tests
 # (which reach the C++ internals).
@@ -118,7 +120,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth)
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

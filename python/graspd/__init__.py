@@ -8,7 +8,7 @@ hand-written adjoints, loaded through a C ABI with ctypes.
     obj = graspd.Object.from_mesh(graspd.assets.pybullet_data_path("objects/mug.obj"))
 """
 
-from . import assets
+from . import assets, depth
 from ._capi import GraspdError, lib as _lib, library_path
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
 from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
@@ -55,6 +55,7 @@ __all__ = [
     "set_num_threads",
     "get_num_threads",
     "assets",
+    "depth",
     "library_path",
     "__version__",
 ]

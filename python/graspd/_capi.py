@@ -143,6 +143,8 @@ class SynthOptionsC(ctypes.Structure):
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)
+F_IN = _ndp(np.float32)
+F_OUT_OPT = _ndp(np.float32, nullable=True, writable=True)
 U64_IN = _ndp(np.uint64)
 
 _P = c_void_p  # opaque handles
@@ -217,6 +219,13 @@ _SIGNATURES = {
         c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
                 D_OUT_OPT, D_IN]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
+    # objects from depth
+    "graspd_sdf_create_from_depth": (
+        c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int, c_int64,
+                c_double, POINTER(_P)]),
+    "graspd_sdf_create_from_points": (
+        c_int, [D_IN, D_IN, c_int64, D_IN, c_int64, c_double, D_IN_OPT, c_int64, c_double, POINTER(_P)]),
+    "graspd_mesh_render_depth": (c_int, [_P, c_int64, c_int64, D_IN, D_IN, F_OUT, F_OUT_OPT]),
     # synthesis
     "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT]),
     "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT]),

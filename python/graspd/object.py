@@ -71,6 +71,72 @@ class Object:
         return obj
 
     @classmethod
+    def from_depth(cls, depth, intrinsics, poses, resolution: int = 128, bounds=None, trunc: float = 0.0, plane=None,
+                   missing="free", sdf_resolution: int = 256, padding: float = 0.01):
+        """Fuse depth images into an object (docs/depth.md).
+
+        depth (N, H, W) z-depth [m], 0 = missing (only the object: mask the background to 0,
+        or give ``bounds``); intrinsics (N, 4) or (4,) = fx, fy, cx, cy [px] (OpenCV pinhole);
+        poses (N, 4, 4) camera-to-object transforms [m]; bounds ((3,), (3,)) region to fuse
+        (default: the back-projected points' box grown by 10%); resolution: fusion nodes along
+        its longest side; trunc [m] (0: 3 node spacings); plane (4,) = (n, d) support plane,
+        free where n . x + d < 0; missing: "free" (a 0 pixel shows background: the silhouette
+        carves) or "unknown" (0 = sensor dropout, no information). The result is the SDF grid
+        (sdf_resolution cells) of the fused watertight surface, whose mesh is ``obj.mesh``."""
+        if missing not in ("free", "unknown"):
+            raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
+        d = np.ascontiguousarray(depth, dtype=np.float32)
+        if d.ndim == 2:
+            d = d[None]
+        if d.ndim != 3:
+            raise GraspdError(f"depth must be (N, H, W), got shape {d.shape}")
+        N, H, W = d.shape
+        K = np.asarray(intrinsics, dtype=np.float64)
+        K = np.ascontiguousarray(np.broadcast_to(K, (N, 4)) if K.shape == (4,) else K)
+        if K.shape != (N, 4):
+            raise GraspdError(f"intrinsics must be (4,) or ({N}, 4), got shape {K.shape}")
+        P = np.ascontiguousarray(poses, dtype=np.float64)
+        if P.shape == (4, 4):
+            P = P[None]
+        if P.shape != (N, 4, 4):
+            raise GraspdError(f"{N} depth images need {N} poses (N, 4, 4), got shape {P.shape}")
+        if bounds is None:
+            pts = backproject(d, K, P)
+            if len(pts) == 0:
+                raise GraspdError("the depth images hold no valid depth (all zero)")
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            grow = 0.1 * (hi - lo) + 1e-3
+            bounds = (lo - grow, hi + grow)
+        b = np.ascontiguousarray(np.concatenate([np.asarray(bounds[0], float), np.asarray(bounds[1], float)]))
+        pl = None if plane is None else as_array(plane, (4,), "plane")
+        handle = ctypes.c_void_p()
+        call(lib.graspd_sdf_create_from_depth, d, N, H, W, K, P, b, int(resolution), float(trunc), pl,
+             int(missing == "free"), int(sdf_resolution), float(padding), ctypes.byref(handle))
+        return cls(handle)
+
+    @classmethod
+    def from_points(cls, points, normals=None, resolution: int = 128, bounds=None, trunc: float = 0.0, plane=None,
+                    sdf_resolution: int = 256, padding: float = 0.01):
+        """Fuse an oriented point cloud (n, 3) [m] into an object (docs/depth.md). normals (n, 3)
+        point outward; without them they are estimated from each point's 16 nearest neighbours
+        and turned away from the cloud's centroid (fine for star-shaped objects). Points must be
+        denser than the truncation distance (default 3 node spacings) for the surface to close."""
+        p = as_array(points, (None, 3), "points")
+        if len(p) == 0:
+            raise GraspdError("from_points needs at least one point")
+        n = estimate_normals(p) if normals is None else as_array(normals, (p.shape[0], 3), "normals")
+        if bounds is None:
+            lo, hi = p.min(axis=0), p.max(axis=0)
+            grow = 0.1 * (hi - lo) + 1e-3
+            bounds = (lo - grow, hi + grow)
+        b = np.ascontiguousarray(np.concatenate([np.asarray(bounds[0], float), np.asarray(bounds[1], float)]))
+        pl = None if plane is None else as_array(plane, (4,), "plane")
+        handle = ctypes.c_void_p()
+        call(lib.graspd_sdf_create_from_points, p, n, p.shape[0], b, int(resolution), float(trunc), pl,
+             int(sdf_resolution), float(padding), ctypes.byref(handle))
+        return cls(handle)
+
+    @classmethod
     def load(cls, path):
         """Load a grid saved with :meth:`save`."""
         handle = ctypes.c_void_p()
@@ -142,6 +208,33 @@ class Object:
         out = np.zeros_like(p)
         call(lib.graspd_sdf_query_adj, self._handle, p, p.shape[0], float(r), out, ap, ag)
         return out
+
+
+def backproject(depth, intrinsics, poses):
+    """All valid depth pixels as points (n, 3) [m] in the object frame."""
+    out = []
+    for d, (fx, fy, cx, cy), T in zip(depth, intrinsics, poses):
+        r, c = np.nonzero(d > 0)
+        z = d[r, c].astype(np.float64)
+        pc = np.stack([(c - cx) / fx * z, (r - cy) / fy * z, z], axis=1)
+        out.append(pc @ T[:3, :3].T + T[:3, 3])
+    return np.concatenate(out) if out else np.zeros((0, 3))
+
+
+def estimate_normals(points, k=16):
+    """Unit normals (n, 3) by PCA of each point's k nearest neighbours, turned away from the centroid."""
+    from scipy.spatial import cKDTree
+
+    p = np.asarray(points, dtype=np.float64)
+    k = min(k, len(p))
+    _, idx = cKDTree(p).query(p, k=k)
+    nb = p[idx] - p[idx].mean(axis=1, keepdims=True)
+    cov = np.einsum("nki,nkj->nij", nb, nb)
+    _, vecs = np.linalg.eigh(cov)
+    n = vecs[:, :, 0]
+    flip = np.einsum("ni,ni->n", n, p - p.mean(axis=0)) < 0
+    n[flip] *= -1
+    return np.ascontiguousarray(n)
 
 
 def _check_object(obj):

@@ -481,6 +481,40 @@ GRASPD_API graspd_status graspd_synthesize(const graspd_hand* hand, const graspd
                                            double* r0, double* history, graspd_progress_fn progress,
                                            void* user);
 
+/* ======================================================================== */
+/* Objects from depth images and point clouds (docs/depth.md)                */
+/* ======================================================================== */
+/*
+ * Fuse N depth images into an object: depth (N x H x W) float32 z-depth [m], 0 = missing;
+ * intrinsics (N x 4) = fx, fy, cx, cy [px] (OpenCV pinhole: x right, y down, z forward,
+ * pixel (row r, column c) looks along ((c - cx)/fx, (r - cy)/fy, 1)); poses (N x 16)
+ * row-major 4x4 camera-to-object transforms [m]; bounds (6) = lo, hi [m] of the region to
+ * fuse; resolution: nodes along its longest side; trunc [m] (0: 3 node spacings); plane (4,
+ * or NULL) = (n, d): the support plane n . x + d = 0, free space where n . x + d < 0;
+ * missing_is_free: 1 = a missing pixel shows free space (background masked to 0: the
+ * silhouette carves), 0 = it tells nothing (sensor dropout).
+ * Truncated signed distances with space carving, a watertight mesh of the fused surface,
+ * then its SDF grid (sdf_resolution cells along the longest axis, 0 = resolution; padding
+ * [m]) as graspd_sdf_create_from_arrays builds; graspd_sdf_get_mesh returns the fused mesh.
+ */
+GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_t H, int64_t W,
+                                                      const double* intrinsics, const double* poses,
+                                                      const double* bounds, int64_t resolution, double trunc,
+                                                      const double* plane, int missing_is_free,
+                                                      int64_t sdf_resolution, double padding, graspd_sdf** out);
+/* The same from oriented points (n x 3) [m] and outward normals (n x 3); the inside is found
+ * by a flood fill from the bounds that the fused surface stops (points closer than ~trunc). */
+GRASPD_API graspd_status graspd_sdf_create_from_points(const double* points, const double* normals, int64_t n,
+                                                       const double* bounds, int64_t resolution, double trunc,
+                                                       const double* plane, int64_t sdf_resolution, double padding,
+                                                       graspd_sdf** out);
+/* Render a mesh's depth (H x W) float32 z-depth [m] (0 where rays miss) and optionally its
+ * outward unit normals in the camera frame (H x W x 3, or NULL), for a camera with
+ * intrinsics (4) and camera-to-object pose (16) as above (exact sphere tracing). */
+GRASPD_API graspd_status graspd_mesh_render_depth(const graspd_mesh* mesh, int64_t H, int64_t W,
+                                                  const double* intrinsics, const double* pose, float* depth,
+                                                  float* normals);
+
 #ifdef __cplusplus
 }
 #endif

@@ -38,27 +38,29 @@ inline Vec3 friction(double k_f, double cap, const Vec3& vel, const Vec3& n, Vec
   return -cap * *u_out;
 }
 
-// Adjoint of friction() given gf = dL/dft: accumulates into gvel, gn; returns dL/dcap.
-inline double adj_friction(double k_f, double cap, const Vec3& vel, const Vec3& n, const Vec3& gf,
-                           Vec3& gvel, Vec3& gn) {
+// friction() and its adjoint given gf = dL/dft: returns ft, accumulates into gvel, gn and
+// gcap (dL/dcap).
+inline Vec3 friction_adj(double k_f, double cap, const Vec3& vel, const Vec3& n, const Vec3& gf, Vec3& gvel,
+                         Vec3& gn, double& gcap) {
   const double vn = vel.dot(n);
   const Vec3 vt = vel - vn * n;
   const double s = vt.norm();
-  if (!(s > 0)) return 0;
-  Vec3 gvt;
-  double gcap = 0;
+  if (!(s > 0)) return Vec3::Zero();
+  Vec3 gvt, ft;
   if (k_f * s <= cap) {
+    ft = -k_f * vt;
     gvt = -k_f * gf;
   } else {
     const Vec3 u = vt / s;
-    gcap = -gf.dot(u);
+    ft = -cap * u;
+    gcap += -gf.dot(u);
     const Vec3 gu = -cap * gf;
     gvt = (gu - u * u.dot(gu)) / s;
   }
   const double gvt_n = gvt.dot(n);
   gvel += gvt - gvt_n * n;
   gn += -gvt_n * vel - vn * gvt;
-  return gcap;
+  return ft;
 }
 
 // Simulations grouped by how friction enters: at rest (none), opposite pairs without spin
@@ -183,7 +185,20 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   fk_link_poses(h, base, q, w.hand.poses.data());  // the grasp-metric adjoint may have reused the scratch
   double S2 = 0;
   Vec3 Fn = Vec3::Zero(), Tn = Vec3::Zero();  // the prescribed normal forces, the same in every simulation
-  for_each_point_block(h, g, w.hand.poses.data(), false, [&](int, int i0, const PointBlock& b) {
+  // One pass samples the SDF (with second derivatives when the gradient is wanted) and keeps
+  // the samples for the adjoint.
+  if (grad) {
+    w.samples.resize(size_t(np));
+    w.xs.resize(size_t(np));
+  }
+  for_each_point_block(h, g, w.hand.poses.data(), grad != nullptr, [&](int, int i0, PointBlock& b) {
+    if (grad) {
+      const SdfBlockHessian H = b.hessian();
+      for (int j = 0; j < b.n; ++j) {
+        w.samples[size_t(i0 + j)] = H.sample(j, b.phi[j], b.grad(j));
+        w.xs[size_t(i0 + j)] = b.point(j);
+      }
+    }
     for (int j = 0; j < b.n; ++j) {
       const int i = i0 + j;
       const double d = b.phi[j] - P.r;
@@ -247,7 +262,7 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     }
   }
 
-  // ---- adjoint: re-sample with second derivatives ----
+  // ---- adjoint, from the kept samples ----
   Vec3 SA = Vec3::Zero(), SB = Vec3::Zero();
   for (int m = 0; m < M; ++m) SA += ts.A[m], SB += ts.B[m];
   std::vector<Vec3> gA(groups.size()), gB(groups.size());
@@ -258,25 +273,37 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   }
   const double ge_scale = Lp > 0 ? wt(kTermPhys) / Lp : 0.0;
   for (int l = 0; l < h.num_links(); ++l) w.hand.F[l] = w.hand.M[l] = Vec3::Zero();
-  for_each_point_block(h, g, w.hand.poses.data(), true, [&](int link, int i0, PointBlock& b) {
-    const SdfBlockHessian H = b.hessian();
-    Vec3& Fl = w.hand.F[link];
-    Vec3& Ml = w.hand.M[link];
-    for (int j = 0; j < b.n; ++j) {
-      const int i = i0 + j;
-      const double d = b.phi[j] - P.r;
+  {
+    for (int i = 0; i < np; ++i) {
+      const SdfSample& smp = w.samples[size_t(i)];
+      const Vec3& xi = w.xs[size_t(i)];
+      Vec3& Fl = w.hand.F[h.point_link[i]];
+      Vec3& Ml = w.hand.M[h.point_link[i]];
+      const double d = smp.phi - P.r;
       const double fn = d < 0 ? -P.k_n * d : 0.0;
       const double ge = ge_scale * (fn - lam[i]) * inv_F;
       adj_lam[i] -= ge * inv_F;
-      const Vec3 gr = b.grad(j);
+      const Vec3& gr = smp.grad;
       // leaky derivative of |f_n| = -k_n min(d, 0)
       const double gd = ge * inv_F * -P.k_n * (d < 0 ? 1.0 : leak);
       Vec3 gx = gd * gr;
       const double l = lam[i];
       const double ng = gr.norm();
-      if (ng > 1e-12) {  // lambda = 0 too: d/dlambda is not zero
-        const Vec3 x = b.point(j);
-        const Vec3 n = gr / ng, r = x - S.com;
+      if (ng > 1e-12 && l == 0) {
+        // No prescribed force here: only d/dlambda (at lambda = 0, friction is at its cap 0,
+        // the capped branch of the Coulomb law), nothing through x.
+        const Vec3 n = gr / ng, r = xi - S.com;
+        double gl = -(SA + SB.cross(r)).dot(n);
+        for (size_t k = 0; k < groups.size(); ++k) {
+          const Sim& sm = ts.sims[groups[k].m];
+          const Vec3 vel = sm.v + sm.w.cross(r);
+          const Vec3 vt = vel - vel.dot(n) * n;
+          const double st = vt.norm();
+          if (st > 0) gl -= P.mu * (gA[k] + gB[k].cross(r)).dot(vt) / st;
+        }
+        adj_lam[i] += gl;
+      } else if (ng > 1e-12) {
+        const Vec3 n = gr / ng, r = xi - S.com;
         const double cap = P.mu * l;
         Vec3 gn = Vec3::Zero(), grr = Vec3::Zero();
         // Normal part -l n, in every simulation: sum of the force adjoints.
@@ -288,28 +315,26 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
           const SimGroup& gp = groups[k];
           const Sim& sm = ts.sims[gp.m];
           const Vec3 vel = sm.v + sm.w.cross(r);
-          Vec3 u;
-          bool capped;
-          const Vec3 ft = friction(P.k_f, cap, vel, n, &u, &capped);
           // A pair sees +ft and -ft: its adjoint is that of +ft under the difference.
           const Vec3& DA = gA[k];
           const Vec3& DB = gB[k];
           const Vec3 gf = DA + DB.cross(r);
-          grr += ft.cross(DB);
           Vec3 gvel = Vec3::Zero();
-          gl += P.mu * adj_friction(P.k_f, cap, vel, n, gf, gvel, gn);
-          grr += gvel.cross(sm.w);
+          double gcap = 0;
+          const Vec3 ft = friction_adj(P.k_f, cap, vel, n, gf, gvel, gn, gcap);
+          gl += P.mu * gcap;
+          grr += ft.cross(DB);
+          if (!sm.w.isZero(0)) grr += gvel.cross(sm.w);
         }
         adj_lam[i] += gl;
         const Vec3 ggr = (gn - n * n.dot(gn)) / ng;
-        gx += grr + sdf_hessian(H.sample(j, b.phi[j], gr)) * ggr;
+        gx += grr + sdf_hessian(smp) * ggr;
       }
       Fl += gx;
-      Ml += b.point(j).cross(gx);
+      Ml += xi.cross(gx);
     }
-  });
+  }
   adj_fk_link_poses(h, base, q, w.hand.poses.data(), w.hand.F.data(), w.hand.M.data(), adj_base, adj_q);
-  (void)np;
 }
 
 }  // namespace graspd

@@ -34,6 +34,8 @@ inline int energy_num_params(const HandModel& h, const EnergySetup& s) {
 struct EnergyWork {
   HandWork hand;
   std::vector<SelfContact> self;  // self-collision contacts of the forward pass
+  std::vector<SdfSample> samples; // (np) SDF samples of the contact points, for the adjoint
+  std::vector<Vec3> xs;           // (np) [m] the points, object frame
 };
 
 // terms (kNumTerms): the loss values; only those with need[k] are computed (need may be

@@ -1,0 +1,329 @@
+#include "sdf/fusion.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <unordered_map>
+
+#include "common/error.hpp"
+
+namespace graspd {
+namespace {
+
+void setup_field(const FusionOptions& o, FusedField& F, double& trunc) {
+  if (!o.lo.allFinite() || !o.hi.allFinite() || !((o.hi - o.lo).minCoeff() > 0))
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion bounds must be finite with lo < hi on every axis");
+  if (o.resolution < 8 || o.resolution > 1024)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion resolution must be in [8, 1024], got ", o.resolution);
+  const Vec3 ext = o.hi - o.lo;
+  F.h = ext.maxCoeff() / double(o.resolution - 1);
+  for (int a = 0; a < 3; ++a) F.dims[a] = std::max<int64_t>(2, int64_t(std::ceil(ext[a] / F.h - 1e-9)) + 1);
+  F.origin = o.lo;
+  trunc = o.trunc > 0 ? o.trunc : 3 * F.h;
+  if (!std::isfinite(trunc)) fail(GRASPD_ERR_INVALID_ARGUMENT, "truncation distance must be finite");
+  F.f.assign(size_t(F.dims[0] * F.dims[1] * F.dims[2]), float(trunc));
+}
+
+inline bool on_boundary(const FusedField& F, int64_t i, int64_t j, int64_t k) {
+  return i == 0 || j == 0 || k == 0 || i == F.dims[0] - 1 || j == F.dims[1] - 1 || k == F.dims[2] - 1;
+}
+
+inline bool below_plane(const FusionOptions& o, const Vec3& x) {
+  return o.has_plane && o.plane_n.dot(x) + o.plane_d < 0;
+}
+
+}  // namespace
+
+FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& o) {
+  if (views.empty()) fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion needs at least one depth image");
+  for (size_t v = 0; v < views.size(); ++v) {
+    const DepthView& c = views[v];
+    if (!c.depth || c.H <= 0 || c.W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "depth image ", v, " is empty");
+    if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
+        !std::isfinite(c.cy))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "intrinsics of image ", v, " need positive, finite focal lengths (fx ", c.fx,
+           ", fy ", c.fy, ")");
+    if (!c.cam_to_obj.R.allFinite() || !c.cam_to_obj.p.allFinite())
+      fail(GRASPD_ERR_NON_FINITE, "pose of image ", v, " is not finite");
+    if ((c.cam_to_obj.R.transpose() * c.cam_to_obj.R - Mat3::Identity()).norm() > 1e-6)
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "pose of image ", v, " has no rotation matrix in its upper-left 3x3");
+    int64_t valid = 0;
+    for (int64_t p = 0; p < c.H * c.W; ++p) {
+      const float d = c.depth[p];
+      if (!std::isfinite(d) || d < 0) fail(GRASPD_ERR_NON_FINITE, "depth image ", v, " holds a negative or non-finite value");
+      valid += d > 0;
+    }
+    if (valid == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "depth image ", v, " has no valid depth (all zero)");
+  }
+  FusedField F;
+  double trunc;
+  setup_field(o, F, trunc);
+  struct Cam {
+    Mat3 RT;
+    Vec3 t;
+  };
+  std::vector<Cam> cams(views.size());
+  for (size_t v = 0; v < views.size(); ++v) cams[v] = Cam{views[v].cam_to_obj.R.transpose(), views[v].cam_to_obj.p};
+  // Background: missing pixels with no valid depth within kEdge pixels. Missing pixels next
+  // to the object (sensor dropout at grazing angles) tell nothing.
+  constexpr int64_t kEdge = 1;
+  std::vector<std::vector<unsigned char>> background(views.size());
+  for (size_t v = 0; v < views.size(); ++v) {
+    const DepthView& c = views[v];
+    background[v].assign(size_t(c.H * c.W), 0);
+    if (!o.missing_is_free) continue;
+    for (int64_t r = 0; r < c.H; ++r)
+      for (int64_t q = 0; q < c.W; ++q) {
+        bool bg = true;
+        for (int64_t dr = -kEdge; dr <= kEdge && bg; ++dr)
+          for (int64_t dq = -kEdge; dq <= kEdge && bg; ++dq) {
+            const int64_t rr = r + dr, qq = q + dq;
+            if (rr >= 0 && rr < c.H && qq >= 0 && qq < c.W && c.depth[rr * c.W + qq] > 0) bg = false;
+          }
+        background[v][size_t(r * c.W + q)] = bg;
+      }
+  }
+  const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
+#pragma omp parallel for schedule(dynamic, 1)
+  for (int64_t k = 0; k < nz; ++k)
+    for (int64_t j = 0; j < ny; ++j)
+      for (int64_t i = 0; i < nx; ++i) {
+        const Vec3 x = F.origin + F.h * Vec3(double(i), double(j), double(k));
+        float& out = F.f[size_t((k * ny + j) * nx + i)];
+        if (on_boundary(F, i, j, k) || below_plane(o, x)) {
+          out = float(trunc);
+          continue;
+        }
+        double sum = 0;
+        int n = 0;
+        int hidden = 0, silhouette = 0;
+        for (size_t v = 0; v < views.size(); ++v) {
+          const DepthView& c = views[v];
+          const Vec3 pc = cams[v].RT * (x - cams[v].t);
+          if (!(pc.z() > 1e-9)) continue;
+          const double u = c.fx * pc.x() / pc.z() + c.cx, w = c.fy * pc.y() / pc.z() + c.cy;
+          const double cu = std::nearbyint(u), rw = std::nearbyint(w);
+          if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
+          const double D = c.depth[int64_t(rw) * c.W + int64_t(cu)];
+          if (!(D > 0)) {  // missing: background (free) or no information
+            silhouette += background[v][size_t(int64_t(rw) * c.W + int64_t(cu))];
+            continue;
+          }
+          const double d = D - pc.z();
+          if (d < -trunc) {
+            ++hidden;
+            continue;
+          }
+          sum += std::min(d, trunc);
+          ++n;
+        }
+        // Never observed: inside when more views hide it than see background through it (a
+        // patch of dropout on the object in one view does not carve it).
+        out = n > 0 ? float(sum / n) : float(hidden > silhouette ? -trunc : trunc);
+      }
+  return F;
+}
+
+FusedField fuse_points(const std::vector<Vec3>& points, const std::vector<Vec3>& normals, const FusionOptions& o) {
+  if (points.empty()) fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion needs at least one point");
+  if (normals.size() != points.size()) fail(GRASPD_ERR_INVALID_ARGUMENT, "one normal per point is needed");
+  FusedField F;
+  double trunc;
+  setup_field(o, F, trunc);
+  const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
+  const size_t N = F.f.size();
+  // Each node within trunc of a point takes the plane distance n . (x - p) of its closest
+  // point (Hoppe et al. 1992): right at edges and corners, where averaging the planes of two
+  // faces would not be.
+  std::vector<double> sum(N, 0.0), best(N, INFINITY);
+  std::vector<int> cnt(N, 0);
+  const int64_t reach = int64_t(std::ceil(trunc / F.h));
+  for (size_t p = 0; p < points.size(); ++p) {
+    const Vec3& x = points[p];
+    Vec3 n = normals[p];
+    if (!x.allFinite() || !n.allFinite()) fail(GRASPD_ERR_NON_FINITE, "point or normal ", p, " is not finite");
+    if (!(n.norm() > 1e-12)) fail(GRASPD_ERR_INVALID_ARGUMENT, "normal ", p, " is zero");
+    n.normalize();
+    const Vec3 g = (x - F.origin) / F.h;
+    const int64_t ci = int64_t(std::floor(g.x())), cj = int64_t(std::floor(g.y())), ck = int64_t(std::floor(g.z()));
+    for (int64_t k = std::max<int64_t>(1, ck - reach); k <= std::min(nz - 2, ck + reach + 1); ++k)
+      for (int64_t j = std::max<int64_t>(1, cj - reach); j <= std::min(ny - 2, cj + reach + 1); ++j)
+        for (int64_t i = std::max<int64_t>(1, ci - reach); i <= std::min(nx - 2, ci + reach + 1); ++i) {
+          const Vec3 v = F.origin + F.h * Vec3(double(i), double(j), double(k)) - x;
+          const double dist = v.norm();
+          if (dist > trunc) continue;
+          const size_t id = size_t((k * ny + j) * nx + i);
+          if (dist < best[id]) {
+            best[id] = dist;
+            sum[id] = n.dot(v);
+          }
+          cnt[id] = 1;
+        }
+  }
+  // Flood fill from the boundary through everything but the surface's inner side.
+  std::vector<unsigned char> outside(N, 0);
+  std::deque<int64_t> queue;
+  auto wall = [&](size_t id) { return cnt[id] > 0 && sum[id] < 0; };  // inner side of the surface
+  for (int64_t k = 0; k < nz; ++k)
+    for (int64_t j = 0; j < ny; ++j)
+      for (int64_t i = 0; i < nx; ++i)
+        if (on_boundary(F, i, j, k)) {
+          const size_t id = size_t((k * ny + j) * nx + i);
+          outside[id] = 1;
+          queue.push_back(int64_t(id));
+        }
+  while (!queue.empty()) {
+    const int64_t id = queue.front();
+    queue.pop_front();
+    const int64_t i = id % nx, j = (id / nx) % ny, k = id / (nx * ny);
+    const int64_t nb[6][3] = {{i - 1, j, k}, {i + 1, j, k}, {i, j - 1, k}, {i, j + 1, k}, {i, j, k - 1}, {i, j, k + 1}};
+    for (const auto& c : nb) {
+      if (c[0] < 0 || c[1] < 0 || c[2] < 0 || c[0] >= nx || c[1] >= ny || c[2] >= nz) continue;
+      const size_t q = size_t((c[2] * ny + c[1]) * nx + c[0]);
+      if (outside[q] || wall(q)) continue;
+      outside[q] = 1;
+      queue.push_back(int64_t(q));
+    }
+  }
+  for (int64_t k = 0; k < nz; ++k)
+    for (int64_t j = 0; j < ny; ++j)
+      for (int64_t i = 0; i < nx; ++i) {
+        const size_t id = size_t((k * ny + j) * nx + i);
+        const Vec3 x = F.origin + F.h * Vec3(double(i), double(j), double(k));
+        if (on_boundary(F, i, j, k) || below_plane(o, x)) F.f[id] = float(trunc);
+        else if (cnt[id] > 0) F.f[id] = float(sum[id]);
+        else F.f[id] = float(outside[id] ? trunc : -trunc);
+      }
+  return F;
+}
+
+TriMesh field_mesh(const FusedField& F) {
+  TriMesh m;
+  const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
+  const uint64_t total = uint64_t(nx * ny * nz);
+  std::unordered_map<uint64_t, int> vertex_of;  // grid edge (a, b) -> vertex
+  // Values within eps of zero move to +-eps (zeros outside), so every crossing stays at least
+  // ~eps / trunc of an edge away from the nodes: no two crossings coincide.
+  const double eps = 1e-3 * F.h;
+  auto value = [&](int64_t id) {
+    const double v = F.f[size_t(id)];
+    return std::abs(v) >= eps ? v : (v < 0 ? -eps : eps);
+  };
+  auto node = [&](int64_t id) -> Vec3 {
+    return F.origin + F.h * Vec3(double(id % nx), double((id / nx) % ny), double(id / (nx * ny)));
+  };
+  auto crossing = [&](int64_t a, int64_t b) {
+    if (a > b) std::swap(a, b);
+    const uint64_t key = uint64_t(a) * total + uint64_t(b);
+    auto it = vertex_of.find(key);
+    if (it != vertex_of.end()) return it->second;
+    const double fa = value(a), fb = value(b);
+    const double t = fa / (fa - fb);
+    m.vertices.push_back(node(a) + t * (node(b) - node(a)));
+    const int idx = int(m.vertices.size()) - 1;
+    vertex_of.emplace(key, idx);
+    return idx;
+  };
+  auto emit = [&](int a, int b, int c, const Vec3& out_dir) {
+    const Vec3 n = (m.vertices[b] - m.vertices[a]).cross(m.vertices[c] - m.vertices[a]);
+    if (n.dot(out_dir) < 0) std::swap(b, c);
+    m.faces.emplace_back(a, b, c);
+  };
+  // Freudenthal (Kuhn) triangulation: 6 tetrahedra around the diagonal 0 -> 7 of each cell,
+  // one per axis order; neighbouring cells share their face diagonals.
+  static const int perms[6][3] = {{0, 1, 2}, {0, 2, 1}, {1, 0, 2}, {1, 2, 0}, {2, 0, 1}, {2, 1, 0}};
+  for (int64_t k = 0; k + 1 < nz; ++k)
+    for (int64_t j = 0; j + 1 < ny; ++j)
+      for (int64_t i = 0; i + 1 < nx; ++i) {
+        int64_t corner[8];
+        int inside = 0;
+        for (int b = 0; b < 8; ++b) {
+          corner[b] = ((k + ((b >> 2) & 1)) * ny + (j + ((b >> 1) & 1))) * nx + (i + (b & 1));
+          inside += value(corner[b]) < 0;
+        }
+        if (inside == 0 || inside == 8) continue;
+        for (const auto& p : perms) {
+          const int bits[4] = {0, 1 << p[0], (1 << p[0]) | (1 << p[1]), 7};
+          int64_t v[4] = {0, 0, 0, 0};
+          bool in[4] = {false, false, false, false};
+          int nin = 0;
+          for (int q = 0; q < 4; ++q) {
+            v[q] = corner[bits[q]];
+            in[q] = value(v[q]) < 0;
+            nin += in[q];
+          }
+          if (nin == 0 || nin == 4) continue;
+          Vec3 cin = Vec3::Zero(), cout = Vec3::Zero();
+          int ins[4] = {0, 0, 0, 0}, outs[4] = {0, 0, 0, 0}, ni = 0, no = 0;
+          for (int q = 0; q < 4; ++q) {
+            if (in[q]) cin += node(v[q]), ins[ni++] = q;
+            else cout += node(v[q]), outs[no++] = q;
+          }
+          const Vec3 dir = cout / no - cin / ni;
+          if (ni == 1 || ni == 3) {
+            const int lone = ni == 1 ? ins[0] : outs[0];
+            const int* others = ni == 1 ? outs : ins;
+            emit(crossing(v[lone], v[others[0]]), crossing(v[lone], v[others[1]]), crossing(v[lone], v[others[2]]),
+                 dir);
+          } else {
+            const int a = crossing(v[ins[0]], v[outs[0]]), b = crossing(v[ins[1]], v[outs[0]]);
+            const int c = crossing(v[ins[1]], v[outs[1]]), d = crossing(v[ins[0]], v[outs[1]]);
+            emit(a, b, c, dir);
+            emit(a, c, d, dir);
+          }
+        }
+      }
+  return m;
+}
+
+void render_depth(const MeshQuery& mq, const DepthView& cam, float* depth, float* normals) {
+  if (cam.H <= 0 || cam.W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "image size must be positive");
+  if (!(cam.fx > 0) || !(cam.fy > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "focal lengths must be positive");
+  Vec3 lo, hi;
+  mq.mesh().bounds(lo, hi);
+  const double pad = 1e-6 + 1e-6 * (hi - lo).norm();
+  lo.array() -= pad;
+  hi.array() += pad;
+  const Mat3& R = cam.cam_to_obj.R;
+  const Vec3& o = cam.cam_to_obj.p;
+  const double tol = 1e-7 + 1e-7 * (hi - lo).norm();
+#pragma omp parallel for schedule(dynamic, 4)
+  for (int64_t r = 0; r < cam.H; ++r)
+    for (int64_t c = 0; c < cam.W; ++c) {
+      const int64_t px = r * cam.W + c;
+      depth[px] = 0;
+      if (normals) normals[3 * px] = normals[3 * px + 1] = normals[3 * px + 2] = 0;
+      const Vec3 dc((double(c) - cam.cx) / cam.fx, (double(r) - cam.cy) / cam.fy, 1.0);
+      const Vec3 d = R * dc;
+      const double len = d.norm();
+      const Vec3 dn = d / len;
+      // Slab test against the mesh bounds.
+      double t0 = 0, t1 = INFINITY;
+      for (int a = 0; a < 3; ++a) {
+        if (std::abs(dn[a]) < 1e-300) {
+          if (o[a] < lo[a] || o[a] > hi[a]) t0 = INFINITY;
+          continue;
+        }
+        double ta = (lo[a] - o[a]) / dn[a], tb = (hi[a] - o[a]) / dn[a];
+        if (ta > tb) std::swap(ta, tb);
+        t0 = std::max(t0, ta);
+        t1 = std::min(t1, tb);
+      }
+      if (!(t0 <= t1)) continue;
+      double t = t0;
+      for (int it = 0; it < 400 && t <= t1; ++it) {
+        const MeshQuery::Closest cl = mq.closest(o + t * dn);
+        if (cl.dist < tol) {
+          depth[px] = float(t / len);  // z-depth: the ray's z component is 1 per unit of t / len
+          if (normals) {
+            const Vec3 n = R.transpose() * mq.face_normal(cl.face);
+            for (int a = 0; a < 3; ++a) normals[3 * px + a] = float(n[a]);
+          }
+          break;
+        }
+        t += cl.dist;
+      }
+    }
+}
+
+}  // namespace graspd
