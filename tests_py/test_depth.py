@@ -156,3 +156,70 @@ def test_bad_input(box_views):
         graspd.Object.from_depth(imgs[:1], K0, poses[:1], bounds=((-0.1,) * 3, (0.1,) * 3))
     with pytest.raises(graspd.GraspdError, match="no surface was fused"):
         graspd.Object.from_depth(imgs[:1], K, poses[:1], bounds=((1.0,) * 3, (1.1,) * 3))
+
+
+def _write_png16(path, img, filters=(0, 1, 2, 3, 4)):
+    """A 16-bit greyscale PNG, cycling the row filters so the reader meets each one."""
+    import struct
+    import zlib
+
+    H_, W_ = img.shape
+    raw = img.astype(">u2").tobytes()
+    stride, bpp = 2 * W_, 2
+    rows, prev = [], bytearray(stride)
+    for r in range(H_):
+        line = bytearray(raw[r * stride:(r + 1) * stride])
+        f = filters[r % len(filters)]
+        out = bytearray(stride)
+        for i in range(stride):
+            a = line[i - bpp] if i >= bpp else 0
+            b = prev[i]
+            c = prev[i - bpp] if i >= bpp else 0
+            pred = [0, a, b, (a + b) // 2, None][f]
+            if f == 4:
+                p = a + b - c
+                pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+                pred = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
+            out[i] = (line[i] - pred) & 255
+        rows.append(bytes([f]) + bytes(out))
+        prev = line
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    data = (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", W_, H_, 16, 0, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(b"".join(rows))) + chunk(b"IEND", b""))
+    path.write_bytes(data)
+
+
+def test_png_reader_roundtrip(tmp_path):
+    from graspd._fuse_cli import read_png
+
+    img = np.random.default_rng(0).integers(0, 65535, size=(9, 7)).astype(np.uint16)
+    _write_png16(tmp_path / "a.png", img)
+    assert np.array_equal(read_png(tmp_path / "a.png"), img)
+
+
+def test_cli_fuse(box_views, tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    m, (imgs, K, poses) = box_views
+    cams = {"intrinsics": K.tolist(), "depth_scale": 0.0001, "plane": [0, 0, 1, 0],
+            "bounds": [list(_bounds(m)[0]), list(_bounds(m)[1])], "images": []}
+    for i, (d, T) in enumerate(zip(imgs, poses)):
+        _write_png16(tmp_path / f"{i:04d}.png", np.round(d / 0.0001).astype(np.uint16), filters=(0, 1, 2))
+        cams["images"].append({"file": f"{i:04d}.png", "pose": T.tolist()})
+    (tmp_path / "cams.json").write_text(json.dumps(cams))
+    r = subprocess.run([sys.executable, "-m", "graspd", "fuse", str(tmp_path / "cams.json"), "-o",
+                        str(tmp_path / "box.sdf"), "--mesh", str(tmp_path / "box.stl"), "--resolution", "96"],
+                       capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    obj = graspd.Object.load(tmp_path / "box.sdf")
+    assert obj.sdf(np.array([[0, 0, 0.06]]))[0][0] < -0.025  # the box centre is 3 cm deep
+    fused = trimesh.load(tmp_path / "box.stl")
+    assert fused.is_watertight and abs(fused.volume - m.volume) / m.volume < 0.03
+    r = subprocess.run([sys.executable, "-m", "graspd", "fuse", str(tmp_path / "nope.json"), "-o", "x.sdf"],
+                       capture_output=True, text=True)
+    assert r.returncode == 1 and "cannot read cameras file" in r.stderr

@@ -45,6 +45,9 @@ const char* kUsage =
     "      signed distance [m] and gradient at a point of the object frame\n"
     "  synth --hand URDF --object MESH --out FILE [--num N] [--steps K] [--seed S] ...\n"
     "      synthesise grasps (Grasp'D) and write a grasp file; 'synth --help' lists every option\n"
+    "  fuse CAMERAS.json -o GRID [--mesh OUT.obj] [--resolution R]\n"
+    "      fuse depth images (16-bit PNG or NPY) into an object grid and a watertight mesh;\n"
+    "      runs 'python3 -m graspd fuse' (needs the Python package)\n"
     "  eval FILE... [--top-k K] [-o DIR] [-j N]\n"
     "      evaluate grasp files (CA, IV, epsilon, Vol, SD in PyBullet, hold test) and write\n"
     "      the results table; runs 'python3 -m graspd eval' (needs the Python package)\n"
@@ -263,16 +266,17 @@ int main(int argc, char** argv) {
   if (cmd == "hand") return cmd_hand(argc - 2, argv + 2);
   if (cmd == "sdf") return cmd_sdf(argc - 2, argv + 2);
   if (cmd == "synth") return cmd_synth(argc - 2, argv + 2);
-  if (cmd == "eval") {
-    // Evaluation needs PyBullet and SciPy: hand over to the Python package.
+  if (cmd == "eval" || cmd == "fuse") {
+    // Evaluation needs PyBullet and SciPy, fusion reads image files: hand over to Python.
     const char* py = std::getenv("GRASPD_PYTHON");
     if (!py || !*py) py = "python3";
     std::vector<char*> args = {const_cast<char*>(py), const_cast<char*>("-m"), const_cast<char*>("graspd")};
     for (int i = 1; i < argc; ++i) args.push_back(argv[i]);
     args.push_back(nullptr);
     execvp(py, args.data());
-    std::fprintf(stderr, "graspd_cli: eval runs '%s -m graspd eval', which could not start: %s\n"
-                 "(install the Python package with 'pip install .', or set GRASPD_PYTHON)\n", py, std::strerror(errno));
+    std::fprintf(stderr, "graspd_cli: %s runs '%s -m graspd %s', which could not start: %s\n"
+                 "(install the Python package with 'pip install .', or set GRASPD_PYTHON)\n", cmd.c_str(), py,
+                 cmd.c_str(), std::strerror(errno));
     return 1;
   }
   return usage_error("unknown command '" + cmd + "'");

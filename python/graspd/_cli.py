@@ -1,5 +1,5 @@
-"""`graspd_cli` of the Python package: `eval` runs here (it needs PyBullet and SciPy);
-every other command runs the bundled C++ binary."""
+"""`graspd_cli` of the Python package: `eval` (PyBullet, SciPy) and `fuse` (image files) run
+here; every other command runs the bundled C++ binary."""
 
 from __future__ import annotations
 
@@ -117,6 +117,10 @@ def main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     if argv and argv[0] == "eval":
         return eval_main(argv[1:])
+    if argv and argv[0] == "fuse":
+        from ._fuse_cli import fuse_main
+
+        return fuse_main(argv[1:])
     exe = Path(__file__).resolve().parent / "graspd_cli"
     if not exe.exists():
         sys.stderr.write(f"graspd_cli: the bundled binary is missing ({exe}); reinstall graspd\n")
