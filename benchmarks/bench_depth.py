@@ -1,0 +1,68 @@
+"""Fusion speed: 15 depth images of 640 x 480 (the paper's 3 elevations x 5 turntable angles)
+of the pybullet_data mug into a 256^3 grid, graspd side by side with Open3D's TSDF volume
+(when open3d is installed) in the same run.
+
+    python benchmarks/bench_depth.py [--resolution 256]
+
+graspd's figure is the whole of Object.from_depth: fusion with space carving, the watertight
+mesh and its SDF grid (256 cells); Open3D's is TSDF integration only (no carving, no mesh).
+"""
+
+import argparse
+import os
+import time
+import warnings
+
+import numpy as np
+
+import graspd
+from graspd import depth as D
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--resolution", type=int, default=256)
+    args = ap.parse_args()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        mug = graspd.Object.from_mesh(graspd.assets.pybullet_data_path("objects/mug.obj"))
+    true = mug.mesh
+    lo, hi = mug.bbox_min, mug.bbox_max
+    K = D.intrinsics(640, 480, 45)
+    poses = D.turntable_poses(0.5 * (lo + hi), 0.45)
+    exact = graspd.ExactMesh(true.vertices, true.faces)
+    t = time.perf_counter()
+    imgs = np.stack([D.render_depth(exact, K, T, 640, 480) for T in poses])
+    t_render = time.perf_counter() - t
+    bounds = (lo - 0.01, hi + 0.01)
+    t = time.perf_counter()
+    obj = graspd.Object.from_depth(imgs, K, poses, resolution=args.resolution, bounds=bounds,
+                                   sdf_resolution=args.resolution)
+    t_graspd = time.perf_counter() - t
+    peer = "n/a (pip install open3d)"
+    try:
+        import open3d as o3d
+
+        vol = o3d.pipelines.integration.UniformTSDFVolume(
+            length=float((hi - lo).max() + 0.02), resolution=args.resolution,
+            sdf_trunc=float(3 * ((hi - lo).max() + 0.02) / args.resolution),
+            color_type=o3d.pipelines.integration.TSDFVolumeColorType.NoColor, origin=(lo - 0.01).tolist())
+        intr = o3d.camera.PinholeCameraIntrinsic(640, 480, *K)
+        t = time.perf_counter()
+        for d, T in zip(imgs, poses):
+            rgbd = o3d.geometry.RGBDImage.create_from_color_and_depth(
+                o3d.geometry.Image(np.zeros((480, 640, 3), np.uint8)), o3d.geometry.Image(d), depth_scale=1.0,
+                depth_trunc=10.0, convert_rgb_to_intensity=False)
+            vol.integrate(rgbd, intr, np.linalg.inv(T))
+        peer = f"{time.perf_counter() - t:.2f} s"
+    except ImportError:
+        pass
+    print(f"mug, 15 views of 640 x 480 (rendered in {t_render:.1f} s), {args.resolution}^3, {os.cpu_count()} cores\n")
+    print("| | graspd Object.from_depth (fusion + carving + mesh + SDF) | Open3D UniformTSDFVolume.integrate |")
+    print("|---|---|---|")
+    print(f"| time | {t_graspd:.2f} s | {peer} |")
+    print(f"\nfused mesh: {len(obj.mesh.faces)} triangles, watertight {obj.mesh.is_watertight}")
+
+
+if __name__ == "__main__":
+    main()
