@@ -4,8 +4,9 @@ of the pybullet_data mug into a 256^3 grid, graspd side by side with Open3D's TS
 
     python benchmarks/bench_depth.py [--resolution 256]
 
-graspd's figure is the whole of Object.from_depth: fusion with space carving, the watertight
-mesh and its SDF grid (256 cells); Open3D's is TSDF integration only (no carving, no mesh).
+graspd's figures: the fusion alone (depth.fuse_field: TSDF with space carving) and the whole
+of Object.from_depth (fusion, watertight mesh, its SDF grid); Open3D's is TSDF integration
+only (no carving, no mesh).
 """
 
 import argparse
@@ -35,6 +36,10 @@ def main():
     imgs = np.stack([D.render_depth(exact, K, T, 640, 480) for T in poses])
     t_render = time.perf_counter() - t
     bounds = (lo - 0.01, hi + 0.01)
+    D.fuse_field(imgs[:1], K, poses[:1], resolution=16, bounds=bounds)  # warm-up
+    t = time.perf_counter()
+    D.fuse_field(imgs, K, poses, resolution=args.resolution, bounds=bounds)
+    t_fuse = time.perf_counter() - t
     t = time.perf_counter()
     obj = graspd.Object.from_depth(imgs, K, poses, resolution=args.resolution, bounds=bounds,
                                    sdf_resolution=args.resolution)
@@ -58,9 +63,10 @@ def main():
     except ImportError:
         pass
     print(f"mug, 15 views of 640 x 480 (rendered in {t_render:.1f} s), {args.resolution}^3, {os.cpu_count()} cores\n")
-    print("| | graspd Object.from_depth (fusion + carving + mesh + SDF) | Open3D UniformTSDFVolume.integrate |")
+    print("| | graspd | Open3D UniformTSDFVolume.integrate |")
     print("|---|---|---|")
-    print(f"| time | {t_graspd:.2f} s | {peer} |")
+    print(f"| fusion (TSDF + carving), {args.resolution}^3 nodes | {t_fuse:.2f} s | {peer} |")
+    print(f"| Object.from_depth (fusion, mesh, SDF grid) | {t_graspd:.2f} s | |")
     print(f"\nfused mesh: {len(obj.mesh.faces)} triangles, watertight {obj.mesh.is_watertight}")
 
 

@@ -51,9 +51,11 @@ static EnergySetup setup(bool relaxed) {
   s.sim.com = mp.com + Vec3(0.003, -0.002, 0.001);
   s.sim.inertia = mp.inertia;
   s.sim.gravity = Vec3(0, 0, -9.8);
-  // At rest, the paper's diagonal pair and one with spin.
+  // At rest, the paper's diagonal pair, a spinning pair (one friction evaluation each pair)
+  // and a spin without its opposite (the general path).
   s.sim.initial = {0, 0, 0, 0, 0, 0, 0.01, 0.01, 0.01, 0, 0, 0, -0.01, -0.01, -0.01, 0, 0, 0,
-                   0.004, -0.01, 0.002, 0.3, -0.2, 0.1};
+                   0.004, -0.01, 0.002, 0.3, -0.2, 0.1, -0.004, 0.01, -0.002, -0.3, 0.2, -0.1,
+                   0, 0, 0.003, 0.1, 0.4, 0};
   s.relaxed = relaxed;
   s.finish();
   return s;

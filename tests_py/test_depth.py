@@ -223,3 +223,13 @@ def test_cli_fuse(box_views, tmp_path):
     r = subprocess.run([sys.executable, "-m", "graspd", "fuse", str(tmp_path / "nope.json"), "-o", "x.sdf"],
                        capture_output=True, text=True)
     assert r.returncode == 1 and "cannot read cameras file" in r.stderr
+
+
+def test_fuse_field(box_views):
+    m, (imgs, K, poses) = box_views
+    vals, origin, h = D.fuse_field(imgs, K, poses, resolution=64, bounds=_bounds(m), plane=(0, 0, 1, 0))
+    assert vals.dtype == np.float32 and vals.ndim == 3 and h > 0
+    # The box centre is inside (carved), a corner of the region outside; |values| <= trunc.
+    c = np.round((np.array([0, 0, 0.06]) - origin) / h).astype(int)
+    assert vals[c[2], c[1], c[0]] < 0 and vals[0, 0, 0] > 0
+    assert np.abs(vals).max() <= 3 * h + 1e-6

@@ -226,6 +226,9 @@ _SIGNATURES = {
     "graspd_sdf_create_from_points": (
         c_int, [D_IN, D_IN, c_int64, D_IN, c_int64, c_double, D_IN_OPT, c_int64, c_double, POINTER(_P)]),
     "graspd_mesh_render_depth": (c_int, [_P, c_int64, c_int64, D_IN, D_IN, F_OUT, F_OUT_OPT]),
+    "graspd_depth_fuse_field": (
+        c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int,
+                POINTER(c_int64 * 3), POINTER(c_double * 3), POINTER(c_double), F_OUT_OPT, c_int64]),
     # synthesis
     "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT]),
     "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT]),

@@ -85,29 +85,9 @@ class Object:
         (sdf_resolution cells) of the fused watertight surface, whose mesh is ``obj.mesh``."""
         if missing not in ("free", "unknown"):
             raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
-        d = np.ascontiguousarray(depth, dtype=np.float32)
-        if d.ndim == 2:
-            d = d[None]
-        if d.ndim != 3:
-            raise GraspdError(f"depth must be (N, H, W), got shape {d.shape}")
+        d, K, P = depth_inputs(depth, intrinsics, poses)
         N, H, W = d.shape
-        K = np.asarray(intrinsics, dtype=np.float64)
-        K = np.ascontiguousarray(np.broadcast_to(K, (N, 4)) if K.shape == (4,) else K)
-        if K.shape != (N, 4):
-            raise GraspdError(f"intrinsics must be (4,) or ({N}, 4), got shape {K.shape}")
-        P = np.ascontiguousarray(poses, dtype=np.float64)
-        if P.shape == (4, 4):
-            P = P[None]
-        if P.shape != (N, 4, 4):
-            raise GraspdError(f"{N} depth images need {N} poses (N, 4, 4), got shape {P.shape}")
-        if bounds is None:
-            pts = backproject(d, K, P)
-            if len(pts) == 0:
-                raise GraspdError("the depth images hold no valid depth (all zero)")
-            lo, hi = pts.min(axis=0), pts.max(axis=0)
-            grow = 0.1 * (hi - lo) + 1e-3
-            bounds = (lo - grow, hi + grow)
-        b = np.ascontiguousarray(np.concatenate([np.asarray(bounds[0], float), np.asarray(bounds[1], float)]))
+        b = depth_bounds(d, K, P, bounds)
         pl = None if plane is None else as_array(plane, (4,), "plane")
         handle = ctypes.c_void_p()
         call(lib.graspd_sdf_create_from_depth, d, N, H, W, K, P, b, int(resolution), float(trunc), pl,
@@ -208,6 +188,38 @@ class Object:
         out = np.zeros_like(p)
         call(lib.graspd_sdf_query_adj, self._handle, p, p.shape[0], float(r), out, ap, ag)
         return out
+
+
+def depth_inputs(depth, intrinsics, poses):
+    """Checked (depth (N, H, W) float32, intrinsics (N, 4), poses (N, 4, 4)) arrays."""
+    d = np.ascontiguousarray(depth, dtype=np.float32)
+    if d.ndim == 2:
+        d = d[None]
+    if d.ndim != 3:
+        raise GraspdError(f"depth must be (N, H, W), got shape {d.shape}")
+    N = d.shape[0]
+    K = np.asarray(intrinsics, dtype=np.float64)
+    K = np.ascontiguousarray(np.broadcast_to(K, (N, 4)) if K.shape == (4,) else K)
+    if K.shape != (N, 4):
+        raise GraspdError(f"intrinsics must be (4,) or ({N}, 4), got shape {K.shape}")
+    P = np.ascontiguousarray(poses, dtype=np.float64)
+    if P.shape == (4, 4):
+        P = P[None]
+    if P.shape != (N, 4, 4):
+        raise GraspdError(f"{N} depth images need {N} poses (N, 4, 4), got shape {P.shape}")
+    return d, K, P
+
+
+def depth_bounds(d, K, P, bounds):
+    """bounds as (6,) lo, hi; by default the back-projected points' box grown by 10%."""
+    if bounds is None:
+        pts = backproject(d, K, P)
+        if len(pts) == 0:
+            raise GraspdError("the depth images hold no valid depth (all zero)")
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        grow = 0.1 * (hi - lo) + 1e-3
+        bounds = (lo - grow, hi + grow)
+    return np.ascontiguousarray(np.concatenate([np.asarray(bounds[0], float), np.asarray(bounds[1], float)]))
 
 
 def backproject(depth, intrinsics, poses):

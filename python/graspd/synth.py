@@ -27,6 +27,9 @@ DISTURBANCES = {
     # At rest and the same speed along +-x, +-y, +-z (the hold test's six directions).
     "axes": np.array([[0, 0, 0, 0, 0, 0]] + [[s * _V * (k == a) for k in range(3)] + [0, 0, 0]
                                               for a in range(3) for s in (1, -1)], dtype=np.float64),
+    # "axes" plus spins of the same speed (length x |w| = 0.0173 m/s, length = the object's
+    # radius of gyration) about +-x, +-y, +-z: set per object by GraspEnergy, marked NaN here.
+    "axes+spin": None,
     # At rest and the same speed along the eight cube diagonals (+-1, +-1, +-1) / sqrt(3).
     "diagonals": np.array([[0, 0, 0, 0, 0, 0]] + [[0.01 * sx, 0.01 * sy, 0.01 * sz, 0, 0, 0]
                                                    for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)],
@@ -122,10 +125,14 @@ def object_sim_params(obj, mass=0.1, **kw):
                          inertia=tuple(map(tuple, inertia)), **kw)
 
 
-def _disturbances(d):
+def _disturbances(d, length):
     if isinstance(d, str):
         if d not in DISTURBANCES:
             raise GraspdError(f"unknown disturbance set {d!r}; choose from {sorted(DISTURBANCES)}")
+        if d == "axes+spin":
+            w = _V / length
+            spins = [[0, 0, 0] + [s * w * (k == a) for k in range(3)] for a in range(3) for s in (1, -1)]
+            return np.concatenate([DISTURBANCES["axes"], np.array(spins, dtype=np.float64)])
         return DISTURBANCES[d]
     return as_array(d, (None, 6), "disturbances")
 
@@ -152,7 +159,7 @@ class GraspEnergy:
         self.relaxed = bool(relaxed)
         self.contact = contact or ContactParams()
         self.sim = sim or object_sim_params(obj, mass=mass)
-        self.initial = np.ascontiguousarray(_disturbances(disturbances), dtype=np.float64)
+        self.initial = np.ascontiguousarray(_disturbances(disturbances, self.sim.length), dtype=np.float64)
         s = self._setup()
         n = ctypes.c_int64()
         call(lib.graspd_energy_num_params, hand._handle, ctypes.byref(s), ctypes.byref(n))

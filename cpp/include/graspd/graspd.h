@@ -502,6 +502,15 @@ GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, int64_
                                                       const double* bounds, int64_t resolution, double trunc,
                                                       const double* plane, int missing_is_free,
                                                       int64_t sdf_resolution, double padding, graspd_sdf** out);
+/* The fused field alone (the TSDF with carving, before meshing), same inputs: dims (3) nodes,
+ * origin (3) [m] and spacing [m] of the node grid, values (dims[2] x dims[1] x dims[0], x
+ * fastest) [m], negative inside, |value| <= trunc; values may be NULL to get the sizes first;
+ * capacity: floats values holds. */
+GRASPD_API graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W,
+                                                 const double* intrinsics, const double* poses, const double* bounds,
+                                                 int64_t resolution, double trunc, const double* plane,
+                                                 int missing_is_free, int64_t* dims, double* origin, double* spacing,
+                                                 float* values, int64_t capacity);
 /* The same from oriented points (n x 3) [m] and outward normals (n x 3); the inside is found
  * by a flood fill from the bounds that the fused surface stops (points closer than ~trunc). */
 GRASPD_API graspd_status graspd_sdf_create_from_points(const double* points, const double* normals, int64_t n,

@@ -52,6 +52,56 @@ void finish_sdf(graspd::TriMesh mesh, int64_t sdf_resolution, double padding, gr
 
 extern "C" {
 
+namespace {
+std::vector<graspd::DepthView> depth_views(const float* depth, int64_t N, int64_t H, int64_t W,
+                                           const double* intrinsics, const double* poses) {
+  need_count(N, "N");
+  if (N == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion needs at least one depth image");
+  if (H <= 0 || W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "image size must be positive, got ", H, " x ", W);
+  need(depth, "depth");
+  need(intrinsics, "intrinsics");
+  need(poses, "poses");
+  need_finite(intrinsics, 4 * N, "intrinsics");
+  std::vector<graspd::DepthView> views(static_cast<size_t>(N));
+  for (int64_t v = 0; v < N; ++v) {
+    graspd::DepthView& c = views[size_t(v)];
+    c.depth = depth + v * H * W;
+    c.H = H;
+    c.W = W;
+    c.fx = intrinsics[4 * v];
+    c.fy = intrinsics[4 * v + 1];
+    c.cx = intrinsics[4 * v + 2];
+    c.cy = intrinsics[4 * v + 3];
+    c.cam_to_obj = pose_of(poses + 16 * v, v);
+  }
+  return views;
+}
+}  // namespace
+
+graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W, const double* intrinsics,
+                                      const double* poses, const double* bounds, int64_t resolution, double trunc,
+                                      const double* plane, int missing_is_free, int64_t* dims, double* origin,
+                                      double* spacing, float* values, int64_t capacity) {
+  return guard([&] {
+    need(dims, "dims");
+    graspd::FusionOptions o = fusion_options(bounds, resolution, trunc, plane);
+    o.missing_is_free = missing_is_free != 0;
+    const std::vector<graspd::DepthView> views = depth_views(depth, N, H, W, intrinsics, poses);
+    graspd::FusedField F;
+    double tr;
+    graspd::field_layout(o, F, tr);
+    if (values) F = graspd::fuse_depth(views, o);  // else the sizes only
+    for (int k = 0; k < 3; ++k) dims[k] = F.dims[k];
+    if (origin) graspd::store3(origin, F.origin);
+    if (spacing) *spacing = F.h;
+    if (values) {
+      if (capacity < int64_t(F.f.size()))
+        fail(GRASPD_ERR_INVALID_ARGUMENT, "values holds ", capacity, " floats, the field needs ", F.f.size());
+      std::copy(F.f.begin(), F.f.end(), values);
+    }
+  });
+}
+
 graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_t H, int64_t W, const double* intrinsics,
                                            const double* poses, const double* bounds, int64_t resolution, double trunc,
                                            const double* plane, int missing_is_free, int64_t sdf_resolution,
@@ -59,27 +109,9 @@ graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_
   return guard([&] {
     need(out, "out");
     *out = nullptr;
-    need_count(N, "N");
-    if (N == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion needs at least one depth image");
-    if (H <= 0 || W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "image size must be positive, got ", H, " x ", W);
-    need(depth, "depth");
-    need(intrinsics, "intrinsics");
-    need(poses, "poses");
-    need_finite(intrinsics, 4 * N, "intrinsics");
     graspd::FusionOptions o = fusion_options(bounds, resolution, trunc, plane);
     o.missing_is_free = missing_is_free != 0;
-    std::vector<graspd::DepthView> views(static_cast<size_t>(N));
-    for (int64_t v = 0; v < N; ++v) {
-      graspd::DepthView& c = views[size_t(v)];
-      c.depth = depth + v * H * W;
-      c.H = H;
-      c.W = W;
-      c.fx = intrinsics[4 * v];
-      c.fy = intrinsics[4 * v + 1];
-      c.cx = intrinsics[4 * v + 2];
-      c.cy = intrinsics[4 * v + 3];
-      c.cam_to_obj = pose_of(poses + 16 * v, v);
-    }
+    const std::vector<graspd::DepthView> views = depth_views(depth, N, H, W, intrinsics, poses);
     const graspd::FusedField F = graspd::fuse_depth(views, o);
     finish_sdf(graspd::field_mesh(F), sdf_resolution > 0 ? sdf_resolution : resolution, padding, out);
   });

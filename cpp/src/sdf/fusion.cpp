@@ -10,7 +10,9 @@
 namespace graspd {
 namespace {
 
-void setup_field(const FusionOptions& o, FusedField& F, double& trunc) {
+}  // namespace
+
+void field_layout(const FusionOptions& o, FusedField& F, double& trunc) {
   if (!o.lo.allFinite() || !o.hi.allFinite() || !((o.hi - o.lo).minCoeff() > 0))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion bounds must be finite with lo < hi on every axis");
   if (o.resolution < 8 || o.resolution > 1024)
@@ -21,6 +23,12 @@ void setup_field(const FusionOptions& o, FusedField& F, double& trunc) {
   F.origin = o.lo;
   trunc = o.trunc > 0 ? o.trunc : 3 * F.h;
   if (!std::isfinite(trunc)) fail(GRASPD_ERR_INVALID_ARGUMENT, "truncation distance must be finite");
+}
+
+namespace {
+
+void setup_field(const FusionOptions& o, FusedField& F, double& trunc) {
+  field_layout(o, F, trunc);
   F.f.assign(size_t(F.dims[0] * F.dims[1] * F.dims[2]), float(trunc));
 }
 

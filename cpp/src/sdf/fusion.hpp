@@ -40,6 +40,9 @@ struct FusedField {
   std::vector<float> f;  // (dims[2] x dims[1] x dims[0]) x fastest
 };
 
+// The node grid of a fusion (dims, origin, h; f left empty) and its truncation distance.
+void field_layout(const FusionOptions& o, FusedField& F, double& trunc);
+
 // Every node projects into every view: d = depth(pixel) - z. d >= -trunc: the view observes
 // the node (free space or near the surface) and votes min(d, trunc) into a running mean; d <
 // -trunc: the node is hidden behind the surface. Nodes no view observes but some view hides

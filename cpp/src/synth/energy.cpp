@@ -63,8 +63,8 @@ inline Vec3 friction_adj(double k_f, double cap, const Vec3& vel, const Vec3& n,
   return ft;
 }
 
-// Simulations grouped by how friction enters: at rest (none), opposite pairs without spin
-// (u, -u: one friction evaluation serves both, with opposite signs) and the rest.
+// Simulations grouped by how friction enters: at rest (none), opposite pairs ((v, w) and
+// (-v, -w): one friction evaluation serves both, with opposite signs) and the rest.
 struct SimGroup {
   int m, m2;  // m2 = -1: a single simulation
 };
@@ -80,10 +80,9 @@ std::vector<SimGroup> group_sims(const std::vector<Sim>& sims, std::vector<bool>
       rest[m] = true;
       continue;
     }
-    int pair = -1;
-    if (sims[m].w.isZero(0))
-      for (int k = m + 1; k < M && pair < 0; ++k)
-        if (!used[k] && sims[k].w.isZero(0) && sims[k].v == -sims[m].v) pair = k;
+    int pair = -1;  // (-v, -w): the velocity at every point flips, and so does friction
+    for (int k = m + 1; k < M && pair < 0; ++k)
+      if (!used[k] && sims[k].v == -sims[m].v && sims[k].w == -sims[m].w) pair = k;
     if (pair >= 0) used[pair] = true;
     groups.push_back(SimGroup{m, pair});
   }
