@@ -101,8 +101,13 @@ def main():
     for (vname, oname), t in table.items():
         lines.append(f"| {vname} | {oname} | {t['sd_top2']:.3f} | {t['hold_top2']:.2f} | {t['eps_top5']:.2f} | "
                      f"{t['iv']:.3f} | {t['ca']:.2f} | {t['sd']:.3f} | {t['hold']:.2f} | {t['synth_s']:.2f} |")
+    text = "\n".join(lines) + "\n"
+    if os.path.exists(args.out):  # keep the section examples/depth_mug.py writes
+        old = open(args.out).read()
+        if "<!-- depth -->" in old:
+            text += "\n<!-- depth -->" + old.split("<!-- depth -->", 1)[1]
     with open(args.out, "w") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write(text)
     print(f"wrote {args.out}")
 
 

@@ -124,6 +124,8 @@ def test_fused_mug(mug):
     # The observed surface is within a voxel; the mug's inside, which no camera sees down to
     # the bottom, is carved only as deep as the views reach: judge the outer 90%.
     assert np.percentile(d, 90) < voxel, (np.percentile(d, 90), voxel)
+    agree, n = _sign_agreement(obj, true, voxel)  # measured 99.2%; 100% with elevations up to 80 deg
+    assert n > 1000 and agree >= 0.99
 
 
 def test_from_points(box_views):

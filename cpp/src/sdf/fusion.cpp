@@ -92,43 +92,57 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
       }
   }
   const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
-#pragma omp parallel for schedule(dynamic, 1)
-  for (int64_t k = 0; k < nz; ++k)
-    for (int64_t j = 0; j < ny; ++j)
-      for (int64_t i = 0; i < nx; ++i) {
-        const Vec3 x = F.origin + F.h * Vec3(double(i), double(j), double(k));
-        float& out = F.f[size_t((k * ny + j) * nx + i)];
-        if (on_boundary(F, i, j, k) || below_plane(o, x)) {
-          out = float(trunc);
-          continue;
-        }
-        double sum = 0;
-        int n = 0;
-        int hidden = 0, silhouette = 0;
+  // Row by row: along a row of nodes the camera coordinates of each view change by a fixed
+  // step, so a node costs a few additions, one reciprocal and one lookup per view.
+#pragma omp parallel
+  {
+    std::vector<double> sum(static_cast<size_t>(nx));
+    std::vector<int> cnt(static_cast<size_t>(nx)), hidden(static_cast<size_t>(nx)), silhouette(static_cast<size_t>(nx));
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t k = 0; k < nz; ++k)
+      for (int64_t j = 0; j < ny; ++j) {
+        std::fill(sum.begin(), sum.end(), 0.0);
+        std::fill(cnt.begin(), cnt.end(), 0);
+        std::fill(hidden.begin(), hidden.end(), 0);
+        std::fill(silhouette.begin(), silhouette.end(), 0);
+        const Vec3 x0 = F.origin + F.h * Vec3(0.0, double(j), double(k));
         for (size_t v = 0; v < views.size(); ++v) {
           const DepthView& c = views[v];
-          const Vec3 pc = cams[v].RT * (x - cams[v].t);
-          if (!(pc.z() > 1e-9)) continue;
-          const double u = c.fx * pc.x() / pc.z() + c.cx, w = c.fy * pc.y() / pc.z() + c.cy;
-          const double cu = std::nearbyint(u), rw = std::nearbyint(w);
-          if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
-          const double D = c.depth[int64_t(rw) * c.W + int64_t(cu)];
-          if (!(D > 0)) {  // missing: background (free) or no information
-            silhouette += background[v][size_t(int64_t(rw) * c.W + int64_t(cu))];
-            continue;
+          const Vec3 p0 = cams[v].RT * (x0 - cams[v].t), step = F.h * cams[v].RT.col(0);
+          const unsigned char* bg = background[v].data();
+          for (int64_t i = 1; i + 1 < nx; ++i) {
+            const Vec3 pc = p0 + double(i) * step;
+            if (!(pc.z() > 1e-9)) continue;
+            const double iz = 1.0 / pc.z();
+            // Pixel c covers u in [c - 1/2, c + 1/2): shift by 1/2 and truncate (no libm call).
+            const double cu = c.fx * pc.x() * iz + c.cx + 0.5, rw = c.fy * pc.y() * iz + c.cy + 0.5;
+            if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
+            const int64_t px = int64_t(rw) * c.W + int64_t(cu);
+            const double D = c.depth[px];
+            if (!(D > 0)) {  // missing: background (free) or no information
+              silhouette[size_t(i)] += bg[px];
+              continue;
+            }
+            const double d = D - pc.z();
+            if (d < -trunc) {
+              ++hidden[size_t(i)];
+              continue;
+            }
+            sum[size_t(i)] += std::min(d, trunc);
+            ++cnt[size_t(i)];
           }
-          const double d = D - pc.z();
-          if (d < -trunc) {
-            ++hidden;
-            continue;
-          }
-          sum += std::min(d, trunc);
-          ++n;
         }
-        // Never observed: inside when more views hide it than see background through it (a
-        // patch of dropout on the object in one view does not carve it).
-        out = n > 0 ? float(sum / n) : float(hidden > silhouette ? -trunc : trunc);
+        for (int64_t i = 0; i < nx; ++i) {
+          const Vec3 x = x0 + F.h * Vec3(double(i), 0.0, 0.0);
+          float& out = F.f[size_t((k * ny + j) * nx + i)];
+          if (on_boundary(F, i, j, k) || below_plane(o, x)) out = float(trunc);
+          // Never observed: inside when more views hide it than see background through it (a
+          // patch of dropout on the object in one view does not carve it).
+          else if (cnt[size_t(i)] > 0) out = float(sum[size_t(i)] / cnt[size_t(i)]);
+          else out = float(hidden[size_t(i)] > silhouette[size_t(i)] ? -trunc : trunc);
+        }
       }
+  }
   return F;
 }
 
