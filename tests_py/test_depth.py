@@ -113,17 +113,18 @@ def test_fused_box_with_sensor_noise(box_views):
     assert agree >= 0.99
 
 
-def test_fused_mug(mug):
+@pytest.mark.parametrize("noise", [False, True])
+def test_fused_mug(mug, noise):
     true = mug.mesh
     lo, hi = mug.bbox_min, mug.bbox_max
-    imgs, K, poses = _views(true, 0.5 * (lo + hi), table_z=lo[2])
+    imgs, K, poses = _views(true, 0.5 * (lo + hi), noise=noise, table_z=lo[2])
     obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(true), plane=(0, 0, 1, -lo[2]))
     voxel = (obj.bbox_max - obj.bbox_min).max() / 127
     assert obj.mesh.is_watertight
     d = _surface_distances(obj.mesh, true)
-    # The observed surface is within a voxel; the mug's inside, which no camera sees down to
-    # the bottom, is carved only as deep as the views reach: judge the outer 90%.
-    assert np.percentile(d, 90) < voxel, (np.percentile(d, 90), voxel)
+    # The observed surface is within a voxel (two with noise); the mug's inside, which no
+    # camera sees down to the bottom, is carved only as deep as the views reach: judge 90%.
+    assert np.percentile(d, 90) < (2 if noise else 1) * voxel, (np.percentile(d, 90), voxel)
     agree, n = _sign_agreement(obj, true, voxel)  # measured 99.2%; 100% with elevations up to 80 deg
     assert n > 1000 and agree >= 0.99
 
