@@ -108,22 +108,10 @@ graspd_status create_hand(const char* path, const char* xml, const char* base_di
   });
 }
 
-// Runs fn over a range in an OpenMP region; an exception inside (bad_alloc, ...) cannot
-// cross the region, so the first one is kept and rethrown after it.
-
 /* Batched loops: one HandWork per thread. */
 template <typename Fn>
 void batch(int64_t B, const graspd::HandModel& h, Fn fn) {
-  const int nt = graspd::num_threads();
-  RegionErrors errors;
-#pragma omp parallel num_threads(nt) if (B > 1)
-  {
-    graspd::HandWork w;
-    errors.run([&] { w.resize(h.num_links()); });
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
-  }
-  errors.rethrow();
+  batch_work<graspd::HandWork>(B, [&](graspd::HandWork& w) { w.resize(h.num_links()); }, fn);
 }
 
 // Validated inputs shared by the calls that evaluate a hand against an object for B
@@ -964,7 +952,6 @@ void graspd_sim_params_default(graspd_sim_params* p) {
   for (int i = 0; i < 3; ++i) p->inertia[4 * i] = 1e-4;
   p->length = 0.05;
 }
-
 
 graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_contact_params* contact,
                                   const graspd_sim_params* sim, int64_t M, const double* initial, int64_t B,

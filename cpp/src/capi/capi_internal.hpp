@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/error.hpp"
+#include "common/parallel.hpp"
 #include "contact/grasp_metric.hpp"
 #include "graspd/graspd.h"
 #include "kinematics/hand_model.hpp"
@@ -58,5 +59,22 @@ void check_q(const graspd::HandModel& h, const double* q, int64_t B);
 const graspd::SdfGrid& grid_of(const graspd_sdf* s);
 const graspd::HandModel& model_of(const graspd_hand* h);
 graspd::SimParams to_sim(const graspd_sim_params* p, int64_t M, const double* initial);
+
+// B independent calls fn(b, work) in an OpenMP region, one Work per thread, set up by
+// init(work); an exception inside (bad_alloc, ...) cannot cross the region, so the first
+// one is kept and rethrown after it.
+template <typename Work, typename Init, typename Fn>
+void batch_work(int64_t B, Init init, Fn fn) {
+  const int nt = graspd::num_threads();
+  graspd::RegionErrors errors;
+#pragma omp parallel num_threads(nt) if (B > 1)
+  {
+    Work w;
+    errors.run([&] { init(w); });
+#pragma omp for schedule(dynamic, 1)
+    for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
+  }
+  errors.rethrow();
+}
 
 }  // namespace graspd::capi

@@ -107,20 +107,6 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   return r;
 }
 
-// B independent evaluations in an OpenMP region, one EnergyWork per thread.
-template <typename Fn>
-void batch_energy(int64_t B, Fn fn) {
-  const int nt = graspd::num_threads();
-  graspd::RegionErrors errors;
-#pragma omp parallel num_threads(nt) if (B > 1)
-  {
-    graspd::EnergyWork w;
-#pragma omp for schedule(dynamic, 1)
-    for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
-  }
-  errors.rethrow();
-}
-
 }  // namespace
 
 extern "C" {
@@ -186,7 +172,7 @@ graspd_status graspd_energy(const graspd_hand* hand, const graspd_sdf* sdf, cons
     }
     bool needed[graspd::kNumTerms] = {true, true, true, true, true, with_grasp != 0 || w[graspd::kTermGrasp] != 0};
     const int n = graspd::energy_num_params(h, s);
-    batch_energy(B, [&](int64_t b, graspd::EnergyWork& work) {
+    batch_work<graspd::EnergyWork>(B, [](graspd::EnergyWork&) {}, [&](int64_t b, graspd::EnergyWork& work) {
       graspd::grasp_energy(h, g, s, params + n * b, w, needed, terms + graspd::kNumTerms * b,
                            grad ? grad + n * b : nullptr, work);
     });

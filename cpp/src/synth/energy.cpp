@@ -27,15 +27,13 @@ struct Sim {
 
 // Coulomb friction on the object at a point sliding with velocity vel against normal n,
 // capped at `cap` [N] (paper eq. 5): -min(k_f |v_t|, cap) v_t / |v_t|.
-inline Vec3 friction(double k_f, double cap, const Vec3& vel, const Vec3& n, Vec3* u_out, bool* capped) {
+inline Vec3 friction(double k_f, double cap, const Vec3& vel, const Vec3& n) {
   const Vec3 vt = vel - vel.dot(n) * n;
   const double s = vt.norm();
-  *capped = false;
   if (!(s > 0)) return Vec3::Zero();
   if (k_f * s <= cap) return -k_f * vt;
-  *capped = true;
-  *u_out = vt / s;
-  return -cap * *u_out;
+  const Vec3 u = vt / s;
+  return -cap * u;
 }
 
 // friction() and its adjoint given gf = dL/dft: returns ft, accumulates into gvel, gn and
@@ -68,18 +66,14 @@ inline Vec3 friction_adj(double k_f, double cap, const Vec3& vel, const Vec3& n,
 struct SimGroup {
   int m, m2;  // m2 = -1: a single simulation
 };
-std::vector<SimGroup> group_sims(const std::vector<Sim>& sims, std::vector<bool>& rest) {
+std::vector<SimGroup> group_sims(const std::vector<Sim>& sims) {
   const int M = int(sims.size());
   std::vector<SimGroup> groups;
   std::vector<bool> used(M, false);
-  rest.assign(M, false);
   for (int m = 0; m < M; ++m) {
     if (used[m]) continue;
     used[m] = true;
-    if (sims[m].w.isZero(0) && sims[m].v.isZero(0)) {
-      rest[m] = true;
-      continue;
-    }
+    if (sims[m].w.isZero(0) && sims[m].v.isZero(0)) continue;  // at rest
     int pair = -1;  // (-v, -w): the velocity at every point flips, and so does friction
     for (int k = m + 1; k < M && pair < 0; ++k)
       if (!used[k] && sims[k].v == -sims[m].v && sims[k].w == -sims[m].w) pair = k;
@@ -140,8 +134,10 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     terms[kTermInter] = std::sqrt(2 * E_inter) / s.F_ref;
   }
   if (need[kTermGrasp]) terms[kTermGrasp] = grasp_metric(h, g, P, S, base, q, nullptr, w.hand) / s.v_ref;
-  // The relaxed task and physics violation need the per-point pass below first.
-  auto range_limit_inter_grasp_adjoints = [&]() {
+  // Adjoints of the terms above, once the weights are known. Self-collision adds to the
+  // per-link spatial adjoints w.hand.F, M, which the relaxed pass below adds to as well; one
+  // sweep through the tree then turns them into d/d(base, q).
+  auto heuristic_adjoints = [&]() {
     if (!grad) return;
     if (need[kTermRange] || need[kTermLimit]) {
       const double range = terms[kTermRange];
@@ -152,19 +148,18 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
         if (q[j] < h.dof_lower[j]) adj_q[j] -= wt(kTermLimit);
       }
     }
-    const double f = std::sqrt(2 * E_inter);
-    if (need[kTermInter] && f > 0 && wt(kTermInter) != 0) {
-      std::vector<Vec3> F(h.num_links(), Vec3::Zero()), Mo(h.num_links(), Vec3::Zero());
-      adj_self_collision_contacts(w.self, P.k_n, wt(kTermInter) / (s.F_ref * f), F.data(), Mo.data());
-      adj_fk_link_poses(h, base, q, w.hand.poses.data(), F.data(), Mo.data(), adj_base, adj_q);
-    }
-    if (need[kTermGrasp] && wt(kTermGrasp) != 0)
+    if (need[kTermGrasp] && wt(kTermGrasp) != 0)  // its own sweep, through w.hand's scratch
       adj_grasp_metric(h, g, P, S, base, q, adj_base, adj_q, wt(kTermGrasp) / s.v_ref, w.hand);
+    for (int l = 0; l < h.num_links(); ++l) w.hand.F[l] = w.hand.M[l] = Vec3::Zero();
+    const double f = std::sqrt(2 * E_inter);
+    if (need[kTermInter] && f > 0 && wt(kTermInter) != 0)
+      adj_self_collision_contacts(w.self, P.k_n, wt(kTermInter) / (s.F_ref * f), w.hand.F.data(), w.hand.M.data());
   };
 
   if (!need[kTermTask] && !need[kTermPhys]) {
     if (weigh) weigh(terms, weights, weigh_user);
-    range_limit_inter_grasp_adjoints();
+    heuristic_adjoints();
+    if (grad) adj_fk_link_poses(h, base, q, w.hand.poses.data(), w.hand.F.data(), w.hand.M.data(), adj_base, adj_q);
     return;
   }
 
@@ -177,11 +172,9 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     const double* u = S.initial.data() + 6 * m;
     ts.sims[m] = Sim{Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5])};
   }
-  std::vector<bool> rest;
-  const std::vector<SimGroup> groups = group_sims(ts.sims, rest);
+  const std::vector<SimGroup> groups = group_sims(ts.sims);
   const double F = s.F_ref, inv_F = 1.0 / F;
   const double leak = P.alpha;
-  fk_link_poses(h, base, q, w.hand.poses.data());  // the grasp-metric adjoint may have reused the scratch
   double S2 = 0;
   Vec3 Fn = Vec3::Zero(), Tn = Vec3::Zero();  // the prescribed normal forces, the same in every simulation
   // One pass samples the SDF (with second derivatives when the gradient is wanted) and keeps
@@ -215,10 +208,8 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
       Fn += fn_i;
       Tn += r.cross(fn_i);
       for (const SimGroup& gp : groups) {
-        Vec3 u;
-        bool capped;
         const Sim& sm = ts.sims[gp.m];
-        const Vec3 ft = friction(P.k_f, cap, sm.v + sm.w.cross(r), n, &u, &capped);
+        const Vec3 ft = friction(P.k_f, cap, sm.v + sm.w.cross(r), n);
         const Vec3 tt = r.cross(ft);
         ts.F[gp.m] += ft;
         ts.T[gp.m] += tt;
@@ -239,20 +230,21 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   ts.A.assign(M, Vec3::Zero());
   ts.B.assign(M, Vec3::Zero());
   std::vector<double> Ls(M);
+  std::vector<Vec3> v1s(M), w1s(M);  // final velocities
   double task = 0;
   for (int m = 0; m < M; ++m) {
-    const Vec3 v1 = ts.sims[m].v + S.dt * (ts.F[m] / S.mass + S.gravity);
-    const Vec3 w1 = ts.sims[m].w + S.dt * (Iinv * ts.T[m]);
-    Ls[m] = std::sqrt(v1.squaredNorm() + S.length * S.length * w1.squaredNorm());
+    v1s[m] = ts.sims[m].v + S.dt * (ts.F[m] / S.mass + S.gravity);
+    w1s[m] = ts.sims[m].w + S.dt * (Iinv * ts.T[m]);
+    Ls[m] = std::sqrt(v1s[m].squaredNorm() + S.length * S.length * w1s[m].squaredNorm());
     task += Ls[m];
   }
   terms[kTermTask] = M ? task / (M * s.v_ref) : 0.0;
   if (weigh) weigh(terms, weights, weigh_user);
-  range_limit_inter_grasp_adjoints();
+  heuristic_adjoints();
   if (!grad) return;
   for (int m = 0; m < M; ++m) {
-    const Vec3 v1 = ts.sims[m].v + S.dt * (ts.F[m] / S.mass + S.gravity);
-    const Vec3 w1 = ts.sims[m].w + S.dt * (Iinv * ts.T[m]);
+    const Vec3& v1 = v1s[m];
+    const Vec3& w1 = w1s[m];
     const double Lm = Ls[m];
     if (Lm > 0) {
       const double gL = wt(kTermTask) / (M * s.v_ref);
@@ -271,7 +263,6 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     gB[k] = gp.m2 >= 0 ? Vec3(ts.B[gp.m] - ts.B[gp.m2]) : ts.B[gp.m];
   }
   const double ge_scale = Lp > 0 ? wt(kTermPhys) / Lp : 0.0;
-  for (int l = 0; l < h.num_links(); ++l) w.hand.F[l] = w.hand.M[l] = Vec3::Zero();
   {
     for (int i = 0; i < np; ++i) {
       const SdfSample& smp = w.samples[size_t(i)];

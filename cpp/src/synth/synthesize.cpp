@@ -107,16 +107,12 @@ void mdmm_weigh(const double* terms, double* w, void* user) {
   w[kTermLimit] = s.mult_limit + s.damping * std::max(s.g_limit, 0.0);
 }
 
-// Smallest phi over the hand's contact points.
+// Smallest phi over the hand's contact points (hand_contact's per-point distances, r = 0).
 double closest_distance(const HandModel& h, const SdfGrid& g, const double* base, const double* q) {
-  std::vector<Pose> poses(h.num_links());
-  fk_link_poses(h, base, q, poses.data());
-  double d = INFINITY;
-  for (int i = 0; i < h.num_points(); ++i) {
-    Vec3 gr;
-    d = std::min(d, sdf_eval(g, poses[h.point_link[i]].apply(h.point_local[i]), gr, nullptr));
-  }
-  return d;
+  std::vector<double> phi(size_t(h.num_points()));
+  HandWork w;
+  hand_contact(h, g, ContactParams{}, base, q, nullptr, nullptr, nullptr, phi.data(), w);
+  return phi.empty() ? INFINITY : *std::min_element(phi.begin(), phi.end());
 }
 
 }  // namespace
