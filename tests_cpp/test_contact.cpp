@@ -272,6 +272,49 @@ TEST(adj_hand_self_collision) {
   CHECK(hand_self_collision(*h, k_n, rest.data(), rest.data() + 7, w) == 0);
 }
 
+// The contact-list form used by synthesis: adj_self_collision_contacts, scaled by an
+// arbitrary adj_energy and swept through FK, against central differences of the energy
+// from hand_self_collision_contacts; the list holds exactly the penetrating points.
+TEST(adj_self_collision_contacts) {
+  auto h = finger(600);
+  const int nd = h->num_dofs(), nl = h->num_links();
+  const double k_n = 1e3, adj_energy = 0.37;
+  Rng rng(43);
+  double worst = 0;
+  int tried = 0;
+  for (int trial = 0; trial < 40 && tried < 6; ++trial) {
+    std::vector<double> x = {-0.1, 0.2, 0.05, -0.1, 0.3, 0.2, 0.8};
+    x.push_back(-1.2 - 0.8 * rng.uniform());
+    x.push_back(-1.0 - rng.uniform());
+    x.push_back(0.02 * rng.uniform());
+    std::vector<Pose> poses(nl);
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    std::vector<SelfContact> contacts;
+    const double e = hand_self_collision_contacts(*h, k_n, poses.data(), &contacts);
+    if (e <= 0) continue;
+    ++tried;
+    double e_list = 0;
+    for (const SelfContact& c : contacts) {
+      CHECK(c.d < 0);
+      e_list += 0.5 * (k_n * c.d) * (k_n * c.d);
+    }
+    CHECK_NEAR(e_list, e, 1e-12 * e);
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<Pose> P(nl);
+      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
+      return adj_energy * hand_self_collision_contacts(*h, k_n, P.data(), nullptr);
+    };
+    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
+    adj_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
+    std::vector<double> an(7 + nd, 0.0);
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+  }
+  std::printf("    adj_self_collision_contacts: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+}
+
 TEST(mass_properties_of_a_box) {
   TriMesh box = make_box(Vec3(0.06, 0.04, 0.02));
   const Mat3 R = rpy_to_matrix(0.3, -0.5, 1.2);
