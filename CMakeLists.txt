@@ -46,6 +46,7 @@ set(GRASPD_SOURCES
   cpp/src/contact/grasp_metric.cpp
   cpp/src/contact/leak_block.cpp
   cpp/src/synth/energy.cpp
+  cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
   cpp/src/synth/synthesize.cpp
   cpp/src/capi/capi.cpp
@@ -62,6 +63,14 @@ target_link_libraries(graspd_objects PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ass
 target_compile_definitions(graspd_objects PUBLIC GRASPD_BUILDING_LIBRARY)
 set_target_properties(graspd_objects PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 target_compile_options(graspd_objects PRIVATE -Wall -Wextra -Wno-unused-parameter)
+# Kernels in four AVX2 lanes: their own units, compiled for AVX2 + FMA and called only
+# after a run-time CPU check; the library itself stays generic x86-64.
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set(GRASPD_AVX2_SOURCES cpp/src/synth/relaxed_kernel_avx2.cpp)
+  target_sources(graspd_objects PRIVATE ${GRASPD_AVX2_SOURCES})
+  set_source_files_properties(${GRASPD_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+  set_source_files_properties(cpp/src/synth/relaxed_kernel.cpp PROPERTIES COMPILE_DEFINITIONS GRASPD_HAVE_AVX2_KERNELS)
+endif()
 
 # The shared library: only the C ABI (GRASPD_API) is exported.
 add_library(graspd SHARED $<TARGET_OBJECTS:graspd_objects>)

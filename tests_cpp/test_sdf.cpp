@@ -162,8 +162,17 @@ TEST(sample_block_matches_scalar) {
   SdfBlockHessian H;
   H.txy = txy.data(), H.txz = txz.data(), H.tyz = tyz.data(), H.ex = ex.data(), H.ey = ey.data(), H.ez = ez.data();
   H.dist = dist.data(), H.in = in.data();
-  sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data(), &H);
+  // Without a corner cache, then with one three times: all cells new, the same points
+  // again (every corner from the cache), then a third of them moved by up to a cell.
+  std::vector<int32_t> cell(n, -1);
+  std::vector<float> corners(8 * size_t(n));
+  SdfCornerCache cache{cell.data(), corners.data()};
   int mismatches = 0;
+  for (int pass = 0; pass < 4; ++pass) {
+  if (pass == 3)
+    for (int i = 0; i < n; i += 3) x[i] += (2 * rng.uniform() - 1) * g.h, z[i] -= rng.uniform() * g.h;
+  sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data(), &H,
+                   pass ? &cache : nullptr);
   for (int i = 0; i < n; ++i) {
     const SdfSample s = sdf_sample<true>(g, Vec3(x[i], y[i], z[i]));
     const SdfSample b = H.sample(i, phi[i], Vec3(gx[i], gy[i], gz[i]));
@@ -172,8 +181,9 @@ TEST(sample_block_matches_scalar) {
                     s.in[0] == b.in[0] && s.in[1] == b.in[1] && s.in[2] == b.in[2]);
     mismatches += !(sdf_hessian(s) == sdf_hessian(b));
   }
-  std::printf("    sample block (%s): %d of %d differ from scalar\n", sdf_sample_block_uses_avx2() ? "AVX2" : "scalar",
-              mismatches, n);
+  }
+  std::printf("    sample block (%s, with and without corner cache): %d of %d differ from scalar\n",
+              sdf_sample_block_uses_avx2() ? "AVX2" : "scalar", mismatches, 4 * n);
   CHECK(mismatches == 0);
 }
 

@@ -9,6 +9,7 @@
 #include "common/parallel.hpp"
 #include "common/rng.hpp"
 #include "mesh/mass_properties.hpp"
+#include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
 
 using namespace graspd;
@@ -73,7 +74,8 @@ static std::vector<double> random_params(const HandModel& h, const EnergySetup& 
   return x;
 }
 
-static void check_energy_gradient(bool relaxed) {
+static void check_energy_gradient(bool relaxed, bool lanes) {
+  relaxed_kernel_allow_avx2(lanes);
   auto h = finger(300);
   const SdfGrid& g = object_grid();
   const EnergySetup s = setup(relaxed);
@@ -101,14 +103,60 @@ static void check_energy_gradient(bool relaxed) {
     };
     worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
   }
-  std::printf("    grasp_energy (%s): %d configurations, max relative error %.3g\n",
-              relaxed ? "relaxed" : "L_grasp", tried, worst);
+  relaxed_kernel_allow_avx2(true);
+  std::printf("    grasp_energy (%s, %s point loops): %d configurations, max relative error %.3g\n",
+              relaxed ? "relaxed" : "L_grasp", lanes && relaxed_kernel_uses_avx2() ? "AVX2" : "scalar", tried, worst);
   CHECK(tried >= 3);
   CHECK(worst < 1e-5);
 }
 
-TEST(energy_gradient_relaxed) { check_energy_gradient(true); }
-TEST(energy_gradient_without_relaxation) { check_energy_gradient(false); }
+TEST(energy_gradient_relaxed) {
+  check_energy_gradient(true, true);
+  check_energy_gradient(true, false);  // the one-lane path of CPUs without AVX2
+}
+TEST(energy_gradient_without_relaxation) { check_energy_gradient(false, true); }
+
+// The AVX2 point loops against the one-lane ones (same math, other rounding: FMA and sums
+// in four lanes), and an evaluation with a warm corner cache (from another configuration)
+// against one with a fresh work space: bitwise equal.
+TEST(energy_lanes_match_scalar_and_cache) {
+  auto h = finger(301);  // not a multiple of 4: padding in use
+  const SdfGrid& g = object_grid();
+  const EnergySetup s = setup(true);
+  Rng rng(91);
+  const int n = energy_num_params(*h, s);
+  double worst_t = 0, worst_g = 0;
+  int cache_mismatch = 0;
+  EnergyWork warm;
+  for (int trial = 0; trial < 6; ++trial) {
+    const std::vector<double> x = random_params(*h, s, rng);
+    double w[kNumTerms], t1[kNumTerms], t2[kNumTerms], t3[kNumTerms];
+    for (double& v : w) v = 0.2 + rng.uniform();
+    std::vector<double> g1(n), g2(n), g3(n);
+    EnergyWork a, b;
+    relaxed_kernel_allow_avx2(true);
+    grasp_energy(*h, g, s, x.data(), w, nullptr, t1, g1.data(), a);
+    grasp_energy(*h, g, s, x.data(), w, nullptr, t3, g3.data(), warm);  // cache from the last trial
+    relaxed_kernel_allow_avx2(false);
+    grasp_energy(*h, g, s, x.data(), w, nullptr, t2, g2.data(), b);
+    relaxed_kernel_allow_avx2(true);
+    double gmax = 0;
+    for (int i = 0; i < n; ++i) gmax = std::max(gmax, std::abs(g2[i]));
+    for (int k = 0; k < kNumTerms; ++k) {
+      worst_t = std::max(worst_t, std::abs(t1[k] - t2[k]) / std::max(std::abs(t2[k]), 1e-300));
+      cache_mismatch += t1[k] != t3[k];
+    }
+    for (int i = 0; i < n; ++i) {
+      worst_g = std::max(worst_g, std::abs(g1[i] - g2[i]) / gmax);
+      cache_mismatch += g1[i] != g3[i];
+    }
+  }
+  std::printf("    lanes (%s) vs one lane: terms %.3g, gradient %.3g relative; warm cache: %d values differ\n",
+              relaxed_kernel_uses_avx2() ? "AVX2" : "scalar", worst_t, worst_g, cache_mismatch);
+  CHECK(worst_t < 1e-12);
+  CHECK(worst_g < 1e-10);
+  CHECK(cache_mismatch == 0);
+}
 
 TEST(energy_terms_known_values) {
   // lambda = 0: prescribed forces vanish, every simulation keeps its initial speed.

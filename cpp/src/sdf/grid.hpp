@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "common/large_pages.hpp"
 #include "common/math.hpp"
 #include "mesh/mesh.hpp"
 
@@ -13,7 +14,7 @@ struct SdfGrid {
   int64_t dims[3] = {0, 0, 0};  // nodes along x, y, z (each >= 2)
   Vec3 origin = Vec3::Zero();   // position of node (0, 0, 0) [m]
   double h = 0;                 // node spacing [m]
-  std::vector<float> values;    // (dims[2] x dims[1] x dims[0]) signed distance [m], x fastest
+  std::vector<float, LargePageAllocator<float>> values;  // (dims[2] x dims[1] x dims[0]) signed distance [m], x fastest
   Vec3 bbox_min = Vec3::Zero(), bbox_max = Vec3::Zero();  // source mesh bounds [m]
   int64_t num_vertices = 0, num_faces = 0;
   double unreliable_line_fraction = 0;

@@ -1,5 +1,8 @@
 #include "sdf/grid_sample_block.hpp"
 
+#include <algorithm>
+#include <cstring>
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 #define GRASPD_HAVE_AVX2_PATH 1
@@ -40,11 +43,48 @@ GRASPD_AVX2 __m256d corner(const float* V, const int* idx, int off) {
   return _mm256_set_pd(V[idx[3] + off], V[idx[2] + off], V[idx[1] + off], V[idx[0] + off]);
 }
 
+// Points whose cell changed read the grid at random: the sampler requests their cache
+// lines a chunk ahead (points [b, e)), so the reads overlap instead of waiting one after
+// another. The cell computation is block_avx2's.
+__attribute__((target("avx2"))) void prefetch_moved(const SdfGrid& g, const double* const* P, const int32_t* cell,
+                                                    int b, int e) {
+  const __m256d inv_h = _mm256_set1_pd(1.0 / g.h), zero = _mm256_setzero_pd();
+  const __m256d nx = _mm256_set1_pd(double(g.dims[0])), ny = _mm256_set1_pd(double(g.dims[1]));
+  const int sy = int(g.dims[0]), sz = int(g.dims[0] * g.dims[1]);
+  const float* V = g.values.data();
+  for (int j = b; j + 4 <= e; j += 4) {
+    __m256d c[3];
+    for (int k = 0; k < 3; ++k) {
+      const __m256d umax = _mm256_set1_pd(double(g.dims[k] - 1)), cmax = _mm256_set1_pd(double(g.dims[k] - 2));
+      const __m256d u = _mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(P[k] + j), _mm256_set1_pd(g.origin[k])), inv_h);
+      __m256d uc = _mm256_blendv_pd(u, umax, _mm256_cmp_pd(u, umax, _CMP_GT_OQ));
+      uc = _mm256_blendv_pd(uc, zero, _mm256_cmp_pd(u, zero, _CMP_NGE_UQ));
+      const __m256d ci = _mm256_round_pd(uc, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
+      c[k] = _mm256_blendv_pd(ci, cmax, _mm256_cmp_pd(ci, cmax, _CMP_GT_OQ));
+    }
+    const __m128i id =
+        _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]));
+    const __m128i old = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell + j));
+    const int moved = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(id, old))) ^ 15;
+    if (!moved) continue;
+    alignas(16) int idx[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(idx), id);
+    for (int k = 0; k < 4; ++k)
+      if (moved >> k & 1) {
+        const float* v = V + idx[k];
+        _mm_prefetch(reinterpret_cast<const char*>(v), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(v + sy), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(v + sz), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(v + sy + sz), _MM_HINT_T0);
+      }
+  }
+}
+
 // Only AVX2 (no FMA) so the compiler cannot contract a * b + c: results stay bitwise equal
 // to the scalar path.
 __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const double* x, const double* y,
                                                 const double* z, double* phi, double* gx, double* gy,
-                                                double* gz, const SdfBlockHessian* H) {
+                                                double* gz, const SdfBlockHessian* H, SdfCornerCache* cache) {
   const __m256d inv_h2 = _mm256_set1_pd((1.0 / g.h) * (1.0 / g.h));
   const double inv_h_s = 1.0 / g.h;
   const __m256d inv_h = _mm256_set1_pd(inv_h_s), h = _mm256_set1_pd(g.h), zero = _mm256_setzero_pd();
@@ -57,8 +97,11 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
   const int sx = 1, sy = int(g.dims[0]), sz = int(g.dims[0] * g.dims[1]);
   const float* V = g.values.data();
   const double* P[3] = {x, y, z};
+  constexpr int kAhead = 64;
+  if (cache) prefetch_moved(g, P, cache->cell, 0, std::min(n, kAhead));
   int i = 0;
   for (; i + 4 <= n; i += 4) {
+    if (cache && i % kAhead == 0 && i + kAhead < n) prefetch_moved(g, P, cache->cell, i + kAhead, std::min(n, i + 2 * kAhead));
     __m256d t[3], e[3], c[3], inm[3];
     __m256d dist2 = zero;
     for (int k = 0; k < 3; ++k) {
@@ -80,9 +123,35 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
     const __m256d idxd = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]);
     alignas(16) int idx[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm256_cvttpd_epi32(idxd));
-    const __m256d c000 = corner(V, idx, 0), c100 = corner(V, idx, sx), c010 = corner(V, idx, sy);
-    const __m256d c110 = corner(V, idx, sx + sy), c001 = corner(V, idx, sz), c101 = corner(V, idx, sx + sz);
-    const __m256d c011 = corner(V, idx, sy + sz), c111 = corner(V, idx, sx + sy + sz);
+    __m256d c000, c100, c010, c110, c001, c101, c011, c111;
+    if (cache) {  // the points' last cells: copy the corners of those that moved, read all from the cache
+      for (int k = 0; k < 4; ++k) {
+        if (cache->cell[i + k] == idx[k]) continue;
+        cache->cell[i + k] = idx[k];
+        float* dst = cache->corners + 8 * size_t(i + k);
+        const float* src = V + idx[k];
+        std::memcpy(dst, src, 2 * sizeof(float));
+        std::memcpy(dst + 2, src + sy, 2 * sizeof(float));
+        std::memcpy(dst + 4, src + sz, 2 * sizeof(float));
+        std::memcpy(dst + 6, src + sy + sz, 2 * sizeof(float));
+      }
+      // four points x eight corners, transposed to eight corners x four points
+      const float* C = cache->corners + 8 * size_t(i);
+      const __m256 r0 = _mm256_loadu_ps(C), r1 = _mm256_loadu_ps(C + 8), r2 = _mm256_loadu_ps(C + 16),
+                   r3 = _mm256_loadu_ps(C + 24);
+      const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+      const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+      const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+      const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+      c000 = _mm256_cvtps_pd(_mm256_castps256_ps128(u0)), c001 = _mm256_cvtps_pd(_mm256_extractf128_ps(u0, 1));
+      c100 = _mm256_cvtps_pd(_mm256_castps256_ps128(u1)), c101 = _mm256_cvtps_pd(_mm256_extractf128_ps(u1, 1));
+      c010 = _mm256_cvtps_pd(_mm256_castps256_ps128(u2)), c011 = _mm256_cvtps_pd(_mm256_extractf128_ps(u2, 1));
+      c110 = _mm256_cvtps_pd(_mm256_castps256_ps128(u3)), c111 = _mm256_cvtps_pd(_mm256_extractf128_ps(u3, 1));
+    } else {
+      c000 = corner(V, idx, 0), c100 = corner(V, idx, sx), c010 = corner(V, idx, sy);
+      c110 = corner(V, idx, sx + sy), c001 = corner(V, idx, sz), c101 = corner(V, idx, sx + sz);
+      c011 = corner(V, idx, sy + sz), c111 = corner(V, idx, sx + sy + sz);
+    }
     const __m256d tx = t[0], ty = t[1], tz = t[2];
     const __m256d c00 = lerp(c000, c100, tx), c10 = lerp(c010, c110, tx);
     const __m256d c01 = lerp(c001, c101, tx), c11 = lerp(c011, c111, tx);
@@ -141,12 +210,12 @@ bool sdf_sample_block_uses_avx2() {
 }
 
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
-                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess) {
+                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess, SdfCornerCache* cache) {
 #ifdef GRASPD_HAVE_AVX2_PATH
   // The lanes index nodes with 32-bit integers: grids of 2^31 nodes or more go scalar.
   const int64_t last = g.dims[0] * g.dims[1] * g.dims[2] + g.dims[0] * g.dims[1] + g.dims[0] + 1;
   if (sdf_sample_block_uses_avx2() && last < (int64_t(1) << 31)) {
-    block_avx2(g, n, x, y, z, phi, gx, gy, gz, hess);
+    block_avx2(g, n, x, y, z, phi, gx, gy, gz, hess, cache);
     return;
   }
 #endif

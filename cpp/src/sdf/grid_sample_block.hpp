@@ -27,9 +27,21 @@ struct SdfBlockHessian {
   }
 };
 
-// points (n x 3) as SoA: x, y, z (n each) [m]; out: phi, gx, gy, gz (n each); hess may be null.
+// The cells of the last call's points and their corner values, for points sampled again
+// and again as they move (synthesis: 5 of 6 stay in their cell from one step to the
+// next). Point i's corners are read from the grid only when its cell changed, from here
+// otherwise: random reads across the grid become a stream. The caller keeps it with the
+// points, for one grid; cell = -1 for "none yet".
+struct SdfCornerCache {
+  int32_t* cell = nullptr;    // (n) node index of the cell's first corner
+  float* corners = nullptr;   // (n x 8) the cell's corner values, x fastest
+};
+
+// points (n x 3) as SoA: x, y, z (n each) [m]; out: phi, gx, gy, gz (n each); hess may be null,
+// cache too (results are the same with or without it).
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
-                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess = nullptr);
+                      double* gx, double* gy, double* gz, const SdfBlockHessian* hess = nullptr,
+                      SdfCornerCache* cache = nullptr);
 
 bool sdf_sample_block_uses_avx2();
 

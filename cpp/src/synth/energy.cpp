@@ -4,9 +4,27 @@
 #include <algorithm>
 #include <cmath>
 
-#include "contact/point_block.hpp"
+#include "common/error.hpp"
+#include "sdf/grid_sample_block.hpp"
+#include "synth/relaxed_kernel.hpp"
 
 namespace graspd {
+
+void EnergyPoints::resize(int np) {
+  if (np == n && !buf.empty()) return;
+  n = np;
+  n_pad = (np + 3) / 4 * 4;
+  constexpr int kArrays = 19;
+  buf.assign(size_t(kArrays) * size_t(n_pad), 0.0);
+  in.assign(size_t(n_pad), 7);
+  double** arrays[kArrays] = {&x, &y, &z, &phi, &gx, &gy, &gz, &txy, &txz, &tyz, &ex,
+                              &ey, &ez, &dist, &lam, &adj_lam, &ax, &ay, &az};
+  for (int k = 0; k < kArrays; ++k) *arrays[k] = buf.data() + size_t(k) * size_t(n_pad);
+  for (int i = n; i < n_pad; ++i) phi[i] = 1e30;  // the padding: far away, lambda = 0, no gradient
+  cell.assign(size_t(n_pad), -1);
+  corners.assign(size_t(8) * size_t(n_pad), 0.f);
+  cache_of = nullptr;
+}
 
 void EnergySetup::finish() {
   double v = 0;
@@ -24,42 +42,6 @@ namespace {
 struct Sim {
   Vec3 v, w;  // initial linear (at com) and angular velocity
 };
-
-// Coulomb friction on the object at a point sliding with velocity vel against normal n,
-// capped at `cap` [N] (paper eq. 5): -min(k_f |v_t|, cap) v_t / |v_t|.
-inline Vec3 friction(double k_f, double cap, const Vec3& vel, const Vec3& n) {
-  const Vec3 vt = vel - vel.dot(n) * n;
-  const double s = vt.norm();
-  if (!(s > 0)) return Vec3::Zero();
-  if (k_f * s <= cap) return -k_f * vt;
-  const Vec3 u = vt / s;
-  return -cap * u;
-}
-
-// friction() and its adjoint given gf = dL/dft: returns ft, accumulates into gvel, gn and
-// gcap (dL/dcap).
-inline Vec3 friction_adj(double k_f, double cap, const Vec3& vel, const Vec3& n, const Vec3& gf, Vec3& gvel,
-                         Vec3& gn, double& gcap) {
-  const double vn = vel.dot(n);
-  const Vec3 vt = vel - vn * n;
-  const double s = vt.norm();
-  if (!(s > 0)) return Vec3::Zero();
-  Vec3 gvt, ft;
-  if (k_f * s <= cap) {
-    ft = -k_f * vt;
-    gvt = -k_f * gf;
-  } else {
-    const Vec3 u = vt / s;
-    ft = -cap * u;
-    gcap += -gf.dot(u);
-    const Vec3 gu = -cap * gf;
-    gvt = (gu - u * u.dot(gu)) / s;
-  }
-  const double gvt_n = gvt.dot(n);
-  gvel += gvt - gvt_n * n;
-  gn += -gvt_n * vel - vn * gvt;
-  return ft;
-}
 
 // Simulations grouped by how friction enters: at rest (none), opposite pairs ((v, w) and
 // (-v, -w): one friction evaluation serves both, with opposite signs) and the rest.
@@ -173,58 +155,62 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     ts.sims[m] = Sim{Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5])};
   }
   const std::vector<SimGroup> groups = group_sims(ts.sims);
+  if (int(groups.size()) > kMaxSimGroups)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "too many initial object velocities: at most ", kMaxSimGroups,
+         " apart from rest (a velocity and its opposite count once)");
   const double F = s.F_ref, inv_F = 1.0 / F;
-  const double leak = P.alpha;
-  double S2 = 0;
-  Vec3 Fn = Vec3::Zero(), Tn = Vec3::Zero();  // the prescribed normal forces, the same in every simulation
-  // One pass samples the SDF (with second derivatives when the gradient is wanted) and keeps
-  // the samples for the adjoint.
-  if (grad) {
-    w.samples.resize(size_t(np));
-    w.xs.resize(size_t(np));
+  RelaxedConsts kc;
+  kc.r = P.r, kc.k_n = P.k_n, kc.k_f = P.k_f, kc.mu = P.mu, kc.alpha = P.alpha, kc.inv_F = inv_F;
+  for (int k = 0; k < 3; ++k) kc.com[k] = S.com[k];
+  kc.num_groups = int(groups.size());
+  for (int k = 0; k < kc.num_groups; ++k) {
+    const Sim& sm = ts.sims[groups[k].m];
+    for (int a = 0; a < 3; ++a) kc.groups[k].v[a] = sm.v[a], kc.groups[k].w[a] = sm.w[a];
+    kc.groups[k].spin = !sm.w.isZero(0);
   }
-  for_each_point_block(h, g, w.hand.poses.data(), grad != nullptr, [&](int, int i0, PointBlock& b) {
-    if (grad) {
-      const SdfBlockHessian H = b.hessian();
-      for (int j = 0; j < b.n; ++j) {
-        w.samples[size_t(i0 + j)] = H.sample(j, b.phi[j], b.grad(j));
-        w.xs[size_t(i0 + j)] = b.point(j);
-      }
+  // The points in the object frame, their SDF samples (with second-derivative fields when
+  // the gradient is wanted; kept for the adjoint), then the kernel's sums.
+  EnergyPoints& pt = w.pts;
+  pt.resize(np);
+  for (int l = 0; l < h.num_links(); ++l) {
+    const Pose& T = w.hand.poses[l];
+    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
+      const Vec3 x = T.apply(h.point_local[i]);
+      pt.x[i] = x.x(), pt.y[i] = x.y(), pt.z[i] = x.z();
     }
-    for (int j = 0; j < b.n; ++j) {
-      const int i = i0 + j;
-      const double d = b.phi[j] - P.r;
-      const double fn = d < 0 ? -P.k_n * d : 0.0;
-      const double e = (fn - lam[i]) * inv_F;
-      S2 += e * e;
-      const double l = lam[i];
-      if (l == 0) continue;
-      const Vec3 gr = b.grad(j);
-      const double ng = gr.norm();
-      if (!(ng > 1e-12)) continue;
-      const Vec3 n = gr / ng, r = b.point(j) - S.com;
-      const double cap = P.mu * l;
-      const Vec3 fn_i = -l * n;
-      Fn += fn_i;
-      Tn += r.cross(fn_i);
-      for (const SimGroup& gp : groups) {
-        const Sim& sm = ts.sims[gp.m];
-        const Vec3 ft = friction(P.k_f, cap, sm.v + sm.w.cross(r), n);
-        const Vec3 tt = r.cross(ft);
-        ts.F[gp.m] += ft;
-        ts.T[gp.m] += tt;
-        if (gp.m2 >= 0) {  // friction of -u is exactly -ft
-          ts.F[gp.m2] -= ft;
-          ts.T[gp.m2] -= tt;
-        }
-      }
+  }
+  std::copy(lam, lam + np, pt.lam);
+  SdfBlockHessian H;
+  H.txy = pt.txy, H.txz = pt.txz, H.tyz = pt.tyz, H.ex = pt.ex, H.ey = pt.ey, H.ez = pt.ez, H.dist = pt.dist;
+  H.in = pt.in.data();
+  if (pt.cache_of != g.values.data()) {
+    std::fill(pt.cell.begin(), pt.cell.end(), -1);
+    pt.cache_of = g.values.data();
+  }
+  SdfCornerCache cache{pt.cell.data(), pt.corners.data()};
+  sdf_sample_block(g, np, pt.x, pt.y, pt.z, pt.phi, pt.gx, pt.gy, pt.gz, grad ? &H : nullptr, &cache);
+  RelaxedPoints kp;
+  kp.n = pt.n_pad;
+  kp.x = pt.x, kp.y = pt.y, kp.z = pt.z, kp.phi = pt.phi, kp.gx = pt.gx, kp.gy = pt.gy, kp.gz = pt.gz;
+  kp.lam = pt.lam, kp.txy = pt.txy, kp.txz = pt.txz, kp.tyz = pt.tyz, kp.ex = pt.ex, kp.ey = pt.ey, kp.ez = pt.ez;
+  kp.dist = pt.dist, kp.in = pt.in.data();
+  RelaxedSums sums;
+  relaxed_forward(kc, kp, sums);
+  const Vec3 Fn(sums.Fn), Tn(sums.Tn);  // the prescribed normal forces, the same in every simulation
+  for (int k = 0; k < kc.num_groups; ++k) {
+    const SimGroup& gp = groups[k];
+    ts.F[gp.m] += Vec3(sums.F[k]);
+    ts.T[gp.m] += Vec3(sums.T[k]);
+    if (gp.m2 >= 0) {  // friction of -u is exactly -ft
+      ts.F[gp.m2] -= Vec3(sums.F[k]);
+      ts.T[gp.m2] -= Vec3(sums.T[k]);
     }
-  });
+  }
   for (int m = 0; m < M; ++m) {
     ts.F[m] += Fn;
     ts.T[m] += Tn;
   }
-  const double Lp = std::sqrt(S2);
+  const double Lp = std::sqrt(sums.S2);
   terms[kTermPhys] = Lp;
   const Mat3 Iinv = S.inertia.inverse();
   ts.A.assign(M, Vec3::Zero());
@@ -254,75 +240,30 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   }
 
   // ---- adjoint, from the kept samples ----
+  RelaxedAdjoint ka;
   Vec3 SA = Vec3::Zero(), SB = Vec3::Zero();
   for (int m = 0; m < M; ++m) SA += ts.A[m], SB += ts.B[m];
-  std::vector<Vec3> gA(groups.size()), gB(groups.size());
-  for (size_t k = 0; k < groups.size(); ++k) {
+  for (int k = 0; k < 3; ++k) ka.SA[k] = SA[k], ka.SB[k] = SB[k];
+  for (int k = 0; k < kc.num_groups; ++k) {
     const SimGroup& gp = groups[k];
-    gA[k] = gp.m2 >= 0 ? Vec3(ts.A[gp.m] - ts.A[gp.m2]) : ts.A[gp.m];
-    gB[k] = gp.m2 >= 0 ? Vec3(ts.B[gp.m] - ts.B[gp.m2]) : ts.B[gp.m];
+    const Vec3 gA = gp.m2 >= 0 ? Vec3(ts.A[gp.m] - ts.A[gp.m2]) : ts.A[gp.m];
+    const Vec3 gB = gp.m2 >= 0 ? Vec3(ts.B[gp.m] - ts.B[gp.m2]) : ts.B[gp.m];
+    for (int a = 0; a < 3; ++a) ka.gA[k][a] = gA[a], ka.gB[k][a] = gB[a];
   }
-  const double ge_scale = Lp > 0 ? wt(kTermPhys) / Lp : 0.0;
-  {
-    for (int i = 0; i < np; ++i) {
-      const SdfSample& smp = w.samples[size_t(i)];
-      const Vec3& xi = w.xs[size_t(i)];
-      Vec3& Fl = w.hand.F[h.point_link[i]];
-      Vec3& Ml = w.hand.M[h.point_link[i]];
-      const double d = smp.phi - P.r;
-      const double fn = d < 0 ? -P.k_n * d : 0.0;
-      const double ge = ge_scale * (fn - lam[i]) * inv_F;
-      adj_lam[i] -= ge * inv_F;
-      const Vec3& gr = smp.grad;
-      // leaky derivative of |f_n| = -k_n min(d, 0)
-      const double gd = ge * inv_F * -P.k_n * (d < 0 ? 1.0 : leak);
-      Vec3 gx = gd * gr;
-      const double l = lam[i];
-      const double ng = gr.norm();
-      if (ng > 1e-12 && l == 0) {
-        // No prescribed force here: only d/dlambda (at lambda = 0, friction is at its cap 0,
-        // the capped branch of the Coulomb law), nothing through x.
-        const Vec3 n = gr / ng, r = xi - S.com;
-        double gl = -(SA + SB.cross(r)).dot(n);
-        for (size_t k = 0; k < groups.size(); ++k) {
-          const Sim& sm = ts.sims[groups[k].m];
-          const Vec3 vel = sm.v + sm.w.cross(r);
-          const Vec3 vt = vel - vel.dot(n) * n;
-          const double st = vt.norm();
-          if (st > 0) gl -= P.mu * (gA[k] + gB[k].cross(r)).dot(vt) / st;
-        }
-        adj_lam[i] += gl;
-      } else if (ng > 1e-12) {
-        const Vec3 n = gr / ng, r = xi - S.com;
-        const double cap = P.mu * l;
-        Vec3 gn = Vec3::Zero(), grr = Vec3::Zero();
-        // Normal part -l n, in every simulation: sum of the force adjoints.
-        const Vec3 G = SA + SB.cross(r);
-        grr += (-l * n).cross(SB);
-        double gl = -G.dot(n);
-        gn += -l * G;
-        for (size_t k = 0; k < groups.size(); ++k) {
-          const SimGroup& gp = groups[k];
-          const Sim& sm = ts.sims[gp.m];
-          const Vec3 vel = sm.v + sm.w.cross(r);
-          // A pair sees +ft and -ft: its adjoint is that of +ft under the difference.
-          const Vec3& DA = gA[k];
-          const Vec3& DB = gB[k];
-          const Vec3 gf = DA + DB.cross(r);
-          Vec3 gvel = Vec3::Zero();
-          double gcap = 0;
-          const Vec3 ft = friction_adj(P.k_f, cap, vel, n, gf, gvel, gn, gcap);
-          gl += P.mu * gcap;
-          grr += ft.cross(DB);
-          if (!sm.w.isZero(0)) grr += gvel.cross(sm.w);
-        }
-        adj_lam[i] += gl;
-        const Vec3 ggr = (gn - n * n.dot(gn)) / ng;
-        gx += grr + sdf_hessian(smp) * ggr;
-      }
-      Fl += gx;
-      Ml += xi.cross(gx);
+  ka.ge_scale = Lp > 0 ? wt(kTermPhys) / Lp : 0.0;
+  relaxed_adjoint(kc, kp, ka, pt.adj_lam, pt.ax, pt.ay, pt.az);
+  std::copy(pt.adj_lam, pt.adj_lam + np, adj_lam);
+  for (int l = 0; l < h.num_links(); ++l) {  // per-link spatial adjoints: sum of f, x x f
+    double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
+      const double fx = pt.ax[i], fy = pt.ay[i], fz = pt.az[i];
+      f[0] += fx, f[1] += fy, f[2] += fz;
+      t[0] += pt.y[i] * fz - pt.z[i] * fy;
+      t[1] += pt.z[i] * fx - pt.x[i] * fz;
+      t[2] += pt.x[i] * fy - pt.y[i] * fx;
     }
+    w.hand.F[l] += Vec3(f[0], f[1], f[2]);
+    w.hand.M[l] += Vec3(t[0], t[1], t[2]);
   }
   adj_fk_link_poses(h, base, q, w.hand.poses.data(), w.hand.F.data(), w.hand.M.data(), adj_base, adj_q);
 }

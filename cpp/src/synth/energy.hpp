@@ -30,12 +30,28 @@ inline int energy_num_params(const HandModel& h, const EnergySetup& s) {
   return 7 + h.num_dofs() + (s.relaxed ? h.num_points() : 0);
 }
 
+// The contact points of one evaluation in structure-of-arrays form, padded to a multiple
+// of 4 with points that contribute nothing (synth/relaxed_kernel.hpp).
+struct EnergyPoints {
+  int n = 0, n_pad = 0;
+  std::vector<double> buf;
+  std::vector<unsigned char> in;  // (n_pad) in-grid flags of the samples
+  // (n_pad) each, into buf: positions [m]; SDF value [m], gradient, second-derivative
+  // fields; lambda [N]; the adjoint's outputs d/dlambda, d/dx.
+  double *x, *y, *z, *phi, *gx, *gy, *gz, *txy, *txz, *tyz, *ex, *ey, *ez, *dist, *lam, *adj_lam, *ax, *ay, *az;
+  // The points' cells and corner values from the last evaluation (SdfCornerCache), valid
+  // for the grid whose values start at cache_of.
+  std::vector<int32_t> cell;
+  std::vector<float> corners;
+  const float* cache_of = nullptr;
+  void resize(int np);
+};
+
 // Per-thread scratch.
 struct EnergyWork {
   HandWork hand;
   std::vector<SelfContact> self;  // self-collision contacts of the forward pass
-  std::vector<SdfSample> samples; // (np) SDF samples of the contact points, for the adjoint
-  std::vector<Vec3> xs;           // (np) [m] the points, object frame
+  EnergyPoints pts;               // the points, their samples, for the adjoint
 };
 
 // terms (kNumTerms): the loss values; only those with need[k] are computed (need may be

@@ -1,0 +1,27 @@
+// One point at a time: the lane traits of the kernels written over SIMD lanes
+// (common/lanes_avx2.hpp has the four-lane version). A kernel template takes the traits
+// L and uses L::V (a value per lane), L::M (a mask per lane) and these functions only.
+#pragma once
+#include <cmath>
+
+namespace graspd {
+
+struct ScalarLanes {
+  static constexpr int W = 1;  // lanes
+  using V = double;
+  using M = bool;
+  static V set1(double x) { return x; }
+  static V load(const double* p) { return *p; }
+  static void store(double* p, V a) { *p = a; }
+  static V sqrt(V a) { return std::sqrt(a); }
+  static V sel(M m, V a, V b) { return m ? a : b; }  // m ? a : b per lane
+  static M lt(V a, V b) { return a < b; }
+  static M gt(V a, V b) { return a > b; }
+  static M ne(V a, V b) { return a != b; }
+  static M both(M a, M b) { return a && b; }
+  static bool none(M a) { return !a; }
+  static double sum(V a) { return a; }  // sum over the lanes
+  static M flag(const unsigned char* p, int bit) { return (*p & bit) != 0; }  // bit of the lane's byte
+};
+
+}  // namespace graspd

@@ -1,0 +1,72 @@
+// The per-point loops of the relaxed objective (synth/energy.cpp, docs/method.md), over
+// structure-of-arrays point data: the forward sums and, given their adjoints, the
+// per-point gradients. Four points at a time in AVX2 lanes where the CPU has them
+// (chosen at run time), one at a time otherwise; the same template serves both
+// (synth/relaxed_kernel.inl). Plain data only: the AVX2 unit includes nothing else.
+#pragma once
+
+namespace graspd {
+
+constexpr int kMaxSimGroups = 16;
+
+// Simulations grouped by how friction enters (see group_sims in energy.cpp): each group
+// is one friction evaluation at the initial velocity v + w x r of a point at r from the
+// centre of mass.
+struct RelaxedGroup {
+  double v[3], w[3];  // [m/s], [rad/s]
+  bool spin;          // w != 0
+};
+
+struct RelaxedConsts {
+  double r, k_n, k_f, mu, alpha;  // ContactParams
+  double inv_F;                   // 1 / F_ref [1/N]
+  double com[3];                  // centre of mass [m]
+  int num_groups;
+  RelaxedGroup groups[kMaxSimGroups];
+};
+
+// n points, n a multiple of 4: the caller pads with points that contribute nothing
+// (lam = 0 and phi = +large). Every array has n entries.
+struct RelaxedPoints {
+  int n;
+  const double *x, *y, *z;          // positions, object frame [m]
+  const double *phi, *gx, *gy, *gz; // SDF value [m] and gradient at the points
+  const double* lam;                // prescribed normal-force magnitudes [N]
+  // Second-derivative fields of the samples (SdfBlockHessian), for the adjoint only.
+  const double *txy, *txz, *tyz, *ex, *ey, *ez, *dist;
+  const unsigned char* in;
+};
+
+// Forward sums: S2 = sum_i ((|f_n,i| - lam_i) / F_ref)^2; Fn, Tn = the prescribed normal
+// forces -lam_i n_i and their torques about com; F[k], T[k] = group k's friction force and
+// torque (for group k's first simulation; its opposite sees minus them).
+struct RelaxedSums {
+  double S2;
+  double Fn[3], Tn[3];
+  double F[kMaxSimGroups][3], T[kMaxSimGroups][3];
+};
+
+// Adjoint inputs: ge_scale = d(weighted L_phys)/dS... as energy.cpp defines it; SA, SB =
+// sum over simulations of the net force and torque adjoints; gA[k], gB[k] = those of group
+// k's friction.
+struct RelaxedAdjoint {
+  double ge_scale;
+  double SA[3], SB[3];
+  double gA[kMaxSimGroups][3], gB[kMaxSimGroups][3];
+};
+
+// Outputs (n each, overwritten): adj_lam = dL/dlam_i, ax, ay, az = dL/dx_i.
+void relaxed_forward(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out);
+void relaxed_adjoint(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                     double* ax, double* ay, double* az);
+
+// Which path runs: AVX2 when the CPU has it and FMA, unless turned off (tests compare both).
+bool relaxed_kernel_uses_avx2();
+void relaxed_kernel_allow_avx2(bool allow);
+
+// The four-lane versions (relaxed_kernel_avx2.cpp): n a multiple of 4.
+void relaxed_forward_avx2(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out);
+void relaxed_adjoint_avx2(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                          double* ax, double* ay, double* az);
+
+}  // namespace graspd

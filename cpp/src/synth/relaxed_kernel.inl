@@ -1,0 +1,207 @@
+// The kernels of synth/relaxed_kernel.hpp as templates over lane traits L
+// (common/lanes_scalar.hpp, common/lanes_avx2.hpp). Included, inside an anonymous
+// namespace in namespace graspd, by relaxed_kernel.cpp (one lane) and
+// relaxed_kernel_avx2.cpp (four), after the traits; it includes nothing itself.
+// Forward and adjoint side by side; the math is that of energy.cpp's comments.
+
+template <class V>
+struct V3 {
+  V x, y, z;
+};
+template <class V>
+inline V3<V> operator+(const V3<V>& a, const V3<V>& b) {
+  return {a.x + b.x, a.y + b.y, a.z + b.z};
+}
+template <class V>
+inline V3<V> operator-(const V3<V>& a, const V3<V>& b) {
+  return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
+template <class V>
+inline V3<V> scale(const V& s, const V3<V>& a) {
+  return {s * a.x, s * a.y, s * a.z};
+}
+template <class V>
+inline V dot(const V3<V>& a, const V3<V>& b) {
+  return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+template <class V>
+inline V3<V> cross(const V3<V>& a, const V3<V>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+template <class L>
+inline V3<typename L::V> sel3(typename L::M m, const V3<typename L::V>& a, const V3<typename L::V>& b) {
+  return {L::sel(m, a.x, b.x), L::sel(m, a.y, b.y), L::sel(m, a.z, b.z)};
+}
+template <class L>
+inline V3<typename L::V> bcast3(const double* p) {
+  return {L::set1(p[0]), L::set1(p[1]), L::set1(p[2])};
+}
+template <class L>
+inline V3<typename L::V> load3(const double* x, const double* y, const double* z, int i) {
+  return {L::load(x + i), L::load(y + i), L::load(z + i)};
+}
+template <class L>
+inline void sum3(const V3<typename L::V>& a, double* out) {
+  out[0] = L::sum(a.x);
+  out[1] = L::sum(a.y);
+  out[2] = L::sum(a.z);
+}
+
+// Forward: see RelaxedSums. Per point, with n = grad / |grad| and r = x - com:
+//   e = (|f_n| - lam) / F_ref,  |f_n| = -k_n min(phi - r, 0)
+//   prescribed normal force -lam n; per group, Coulomb friction at velocity vel = v + w x r:
+//   ft = -min(k_f |vt|, mu lam) vt / |vt|,  vt = vel - (vel . n) n
+// Points with lam = 0 (or no gradient) add nothing but e^2.
+template <class L>
+void forward_lanes(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out) {
+  using V = typename L::V;
+  using M = typename L::M;
+  using W3 = V3<V>;
+  const V zero = L::set1(0.0), one = L::set1(1.0), r0 = L::set1(c.r), kn = L::set1(c.k_n), kf = L::set1(c.k_f),
+          mu = L::set1(c.mu), invF = L::set1(c.inv_F), tiny = L::set1(1e-24);
+  const W3 com = bcast3<L>(c.com), z3{zero, zero, zero};
+  const int G = c.num_groups;
+  W3 vk[kMaxSimGroups], wk[kMaxSimGroups], F[kMaxSimGroups], T[kMaxSimGroups];
+  for (int k = 0; k < G; ++k) {
+    vk[k] = bcast3<L>(c.groups[k].v);
+    wk[k] = bcast3<L>(c.groups[k].w);
+    F[k] = T[k] = z3;
+  }
+  V S2 = zero;
+  W3 Fn = z3, Tn = z3;
+  for (int i = 0; i < p.n; i += L::W) {
+    const V lam = L::load(p.lam + i);
+    const V d = L::load(p.phi + i) - r0;
+    const V fn = L::sel(L::lt(d, zero), -(kn * d), zero);
+    const V e = (fn - lam) * invF;
+    S2 = S2 + e * e;
+    const W3 g = load3<L>(p.gx, p.gy, p.gz, i);
+    const V ng2 = dot(g, g);
+    const M on = L::both(L::gt(ng2, tiny), L::ne(lam, zero));
+    if (L::none(on)) continue;
+    const V l = L::sel(on, lam, zero);
+    const W3 n = scale(L::sel(on, one / L::sqrt(ng2), zero), g);
+    const W3 r = load3<L>(p.x, p.y, p.z, i) - com;
+    const W3 fni = scale(-l, n);
+    Fn = Fn + fni;
+    Tn = Tn + cross(r, fni);
+    const V cap = mu * l;
+    for (int k = 0; k < G; ++k) {
+      W3 vel = vk[k];
+      if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+      const W3 vt = vel - scale(dot(vel, n), n);
+      const V s = L::sqrt(dot(vt, vt));
+      const M moving = L::gt(s, zero);
+      const V coef = L::sel(L::both(L::gt(kf * s, cap), moving), -(cap / s), L::sel(moving, -kf, zero));
+      const W3 ft = scale(coef, vt);
+      F[k] = F[k] + ft;
+      T[k] = T[k] + cross(r, ft);
+    }
+  }
+  out.S2 = L::sum(S2);
+  sum3<L>(Fn, out.Fn);
+  sum3<L>(Tn, out.Tn);
+  for (int k = 0; k < G; ++k) {
+    sum3<L>(F[k], out.F[k]);
+    sum3<L>(T[k], out.T[k]);
+  }
+}
+
+// Adjoint: per point, dL/dlam and dL/dx (through phi, grad phi and its Hessian, and r).
+template <class L>
+void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                   double* ax, double* ay, double* az) {
+  using V = typename L::V;
+  using M = typename L::M;
+  using W3 = V3<V>;
+  const V zero = L::set1(0.0), one = L::set1(1.0), r0 = L::set1(c.r), kn = L::set1(c.k_n), kf = L::set1(c.k_f),
+          mu = L::set1(c.mu), invF = L::set1(c.inv_F), tiny = L::set1(1e-24), leak = L::set1(c.alpha),
+          ge_scale = L::set1(a.ge_scale);
+  const W3 com = bcast3<L>(c.com), SA = bcast3<L>(a.SA), SB = bcast3<L>(a.SB), z3{zero, zero, zero};
+  const int G = c.num_groups;
+  W3 vk[kMaxSimGroups], wk[kMaxSimGroups], gA[kMaxSimGroups], gB[kMaxSimGroups];
+  for (int k = 0; k < G; ++k) {
+    vk[k] = bcast3<L>(c.groups[k].v);
+    wk[k] = bcast3<L>(c.groups[k].w);
+    gA[k] = bcast3<L>(a.gA[k]);
+    gB[k] = bcast3<L>(a.gB[k]);
+  }
+  for (int i = 0; i < p.n; i += L::W) {
+    const V lam = L::load(p.lam + i);
+    const V d = L::load(p.phi + i) - r0;
+    const M pen = L::lt(d, zero);
+    const V fn = L::sel(pen, -(kn * d), zero);
+    const V ge = ge_scale * (fn - lam) * invF;
+    V al = -(ge * invF);
+    // leaky derivative of |f_n| = -k_n min(d, 0)
+    const V gd = ge * invF * -kn * L::sel(pen, one, leak);
+    const W3 g = load3<L>(p.gx, p.gy, p.gz, i);
+    W3 gx = scale(gd, g);
+    const V ng2 = dot(g, g);
+    const M ok = L::gt(ng2, tiny);
+    if (!L::none(ok)) {
+      const V inv_ng = L::sel(ok, one / L::sqrt(ng2), zero);
+      const W3 n = scale(inv_ng, g);
+      const W3 r = load3<L>(p.x, p.y, p.z, i) - com;
+      const W3 G0 = SA + cross(SB, r);  // adjoint of the normal force, summed over simulations
+      V gl = -dot(G0, n);
+      if (L::none(L::both(ok, L::ne(lam, zero)))) {
+        // No prescribed force in any lane: only d/dlam (at lam = 0 friction is at its cap
+        // 0, the capped branch), nothing through x.
+        for (int k = 0; k < G; ++k) {
+          W3 vel = vk[k];
+          if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+          const W3 vt = vel - scale(dot(vel, n), n);
+          const V s = L::sqrt(dot(vt, vt));
+          const W3 gf = gA[k] + cross(gB[k], r);
+          gl = gl - L::sel(L::gt(s, zero), mu * dot(gf, vt) / s, zero);
+        }
+      } else {
+        const V l = L::sel(ok, lam, zero), cap = mu * l;
+        W3 gn = scale(-l, G0);
+        W3 grr = cross(scale(-l, n), SB);
+        for (int k = 0; k < G; ++k) {
+          W3 vel = vk[k];
+          if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+          const V vn = dot(vel, n);
+          const W3 vt = vel - scale(vn, n);
+          const V s = L::sqrt(dot(vt, vt));
+          const W3 gf = gA[k] + cross(gB[k], r);  // a pair sees +ft and -ft: gA, gB are differences
+          const M moving = L::gt(s, zero);
+          const M capped = L::both(L::gt(kf * s, cap), moving);
+          const V inv_s = L::sel(moving, one / s, zero);
+          const W3 u = scale(inv_s, vt);
+          const V ugf = dot(u, gf), cs = cap * inv_s;
+          // capped: ft = -cap u, d/dcap = -gf . u, d/dvt = -cap/|vt| (gf - u (u . gf));
+          // below the cap: ft = -k_f vt, d/dvt = -k_f gf
+          const W3 ft = scale(L::sel(capped, -cs, L::sel(moving, -kf, zero)), vt);
+          const W3 gvt = sel3<L>(capped, scale(-cs, gf - scale(ugf, u)), sel3<L>(moving, scale(-kf, gf), z3));
+          gl = gl - L::sel(capped, mu * ugf, zero);
+          const V gvtn = dot(gvt, n);
+          gn = gn - scale(gvtn, vel) - scale(vn, gvt);
+          grr = grr + cross(ft, gB[k]);
+          if (c.groups[k].spin) grr = grr + cross(gvt - scale(gvtn, n), wk[k]);
+        }
+        // through n = grad / |grad|, then the Hessian of phi (sdf_hessian from the fields)
+        const W3 gg = scale(inv_ng, gn - scale(dot(n, gn), n));
+        const M i0 = L::flag(p.in + i, 1), i1 = L::flag(p.in + i, 2), i2 = L::flag(p.in + i, 4);
+        const V hxy = L::sel(L::both(i0, i1), L::load(p.txy + i), zero);
+        const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
+        const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
+        const V dist = L::load(p.dist + i);
+        const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
+        const W3 e = load3<L>(p.ex, p.ey, p.ez, i);  // 0 on in-grid axes
+        const V eg = dot(e, gg) * inv3;
+        const W3 Hg{hxy * gg.y + hxz * gg.z + L::sel(i0, zero, inv * gg.x) - e.x * eg,
+                    hxy * gg.x + hyz * gg.z + L::sel(i1, zero, inv * gg.y) - e.y * eg,
+                    hxz * gg.x + hyz * gg.y + L::sel(i2, zero, inv * gg.z) - e.z * eg};
+        gx = gx + sel3<L>(ok, grr + Hg, z3);
+      }
+      al = al + L::sel(ok, gl, zero);
+    }
+    L::store(adj_lam + i, al);
+    L::store(ax + i, gx.x);
+    L::store(ay + i, gx.y);
+    L::store(az + i, gx.z);
+  }
+}
