@@ -86,7 +86,7 @@ namespace {
 // Points of link a in the frame of link b: y = R_b^T (x - p_b). Pairs whose bounding
 // spheres are apart, and points outside b's sphere, cannot be inside b: skipped (exact).
 template <typename Visit>
-void for_each_pair_point(const HandModel& h, const Pose* poses, Visit visit) {
+void for_each_pair_point(const HandModel& h, const Pose* poses, const double* const* world, Visit visit) {
   for (const auto& pr : h.collision_pairs) {
     const int a = pr.first, b = pr.second;
     const SdfGrid& g = *h.link_sdf[b];
@@ -96,7 +96,22 @@ void for_each_pair_point(const HandModel& h, const Pose* poses, Visit visit) {
     const double rb = h.geom_sphere_radius[b];
     if ((ca - cb).norm() > h.point_sphere_radius[a] + rb) continue;
     const Mat3 RbT = Tb.R.transpose();
-    for (int i = h.link_point_begin[a]; i < h.link_point_begin[a + 1]; ++i) {
+    const int begin = h.link_point_begin[a], end = h.link_point_begin[a + 1];
+    if (world) {  // chunks of a's points apart from b's sphere are skipped whole
+      const double *wx = world[0], *wy = world[1], *wz = world[2];
+      for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) {
+        const double rc = h.chunk_radius[c] + rb;
+        if ((Ta.apply(h.chunk_center[c]) - cb).squaredNorm() > rc * rc) continue;
+        for (int i = h.chunk_begin[c]; i < h.chunk_begin[c + 1]; ++i) {
+          const double dx = wx[i] - cb.x(), dy = wy[i] - cb.y(), dz = wz[i] - cb.z();
+          if (dx * dx + dy * dy + dz * dz > rb * rb) continue;
+          const Vec3 x(wx[i], wy[i], wz[i]);
+          visit(a, b, g, x, RbT * (x - Tb.p), Tb);
+        }
+      }
+      continue;
+    }
+    for (int i = begin; i < end; ++i) {
       const Vec3 x = Ta.apply(h.point_local[i]);
       if ((x - cb).squaredNorm() > rb * rb) continue;
       visit(a, b, g, x, RbT * (x - Tb.p), Tb);
@@ -106,10 +121,10 @@ void for_each_pair_point(const HandModel& h, const Pose* poses, Visit visit) {
 }  // namespace
 
 double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* poses,
-                                    std::vector<SelfContact>* contacts) {
+                                    std::vector<SelfContact>* contacts, const double* const* world) {
   if (contacts) contacts->clear();
   double e = 0;
-  for_each_pair_point(h, poses, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
+  for_each_pair_point(h, poses, world, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
     Vec3 gr;
     const double d = sdf_eval(g, y, gr, nullptr);
     if (d >= 0) return;

@@ -40,8 +40,10 @@ struct SelfContact {
   Vec3 x;          // [m] point, object frame
   Vec3 grad_world; // R_b grad phi_b(y)
 };
+// world (optional): the points already in the object frame, {x, y, z} arrays (np each),
+// as poses[point_link[i]].apply(point_local[i]) gives them.
 double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* poses,
-                                    std::vector<SelfContact>* contacts);
+                                    std::vector<SelfContact>* contacts, const double* const* world = nullptr);
 // Spatial adjoints F, M (nl) += those of adj_energy * energy.
 void adj_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy, Vec3* F,
                                  Vec3* M);

@@ -127,7 +127,28 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
     }
     cur = best;
   }
-  std::stable_sort(chosen.begin(), chosen.end(), [&](int64_t a, int64_t b) { return cand_link[a] < cand_link[b]; });
+  // Grouped by link, and within a link in Morton (Z-curve) order of position: neighbours
+  // in the list are neighbours on the surface, so the kernels that walk the points read
+  // nearby SDF cells one after another and see runs of points alike (in contact or not).
+  std::vector<Vec3> lo(h.num_links(), Vec3::Constant(INFINITY)), hi(h.num_links(), Vec3::Constant(-INFINITY));
+  for (int64_t i : chosen) {
+    lo[cand_link[i]] = lo[cand_link[i]].cwiseMin(cand_local[i]);
+    hi[cand_link[i]] = hi[cand_link[i]].cwiseMax(cand_local[i]);
+  }
+  std::vector<uint64_t> code(m, 0);
+  for (int64_t i : chosen) {
+    const int l = cand_link[i];
+    const double ext = std::max((hi[l] - lo[l]).maxCoeff(), 1e-12);
+    uint64_t c = 0;
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t v = uint64_t(std::min(1023.0, std::max(0.0, (cand_local[i][k] - lo[l][k]) / ext * 1023.0)));
+      for (int b = 0; b < 10; ++b) c |= ((v >> b) & 1) << (3 * b + k);
+    }
+    code[i] = c;
+  }
+  std::sort(chosen.begin(), chosen.end(), [&](int64_t a, int64_t b) {
+    return cand_link[a] != cand_link[b] ? cand_link[a] < cand_link[b] : (code[a] != code[b] ? code[a] < code[b] : a < b);
+  });
   for (int64_t i : chosen) {
     h.point_local.push_back(cand_local[i]);
     h.point_normal.push_back(cand_normal[i]);
@@ -385,6 +406,22 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
     sphere(pts, h->point_sphere_center[l], h->point_sphere_radius[l]);
     sphere(h->link_mesh[l].vertices, h->geom_sphere_center[l], h->geom_sphere_radius[l]);
   }
+  h->link_chunk_begin.assign(nl + 1, 0);
+  for (int l = 0; l < nl; ++l) {
+    for (int i = h->link_point_begin[l]; i < h->link_point_begin[l + 1]; i += HandModel::kPointChunk) {
+      const int e = std::min(i + HandModel::kPointChunk, h->link_point_begin[l + 1]);
+      const std::vector<Vec3> pts(h->point_local.begin() + i, h->point_local.begin() + e);
+      Vec3 c;
+      double r;
+      sphere(pts, c, r);
+      h->chunk_begin.push_back(i);
+      h->chunk_link.push_back(l);
+      h->chunk_center.push_back(c);
+      h->chunk_radius.push_back(r);
+    }
+    h->link_chunk_begin[l + 1] = int(h->chunk_link.size());
+  }
+  h->chunk_begin.push_back(h->num_points());
   return h;
 }
 

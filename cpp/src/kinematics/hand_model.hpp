@@ -53,6 +53,14 @@ struct HandModel {
   // points and of its geometry (the inside of its SDF).
   std::vector<Vec3> point_sphere_center, geom_sphere_center;  // (nl) [m]
   std::vector<double> point_sphere_radius, geom_sphere_radius;  // (nl) [m]
+  // Finer: runs of kPointChunk consecutive points of a link (neighbours on the surface, as
+  // the points are in Morton order per link), chunk c = points [chunk_begin[c],
+  // chunk_begin[c + 1]), link chunk_link[c], bounding sphere in that link's frame.
+  static constexpr int kPointChunk = 16;
+  std::vector<int> chunk_begin, chunk_link;   // (nc + 1), (nc)
+  std::vector<Vec3> chunk_center;             // (nc) [m]
+  std::vector<double> chunk_radius;           // (nc) [m]
+  std::vector<int> link_chunk_begin;          // (nl + 1): chunks of link l
 
   int num_links() const { return int(link_names.size()); }
   int num_dofs() const { return int(dof_names.size()); }

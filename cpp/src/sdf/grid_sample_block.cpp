@@ -1,6 +1,5 @@
 #include "sdf/grid_sample_block.hpp"
 
-#include <algorithm>
 #include <cstring>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
@@ -43,43 +42,6 @@ GRASPD_AVX2 __m256d corner(const float* V, const int* idx, int off) {
   return _mm256_set_pd(V[idx[3] + off], V[idx[2] + off], V[idx[1] + off], V[idx[0] + off]);
 }
 
-// Points whose cell changed read the grid at random: the sampler requests their cache
-// lines a chunk ahead (points [b, e)), so the reads overlap instead of waiting one after
-// another. The cell computation is block_avx2's.
-__attribute__((target("avx2"))) void prefetch_moved(const SdfGrid& g, const double* const* P, const int32_t* cell,
-                                                    int b, int e) {
-  const __m256d inv_h = _mm256_set1_pd(1.0 / g.h), zero = _mm256_setzero_pd();
-  const __m256d nx = _mm256_set1_pd(double(g.dims[0])), ny = _mm256_set1_pd(double(g.dims[1]));
-  const int sy = int(g.dims[0]), sz = int(g.dims[0] * g.dims[1]);
-  const float* V = g.values.data();
-  for (int j = b; j + 4 <= e; j += 4) {
-    __m256d c[3];
-    for (int k = 0; k < 3; ++k) {
-      const __m256d umax = _mm256_set1_pd(double(g.dims[k] - 1)), cmax = _mm256_set1_pd(double(g.dims[k] - 2));
-      const __m256d u = _mm256_mul_pd(_mm256_sub_pd(_mm256_loadu_pd(P[k] + j), _mm256_set1_pd(g.origin[k])), inv_h);
-      __m256d uc = _mm256_blendv_pd(u, umax, _mm256_cmp_pd(u, umax, _CMP_GT_OQ));
-      uc = _mm256_blendv_pd(uc, zero, _mm256_cmp_pd(u, zero, _CMP_NGE_UQ));
-      const __m256d ci = _mm256_round_pd(uc, _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC);
-      c[k] = _mm256_blendv_pd(ci, cmax, _mm256_cmp_pd(ci, cmax, _CMP_GT_OQ));
-    }
-    const __m128i id =
-        _mm256_cvttpd_epi32(_mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]));
-    const __m128i old = _mm_loadu_si128(reinterpret_cast<const __m128i*>(cell + j));
-    const int moved = _mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(id, old))) ^ 15;
-    if (!moved) continue;
-    alignas(16) int idx[4];
-    _mm_store_si128(reinterpret_cast<__m128i*>(idx), id);
-    for (int k = 0; k < 4; ++k)
-      if (moved >> k & 1) {
-        const float* v = V + idx[k];
-        _mm_prefetch(reinterpret_cast<const char*>(v), _MM_HINT_T0);
-        _mm_prefetch(reinterpret_cast<const char*>(v + sy), _MM_HINT_T0);
-        _mm_prefetch(reinterpret_cast<const char*>(v + sz), _MM_HINT_T0);
-        _mm_prefetch(reinterpret_cast<const char*>(v + sy + sz), _MM_HINT_T0);
-      }
-  }
-}
-
 // Only AVX2 (no FMA) so the compiler cannot contract a * b + c: results stay bitwise equal
 // to the scalar path.
 __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const double* x, const double* y,
@@ -97,11 +59,8 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
   const int sx = 1, sy = int(g.dims[0]), sz = int(g.dims[0] * g.dims[1]);
   const float* V = g.values.data();
   const double* P[3] = {x, y, z};
-  constexpr int kAhead = 64;
-  if (cache) prefetch_moved(g, P, cache->cell, 0, std::min(n, kAhead));
   int i = 0;
   for (; i + 4 <= n; i += 4) {
-    if (cache && i % kAhead == 0 && i + kAhead < n) prefetch_moved(g, P, cache->cell, i + kAhead, std::min(n, i + 2 * kAhead));
     __m256d t[3], e[3], c[3], inm[3];
     __m256d dist2 = zero;
     for (int k = 0; k < 3; ++k) {

@@ -110,9 +110,24 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   }
   w.hand.resize(h.num_links());
   fk_link_poses(h, base, q, w.hand.poses.data());
+  // The points in the object frame, as structure of arrays (for self-collision and the
+  // relaxed terms).
+  EnergyPoints& pt = w.pts;
+  const bool relaxed_terms = need[kTermTask] || need[kTermPhys];
+  if (relaxed_terms || need[kTermInter]) {
+    pt.resize(np);
+    for (int l = 0; l < h.num_links(); ++l) {
+      const Pose& T = w.hand.poses[l];
+      for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
+        const Vec3 x = T.apply(h.point_local[i]);
+        pt.x[i] = x.x(), pt.y[i] = x.y(), pt.z[i] = x.z();
+      }
+    }
+  }
   double E_inter = 0;
   if (need[kTermInter]) {
-    E_inter = hand_self_collision_contacts(h, P.k_n, w.hand.poses.data(), grad ? &w.self : nullptr);
+    const double* world[3] = {pt.x, pt.y, pt.z};
+    E_inter = hand_self_collision_contacts(h, P.k_n, w.hand.poses.data(), grad ? &w.self : nullptr, world);
     terms[kTermInter] = std::sqrt(2 * E_inter) / s.F_ref;
   }
   if (need[kTermGrasp]) terms[kTermGrasp] = grasp_metric(h, g, P, S, base, q, nullptr, w.hand) / s.v_ref;
@@ -138,7 +153,7 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
       adj_self_collision_contacts(w.self, P.k_n, wt(kTermInter) / (s.F_ref * f), w.hand.F.data(), w.hand.M.data());
   };
 
-  if (!need[kTermTask] && !need[kTermPhys]) {
+  if (!relaxed_terms) {
     if (weigh) weigh(terms, weights, weigh_user);
     heuristic_adjoints();
     if (grad) adj_fk_link_poses(h, base, q, w.hand.poses.data(), w.hand.F.data(), w.hand.M.data(), adj_base, adj_q);
@@ -168,17 +183,8 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
     for (int a = 0; a < 3; ++a) kc.groups[k].v[a] = sm.v[a], kc.groups[k].w[a] = sm.w[a];
     kc.groups[k].spin = !sm.w.isZero(0);
   }
-  // The points in the object frame, their SDF samples (with second-derivative fields when
-  // the gradient is wanted; kept for the adjoint), then the kernel's sums.
-  EnergyPoints& pt = w.pts;
-  pt.resize(np);
-  for (int l = 0; l < h.num_links(); ++l) {
-    const Pose& T = w.hand.poses[l];
-    for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
-      const Vec3 x = T.apply(h.point_local[i]);
-      pt.x[i] = x.x(), pt.y[i] = x.y(), pt.z[i] = x.z();
-    }
-  }
+  // The points' SDF samples (with second-derivative fields when the gradient is wanted;
+  // kept for the adjoint), then the kernel's sums.
   std::copy(lam, lam + np, pt.lam);
   SdfBlockHessian H;
   H.txy = pt.txy, H.txz = pt.txz, H.tyz = pt.tyz, H.ex = pt.ex, H.ey = pt.ey, H.ez = pt.ez, H.dist = pt.dist;

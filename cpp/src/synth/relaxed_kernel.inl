@@ -165,19 +165,20 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
           if (c.groups[k].spin) vel = vel + cross(wk[k], r);
           const V vn = dot(vel, n);
           const W3 vt = vel - scale(vn, n);
-          const V s = L::sqrt(dot(vt, vt));
+          const V s2 = dot(vt, vt);
           const W3 gf = gA[k] + cross(gB[k], r);  // a pair sees +ft and -ft: gA, gB are differences
-          const M moving = L::gt(s, zero);
-          const M capped = L::both(L::gt(kf * s, cap), moving);
-          const V inv_s = L::sel(moving, one / s, zero);
-          const W3 u = scale(inv_s, vt);
-          const V ugf = dot(u, gf), cs = cap * inv_s;
-          // capped: ft = -cap u, d/dcap = -gf . u, d/dvt = -cap/|vt| (gf - u (u . gf));
-          // below the cap: ft = -k_f vt, d/dvt = -k_f gf
-          const W3 ft = scale(L::sel(capped, -cs, L::sel(moving, -kf, zero)), vt);
-          const W3 gvt = sel3<L>(capped, scale(-cs, gf - scale(ugf, u)), sel3<L>(moving, scale(-kf, gf), z3));
-          gl = gl - L::sel(capped, mu * ugf, zero);
-          const V gvtn = dot(gvt, n);
+          const M moving = L::gt(s2, zero);
+          const V inv_s = L::sel(moving, one / L::sqrt(s2), zero);
+          const M capped = L::both(L::gt(kf * (s2 * inv_s), cap), moving);
+          // ft = a vt: a = -cap / |vt| at the cap, -k_f below it. d/dvt = a gf - b vt, with
+          // b = a (vt . gf) / |vt|^2 at the cap (0 below); d/dcap = -(vt . gf) / |vt|.
+          const V pin = dot(vt, gf) * inv_s;
+          const V af = L::sel(capped, -(cap * inv_s), L::sel(moving, -kf, zero));
+          const V b = L::sel(capped, af * pin * inv_s, zero);
+          const W3 ft = scale(af, vt);
+          const W3 gvt = scale(af, gf) - scale(b, vt);
+          gl = gl - L::sel(capped, mu * pin, zero);
+          const V gvtn = af * dot(gf, n);  // gvt . n, as vt . n = 0
           gn = gn - scale(gvtn, vel) - scale(vn, gvt);
           grr = grr + cross(ft, gB[k]);
           if (c.groups[k].spin) grr = grr + cross(gvt - scale(gvtn, n), wk[k]);
@@ -188,13 +189,16 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
         const V hxy = L::sel(L::both(i0, i1), L::load(p.txy + i), zero);
         const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
         const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
+        W3 Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
         const V dist = L::load(p.dist + i);
-        const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
-        const W3 e = load3<L>(p.ex, p.ey, p.ez, i);  // 0 on in-grid axes
-        const V eg = dot(e, gg) * inv3;
-        const W3 Hg{hxy * gg.y + hxz * gg.z + L::sel(i0, zero, inv * gg.x) - e.x * eg,
-                    hxy * gg.x + hyz * gg.z + L::sel(i1, zero, inv * gg.y) - e.y * eg,
-                    hxz * gg.x + hyz * gg.y + L::sel(i2, zero, inv * gg.z) - e.z * eg};
+        const M out = L::gt(dist, zero);
+        if (!L::none(out)) {  // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e|
+          const V inv = L::sel(out, one / dist, zero), inv3 = inv * inv * inv;
+          const W3 e = load3<L>(p.ex, p.ey, p.ez, i);  // 0 on in-grid axes
+          const V eg = dot(e, gg) * inv3;
+          Hg = Hg + W3{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,
+                       L::sel(i2, zero, inv * gg.z) - e.z * eg};
+        }
         gx = gx + sel3<L>(ok, grr + Hg, z3);
       }
       al = al + L::sel(ok, gl, zero);
