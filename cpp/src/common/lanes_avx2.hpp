@@ -34,10 +34,18 @@ struct Avx2Lanes {
     return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
   }
   static M flag(const unsigned char* p, int bit) {  // p[0..3]
+    const __m256i k = _mm256_set1_epi64x(bit);
+    return {_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(bytes(p), k), k))};
+  }
+  static M flag_not_all(const unsigned char* p, int bits) {
+    const __m256i k = _mm256_set1_epi64x(bits);
+    const __m256i all = _mm256_cmpeq_epi64(_mm256_and_si256(bytes(p), k), k);
+    return {_mm256_castsi256_pd(_mm256_xor_si256(all, _mm256_set1_epi64x(-1)))};
+  }
+  static __m256i bytes(const unsigned char* p) {  // p[0..3], one a lane
     int32_t w;
     std::memcpy(&w, p, 4);
-    const __m256i b = _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(w)), k = _mm256_set1_epi64x(bit);
-    return {_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_and_si256(b, k), k))};
+    return _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(w));
   }
 };
 

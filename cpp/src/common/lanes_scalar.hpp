@@ -22,6 +22,7 @@ struct ScalarLanes {
   static bool none(M a) { return !a; }
   static double sum(V a) { return a; }  // sum over the lanes
   static M flag(const unsigned char* p, int bit) { return (*p & bit) != 0; }  // bit of the lane's byte
+  static M flag_not_all(const unsigned char* p, int bits) { return (*p & bits) != bits; }  // some of bits clear
 };
 
 }  // namespace graspd

@@ -87,6 +87,12 @@ namespace {
 // spheres are apart, and points outside b's sphere, cannot be inside b: skipped (exact).
 template <typename Visit>
 void for_each_pair_point(const HandModel& h, const Pose* poses, const double* const* world, Visit visit) {
+  std::vector<Vec3> chunk_world;  // chunk centres, object frame, once per link (with world)
+  std::vector<char> link_done;
+  if (world) {
+    chunk_world.resize(h.chunk_center.size());
+    link_done.assign(size_t(h.num_links()), 0);
+  }
   for (const auto& pr : h.collision_pairs) {
     const int a = pr.first, b = pr.second;
     const SdfGrid& g = *h.link_sdf[b];
@@ -99,9 +105,13 @@ void for_each_pair_point(const HandModel& h, const Pose* poses, const double* co
     const int begin = h.link_point_begin[a], end = h.link_point_begin[a + 1];
     if (world) {  // chunks of a's points apart from b's sphere are skipped whole
       const double *wx = world[0], *wy = world[1], *wz = world[2];
+      if (!link_done[a]) {
+        for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) chunk_world[c] = Ta.apply(h.chunk_center[c]);
+        link_done[a] = 1;
+      }
       for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) {
         const double rc = h.chunk_radius[c] + rb;
-        if ((Ta.apply(h.chunk_center[c]) - cb).squaredNorm() > rc * rc) continue;
+        if ((chunk_world[c] - cb).squaredNorm() > rc * rc) continue;
         for (int i = h.chunk_begin[c]; i < h.chunk_begin[c + 1]; ++i) {
           const double dx = wx[i] - cb.x(), dy = wy[i] - cb.y(), dz = wz[i] - cb.z();
           if (dx * dx + dy * dy + dz * dz > rb * rb) continue;

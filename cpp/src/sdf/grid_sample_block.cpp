@@ -125,11 +125,16 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
     const __m256d Tz = _mm256_sub_pd(c1, c0);
     __m256d G[3] = {_mm256_and_pd(inm[0], _mm256_mul_pd(Tx, inv_h)), _mm256_and_pd(inm[1], _mm256_mul_pd(Ty, inv_h)),
                     _mm256_and_pd(inm[2], _mm256_mul_pd(Tz, inv_h))};
-    const __m256d dist = _mm256_sqrt_pd(dist2);
-    const __m256d outside = _mm256_cmp_pd(dist, zero, _CMP_GT_OQ);
-    const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), dist);
-    T = _mm256_add_pd(T, _mm256_and_pd(outside, dist));
-    for (int k = 0; k < 3; ++k) G[k] = _mm256_add_pd(G[k], _mm256_and_pd(outside, _mm256_mul_pd(e[k], inv)));
+    const int m0 = _mm256_movemask_pd(inm[0]), m1 = _mm256_movemask_pd(inm[1]), m2 = _mm256_movemask_pd(inm[2]);
+    const bool all_in = (m0 & m1 & m2) == 15;  // the common case: e = 0, nothing to add
+    __m256d dist = zero;
+    if (!all_in) {
+      dist = _mm256_sqrt_pd(dist2);
+      const __m256d outside = _mm256_cmp_pd(dist, zero, _CMP_GT_OQ);
+      const __m256d inv = _mm256_div_pd(_mm256_set1_pd(1.0), dist);
+      T = _mm256_add_pd(T, _mm256_and_pd(outside, dist));
+      for (int k = 0; k < 3; ++k) G[k] = _mm256_add_pd(G[k], _mm256_and_pd(outside, _mm256_mul_pd(e[k], inv)));
+    }
     _mm256_storeu_pd(phi + i, T);
     _mm256_storeu_pd(gx + i, G[0]);
     _mm256_storeu_pd(gy + i, G[1]);
@@ -140,11 +145,12 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
       _mm256_storeu_pd(H->txy + i, _mm256_mul_pd(txy, inv_h2));
       _mm256_storeu_pd(H->txz + i, _mm256_mul_pd(_mm256_sub_pd(dx1, dx0), inv_h2));
       _mm256_storeu_pd(H->tyz + i, _mm256_mul_pd(_mm256_sub_pd(d11, d10), inv_h2));
-      _mm256_storeu_pd(H->ex + i, e[0]);
-      _mm256_storeu_pd(H->ey + i, e[1]);
-      _mm256_storeu_pd(H->ez + i, e[2]);
-      _mm256_storeu_pd(H->dist + i, dist);
-      const int m0 = _mm256_movemask_pd(inm[0]), m1 = _mm256_movemask_pd(inm[1]), m2 = _mm256_movemask_pd(inm[2]);
+      if (!all_in) {  // (left unwritten where the four are inside, see SdfBlockHessian)
+        _mm256_storeu_pd(H->ex + i, e[0]);
+        _mm256_storeu_pd(H->ey + i, e[1]);
+        _mm256_storeu_pd(H->ez + i, e[2]);
+        _mm256_storeu_pd(H->dist + i, dist);
+      }
       for (int k = 0; k < 4; ++k)
         H->in[i + k] = (unsigned char)(((m0 >> k) & 1) | (((m1 >> k) & 1) << 1) | (((m2 >> k) & 1) << 2));
     }

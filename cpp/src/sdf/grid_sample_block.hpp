@@ -7,7 +7,9 @@
 namespace graspd {
 
 // Optional second-derivative outputs (n each; all null or all set): the SdfSample fields
-// txy, txz, tyz, e (ex, ey, ez), dist and the in-grid flags (bit k = axis k).
+// txy, txz, tyz, e (ex, ey, ez), dist and the in-grid flags (bit k = axis k). Where a point
+// is inside the grid (in = 7), e and dist are 0 and the sampler may leave them unwritten
+// (it does for whole lane groups of four inside): read them only where in != 7.
 struct SdfBlockHessian {
   double *txy = nullptr, *txz = nullptr, *tyz = nullptr, *ex = nullptr, *ey = nullptr, *ez = nullptr,
          *dist = nullptr;
@@ -21,8 +23,9 @@ struct SdfBlockHessian {
     s.txz = txz[j];
     s.tyz = tyz[j];
     for (int k = 0; k < 3; ++k) s.in[k] = (in[j] >> k) & 1;
-    s.e = Vec3(ex[j], ey[j], ez[j]);
-    s.dist = dist[j];
+    const bool inside = in[j] == 7;
+    s.e = inside ? Vec3::Zero() : Vec3(ex[j], ey[j], ez[j]);
+    s.dist = inside ? 0.0 : dist[j];
     return s;
   }
 };

@@ -10,16 +10,19 @@
 
 namespace graspd {
 
-void EnergyPoints::resize(int np) {
-  if (np == n && !buf.empty()) return;
+void EnergyPoints::resize(const HandModel& h) {
+  const int np = h.num_points();
+  if (hand_of == &h && np == n && !buf.empty()) return;
+  hand_of = &h;
   n = np;
   n_pad = (np + 3) / 4 * 4;
-  constexpr int kArrays = 19;
+  constexpr int kArrays = 22;
   buf.assign(size_t(kArrays) * size_t(n_pad), 0.0);
   in.assign(size_t(n_pad), 7);
-  double** arrays[kArrays] = {&x, &y, &z, &phi, &gx, &gy, &gz, &txy, &txz, &tyz, &ex,
-                              &ey, &ez, &dist, &lam, &adj_lam, &ax, &ay, &az};
+  double** arrays[kArrays] = {&x,   &y,  &z,  &phi, &gx,  &gy,      &gz, &txy, &txz, &tyz, &ex,
+                              &ey,  &ez, &dist, &lam, &adj_lam, &ax, &ay,  &az,  &lx,  &ly,  &lz};
   for (int k = 0; k < kArrays; ++k) *arrays[k] = buf.data() + size_t(k) * size_t(n_pad);
+  for (int i = 0; i < np; ++i) lx[i] = h.point_local[i].x(), ly[i] = h.point_local[i].y(), lz[i] = h.point_local[i].z();
   for (int i = n; i < n_pad; ++i) phi[i] = 1e30;  // the padding: far away, lambda = 0, no gradient
   cell.assign(size_t(n_pad), -1);
   corners.assign(size_t(8) * size_t(n_pad), 0.f);
@@ -115,12 +118,19 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   EnergyPoints& pt = w.pts;
   const bool relaxed_terms = need[kTermTask] || need[kTermPhys];
   if (relaxed_terms || need[kTermInter]) {
-    pt.resize(np);
-    for (int l = 0; l < h.num_links(); ++l) {
-      const Pose& T = w.hand.poses[l];
+    pt.resize(h);
+    for (int l = 0; l < h.num_links(); ++l) {  // x = R x_local + p, as Pose::apply
+      const Mat3& R = w.hand.poses[l].R;
+      const Vec3& t = w.hand.poses[l].p;
+      const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
+      const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), t0 = t.x(), t1 = t.y(), t2 = t.z();
+      double *__restrict X = pt.x, *__restrict Y = pt.y, *__restrict Z = pt.z;
+      const double *__restrict lx = pt.lx, *__restrict ly = pt.ly, *__restrict lz = pt.lz;
+#pragma omp simd
       for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
-        const Vec3 x = T.apply(h.point_local[i]);
-        pt.x[i] = x.x(), pt.y[i] = x.y(), pt.z[i] = x.z();
+        X[i] = r00 * lx[i] + r01 * ly[i] + r02 * lz[i] + t0;
+        Y[i] = r10 * lx[i] + r11 * ly[i] + r12 * lz[i] + t1;
+        Z[i] = r20 * lx[i] + r21 * ly[i] + r22 * lz[i] + t2;
       }
     }
   }
@@ -260,16 +270,17 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   relaxed_adjoint(kc, kp, ka, pt.adj_lam, pt.ax, pt.ay, pt.az);
   std::copy(pt.adj_lam, pt.adj_lam + np, adj_lam);
   for (int l = 0; l < h.num_links(); ++l) {  // per-link spatial adjoints: sum of f, x x f
-    double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+    double f0 = 0, f1 = 0, f2 = 0, t0 = 0, t1 = 0, t2 = 0;
+    const double *X = pt.x, *Y = pt.y, *Z = pt.z, *AX = pt.ax, *AY = pt.ay, *AZ = pt.az;
+#pragma omp simd reduction(+ : f0, f1, f2, t0, t1, t2)
     for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
-      const double fx = pt.ax[i], fy = pt.ay[i], fz = pt.az[i];
-      f[0] += fx, f[1] += fy, f[2] += fz;
-      t[0] += pt.y[i] * fz - pt.z[i] * fy;
-      t[1] += pt.z[i] * fx - pt.x[i] * fz;
-      t[2] += pt.x[i] * fy - pt.y[i] * fx;
+      f0 += AX[i], f1 += AY[i], f2 += AZ[i];
+      t0 += Y[i] * AZ[i] - Z[i] * AY[i];
+      t1 += Z[i] * AX[i] - X[i] * AZ[i];
+      t2 += X[i] * AY[i] - Y[i] * AX[i];
     }
-    w.hand.F[l] += Vec3(f[0], f[1], f[2]);
-    w.hand.M[l] += Vec3(t[0], t[1], t[2]);
+    w.hand.F[l] += Vec3(f0, f1, f2);
+    w.hand.M[l] += Vec3(t0, t1, t2);
   }
   adj_fk_link_poses(h, base, q, w.hand.poses.data(), w.hand.F.data(), w.hand.M.data(), adj_base, adj_q);
 }

@@ -28,6 +28,10 @@ template <class V>
 inline V3<V> cross(const V3<V>& a, const V3<V>& b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
+template <class V>
+inline V3<V> add_cross(const V3<V>& a, const V3<V>& b, const V3<V>& c) {  // a + b x c, in fused steps
+  return {a.x + b.y * c.z - b.z * c.y, a.y + b.z * c.x - b.x * c.z, a.z + b.x * c.y - b.y * c.x};
+}
 template <class L>
 inline V3<typename L::V> sel3(typename L::M m, const V3<typename L::V>& a, const V3<typename L::V>& b) {
   return {L::sel(m, a.x, b.x), L::sel(m, a.y, b.y), L::sel(m, a.z, b.z)};
@@ -84,18 +88,18 @@ void forward_lanes(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& 
     const W3 r = load3<L>(p.x, p.y, p.z, i) - com;
     const W3 fni = scale(-l, n);
     Fn = Fn + fni;
-    Tn = Tn + cross(r, fni);
+    Tn = add_cross(Tn, r, fni);
     const V cap = mu * l;
     for (int k = 0; k < G; ++k) {
       W3 vel = vk[k];
-      if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+      if (c.groups[k].spin) vel = add_cross(vel, wk[k], r);
       const W3 vt = vel - scale(dot(vel, n), n);
       const V s = L::sqrt(dot(vt, vt));
       const M moving = L::gt(s, zero);
       const V coef = L::sel(L::both(L::gt(kf * s, cap), moving), -(cap / s), L::sel(moving, -kf, zero));
       const W3 ft = scale(coef, vt);
       F[k] = F[k] + ft;
-      T[k] = T[k] + cross(r, ft);
+      T[k] = add_cross(T[k], r, ft);
     }
   }
   out.S2 = L::sum(S2);
@@ -143,17 +147,17 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
       const V inv_ng = L::sel(ok, one / L::sqrt(ng2), zero);
       const W3 n = scale(inv_ng, g);
       const W3 r = load3<L>(p.x, p.y, p.z, i) - com;
-      const W3 G0 = SA + cross(SB, r);  // adjoint of the normal force, summed over simulations
+      const W3 G0 = add_cross(SA, SB, r);  // adjoint of the normal force, summed over simulations
       V gl = -dot(G0, n);
       if (L::none(L::both(ok, L::ne(lam, zero)))) {
         // No prescribed force in any lane: only d/dlam (at lam = 0 friction is at its cap
         // 0, the capped branch), nothing through x.
         for (int k = 0; k < G; ++k) {
           W3 vel = vk[k];
-          if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+          if (c.groups[k].spin) vel = add_cross(vel, wk[k], r);
           const W3 vt = vel - scale(dot(vel, n), n);
           const V s = L::sqrt(dot(vt, vt));
-          const W3 gf = gA[k] + cross(gB[k], r);
+          const W3 gf = add_cross(gA[k], gB[k], r);
           gl = gl - L::sel(L::gt(s, zero), mu * dot(gf, vt) / s, zero);
         }
       } else {
@@ -162,11 +166,11 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
         W3 grr = cross(scale(-l, n), SB);
         for (int k = 0; k < G; ++k) {
           W3 vel = vk[k];
-          if (c.groups[k].spin) vel = vel + cross(wk[k], r);
+          if (c.groups[k].spin) vel = add_cross(vel, wk[k], r);
           const V vn = dot(vel, n);
           const W3 vt = vel - scale(vn, n);
           const V s2 = dot(vt, vt);
-          const W3 gf = gA[k] + cross(gB[k], r);  // a pair sees +ft and -ft: gA, gB are differences
+          const W3 gf = add_cross(gA[k], gB[k], r);  // a pair sees +ft and -ft: gA, gB are differences
           const M moving = L::gt(s2, zero);
           const V inv_s = L::sel(moving, one / L::sqrt(s2), zero);
           const M capped = L::both(L::gt(kf * (s2 * inv_s), cap), moving);
@@ -180,8 +184,8 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
           gl = gl - L::sel(capped, mu * pin, zero);
           const V gvtn = af * dot(gf, n);  // gvt . n, as vt . n = 0
           gn = gn - scale(gvtn, vel) - scale(vn, gvt);
-          grr = grr + cross(ft, gB[k]);
-          if (c.groups[k].spin) grr = grr + cross(gvt - scale(gvtn, n), wk[k]);
+          grr = add_cross(grr, ft, gB[k]);
+          if (c.groups[k].spin) grr = add_cross(grr, gvt - scale(gvtn, n), wk[k]);
         }
         // through n = grad / |grad|, then the Hessian of phi (sdf_hessian from the fields)
         const W3 gg = scale(inv_ng, gn - scale(dot(n, gn), n));
@@ -190,10 +194,11 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
         const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
         const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
         W3 Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
-        const V dist = L::load(p.dist + i);
-        const M out = L::gt(dist, zero);
-        if (!L::none(out)) {  // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e|
-          const V inv = L::sel(out, one / dist, zero), inv3 = inv * inv * inv;
+        if (!L::none(L::flag_not_all(p.in + i, 7))) {
+          // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e| (e and dist
+          // hold values where a lane of the four is outside; see SdfBlockHessian)
+          const V dist = L::load(p.dist + i);
+          const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
           const W3 e = load3<L>(p.ex, p.ey, p.ez, i);  // 0 on in-grid axes
           const V eg = dot(e, gg) * inv3;
           Hg = Hg + W3{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,

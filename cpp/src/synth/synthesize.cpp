@@ -77,10 +77,12 @@ struct Adamax {
   void step(double* x, const double* g, size_t b, size_t e, double lr) {
     const double b1 = 0.9, b2 = 0.999, eps = 1e-12;
     const double a = lr / (1 - std::pow(b1, double(t)));
+    double* __restrict M = m.data();
+    double* __restrict U = u.data();
     for (size_t i = b; i < e; ++i) {
-      m[i] = b1 * m[i] + (1 - b1) * g[i];
-      u[i] = std::max(b2 * u[i], std::abs(g[i]));
-      x[i] -= a * m[i] / (u[i] + eps);
+      M[i] = b1 * M[i] + (1 - b1) * g[i];
+      U[i] = std::max(b2 * U[i], std::abs(g[i]));
+      x[i] -= a * M[i] / (U[i] + eps);
     }
   }
 };
