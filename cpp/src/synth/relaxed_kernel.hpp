@@ -46,9 +46,10 @@ struct RelaxedSums {
   double F[kMaxSimGroups][3], T[kMaxSimGroups][3];
 };
 
-// Adjoint inputs: ge_scale = d(weighted L_phys)/dS... as energy.cpp defines it; SA, SB =
-// sum over simulations of the net force and torque adjoints; gA[k], gB[k] = those of group
-// k's friction.
+// Adjoint inputs: ge_scale = w_phys / L_phys (so d(w_phys L_phys)/de_i = ge_scale e_i, with
+// e_i = (|f_n,i| - lam_i) / F_ref); SA, SB = sums over the simulations of the adjoints of
+// their net force and torque; gA[k], gB[k] = those of group k's friction (for a pair, the
+// difference of its two simulations' adjoints).
 struct RelaxedAdjoint {
   double ge_scale;
   double SA[3], SB[3];
