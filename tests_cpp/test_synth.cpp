@@ -122,13 +122,14 @@ TEST(energy_gradient_without_relaxation) { check_energy_gradient(false, true); }
 TEST(energy_lanes_match_scalar_and_cache) {
   auto h = finger(301);  // not a multiple of 4: padding in use
   const SdfGrid& g = object_grid();
-  const EnergySetup s = setup(true);
+  EnergySetup s = setup(true);
   Rng rng(91);
   const int n = energy_num_params(*h, s);
   double worst_t = 0, worst_g = 0;
   int cache_mismatch = 0;
   EnergyWork warm;
-  for (int trial = 0; trial < 6; ++trial) {
+  for (int trial = 0; trial < 8; ++trial) {
+    s.contact.k_f = trial < 6 ? 1e8 : 0.0;  // k_f = 0: no friction below the cap, lambda = 0 alike
     const std::vector<double> x = random_params(*h, s, rng);
     double w[kNumTerms], t1[kNumTerms], t2[kNumTerms], t3[kNumTerms];
     for (double& v : w) v = 0.2 + rng.uniform();

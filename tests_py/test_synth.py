@@ -73,6 +73,10 @@ def test_energy_bad_input(hand1k, ball):
         graspd.GraspEnergy(hand1k, obj, disturbances="sideways")
     with pytest.raises(graspd.GraspdError, match="unknown synthesis option"):
         graspd.synthesize(hand1k, obj, num=1, steps=1, learning_rate=1)
+    many = np.zeros((18, 6))
+    many[1:, :3] = 0.01 * np.random.default_rng(0).normal(size=(17, 3))  # 17 friction evaluations
+    with pytest.raises(graspd.GraspdError, match="at most 16"):
+        graspd.GraspEnergy(hand1k, obj, disturbances=many).value_and_grad(x)
 
 
 def test_hand_frames(hand1k, tmp_path):

@@ -413,7 +413,8 @@ typedef struct graspd_energy_setup {
   graspd_contact_params contact; /* k_n, k_f, mu, alpha; r = coarse-to-fine radius [m] */
   graspd_sim_params sim;         /* object dynamics */
   int64_t num_sims;              /* M */
-  const double* initial;         /* (M x 6) initial (v_com [m/s], w [rad/s]) per simulation */
+  const double* initial;         /* (M x 6) initial (v_com [m/s], w [rad/s]) per simulation; when
+                                    relaxed, at most 16 besides rest, an opposite pair counting once */
   int relaxed;                   /* 1: parameters carry the prescribed forces lambda */
 } graspd_energy_setup;
 

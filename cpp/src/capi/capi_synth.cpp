@@ -4,6 +4,7 @@
 
 #include "capi/capi_internal.hpp"
 #include "common/parallel.hpp"
+#include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
 
 using namespace graspd::capi;
@@ -58,6 +59,10 @@ graspd::EnergySetup setup_in(const graspd_energy_setup* s) {
   e.relaxed = s->relaxed == 1;
   if (e.relaxed && e.sim.num_sims() == 0)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "setup: the relaxed objective needs at least one simulation");
+  if (e.relaxed && graspd::energy_num_sim_groups(e.sim) > graspd::kMaxSimGroups)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "setup: at most ", graspd::kMaxSimGroups,
+         " initial object velocities apart from rest (a velocity and its opposite count once), got ",
+         graspd::energy_num_sim_groups(e.sim));
   e.finish();
   return e;
 }

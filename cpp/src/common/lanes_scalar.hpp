@@ -5,6 +5,7 @@
 #include <cmath>
 
 namespace graspd {
+namespace {  // internal to each unit, like Avx2Lanes
 
 struct ScalarLanes {
   static constexpr int W = 1;  // lanes
@@ -25,4 +26,5 @@ struct ScalarLanes {
   static M flag_not_all(const unsigned char* p, int bits) { return (*p & bits) != bits; }  // some of bits clear
 };
 
+}  // namespace
 }  // namespace graspd

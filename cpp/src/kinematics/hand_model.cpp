@@ -140,9 +140,9 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
     const int l = cand_link[i];
     const double ext = std::max((hi[l] - lo[l]).maxCoeff(), 1e-12);
     uint64_t c = 0;
-    for (int k = 0; k < 3; ++k) {
-      const uint64_t v = uint64_t(std::min(1023.0, std::max(0.0, (cand_local[i][k] - lo[l][k]) / ext * 1023.0)));
-      for (int b = 0; b < 10; ++b) c |= ((v >> b) & 1) << (3 * b + k);
+    for (int a = 0; a < 3; ++a) {
+      const uint64_t v = uint64_t(std::min(1023.0, std::max(0.0, (cand_local[i][a] - lo[l][a]) / ext * 1023.0)));
+      for (int b = 0; b < 10; ++b) c |= ((v >> b) & 1) << (3 * b + a);
     }
     code[i] = c;
   }

@@ -78,7 +78,7 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
       c[k] = ci;
       t[k] = _mm256_sub_pd(uc, ci);
     }
-    // Node index (exact in double: < 2^31), then the 8 corners by gathers.
+    // Node index (exact in double: < 2^31), then the 8 corners (scalar loads, or the cache).
     const __m256d idxd = _mm256_add_pd(_mm256_mul_pd(_mm256_add_pd(_mm256_mul_pd(c[2], ny), c[1]), nx), c[0]);
     alignas(16) int idx[4];
     _mm_store_si128(reinterpret_cast<__m128i*>(idx), _mm256_cvttpd_epi32(idxd));

@@ -68,6 +68,15 @@ std::vector<SimGroup> group_sims(const std::vector<Sim>& sims) {
   return groups;
 }
 
+std::vector<Sim> sims_of(const SimParams& S) {
+  std::vector<Sim> sims(size_t(S.num_sims()));
+  for (int m = 0; m < S.num_sims(); ++m) {
+    const double* u = S.initial.data() + 6 * m;
+    sims[size_t(m)] = Sim{Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5])};
+  }
+  return sims;
+}
+
 struct TaskState {
   std::vector<Sim> sims;
   std::vector<Vec3> F, T;  // per simulation: net force [N], torque about com [N m]
@@ -75,6 +84,8 @@ struct TaskState {
 };
 
 }  // namespace
+
+int energy_num_sim_groups(const SimParams& sim) { return int(group_sims(sims_of(sim)).size()); }
 
 void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, const double* params,
                   const double* weights_in, const bool* need_in, double* terms, double* grad, EnergyWork& w,
@@ -172,15 +183,11 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
 
   // ---- relaxed task and physics violation: forward ----
   TaskState ts;
-  ts.sims.resize(M);
+  ts.sims = sims_of(S);
   ts.F.assign(M, Vec3::Zero());
   ts.T.assign(M, Vec3::Zero());
-  for (int m = 0; m < M; ++m) {
-    const double* u = S.initial.data() + 6 * m;
-    ts.sims[m] = Sim{Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5])};
-  }
   const std::vector<SimGroup> groups = group_sims(ts.sims);
-  if (int(groups.size()) > kMaxSimGroups)
+  if (int(groups.size()) > kMaxSimGroups)  // (setups from the C ABI are checked before)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "too many initial object velocities: at most ", kMaxSimGroups,
          " apart from rest (a velocity and its opposite count once)");
   const double F = s.F_ref, inv_F = 1.0 / F;

@@ -26,6 +26,10 @@ struct EnergySetup {
 //   [3, 7)        base orientation, quaternion (x, y, z, w), need not be unit
 //   [7, 7+nd)     joint positions [rad or m]
 //   [7+nd, +np)   prescribed normal-force magnitudes lambda_i >= 0 [N]
+// Friction evaluations per point: the simulations other than at rest, an opposite pair
+// ((v, w) and (-v, -w)) counting once. At most kMaxSimGroups (16): EnergySetup users check.
+int energy_num_sim_groups(const SimParams& sim);
+
 inline int energy_num_params(const HandModel& h, const EnergySetup& s) {
   return 7 + h.num_dofs() + (s.relaxed ? h.num_points() : 0);
 }
@@ -49,7 +53,8 @@ struct EnergyPoints {
   void resize(const HandModel& h);
 };
 
-// Per-thread scratch.
+// Per-thread scratch, for one hand and one grid: its caches are keyed on their addresses,
+// so a work space must not outlive them (callers keep one per call).
 struct EnergyWork {
   HandWork hand;
   std::vector<SelfContact> self;  // self-collision contacts of the forward pass

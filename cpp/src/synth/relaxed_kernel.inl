@@ -151,14 +151,14 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
       V gl = -dot(G0, n);
       if (L::none(L::both(ok, L::ne(lam, zero)))) {
         // No prescribed force in any lane: only d/dlam (at lam = 0 friction is at its cap
-        // 0, the capped branch), nothing through x.
+        // 0, the capped branch, where k_f |vt| > 0 as below), nothing through x.
         for (int k = 0; k < G; ++k) {
           W3 vel = vk[k];
           if (c.groups[k].spin) vel = add_cross(vel, wk[k], r);
           const W3 vt = vel - scale(dot(vel, n), n);
           const V s = L::sqrt(dot(vt, vt));
           const W3 gf = add_cross(gA[k], gB[k], r);
-          gl = gl - L::sel(L::gt(s, zero), mu * dot(gf, vt) / s, zero);
+          gl = gl - L::sel(L::gt(kf * s, zero), mu * dot(gf, vt) / s, zero);
         }
       } else {
         const V l = L::sel(ok, lam, zero), cap = mu * l;
@@ -196,10 +196,12 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
         W3 Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
         if (!L::none(L::flag_not_all(p.in + i, 7))) {
           // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e| (e and dist
-          // hold values where a lane of the four is outside; see SdfBlockHessian)
-          const V dist = L::load(p.dist + i);
+          // are read only where a lane is outside, see SdfBlockHessian)
+          const M outside = L::flag_not_all(p.in + i, 7);
+          const V dist = L::sel(outside, L::load(p.dist + i), zero);
           const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
-          const W3 e = load3<L>(p.ex, p.ey, p.ez, i);  // 0 on in-grid axes
+          const W3 e{L::sel(i0, zero, L::load(p.ex + i)), L::sel(i1, zero, L::load(p.ey + i)),
+                     L::sel(i2, zero, L::load(p.ez + i))};  // 0 on in-grid axes (unread there)
           const V eg = dot(e, gg) * inv3;
           Hg = Hg + W3{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,
                        L::sel(i2, zero, inv * gg.z) - e.z * eg};
