@@ -79,6 +79,26 @@ def test_energy_bad_input(hand1k, ball):
         graspd.GraspEnergy(hand1k, obj, disturbances=many).value_and_grad(x)
 
 
+def test_object_sim_params(ball, tmp_path):
+    m, obj = ball
+    p = graspd.object_sim_params(obj, mass=2.0)  # closed mesh: its mass properties, scaled
+    ref = graspd.SimParams.from_object(obj, mass=2.0)
+    assert p.mass == 2.0
+    np.testing.assert_allclose(p.com, ref.com, atol=1e-15)
+    np.testing.assert_allclose(p.inertia, ref.inertia, rtol=1e-12)
+    assert abs(p.length - ref.length) < 1e-15
+    obj.save(tmp_path / "ball.sdf")  # a loaded grid has no mesh: a solid box of the mesh bounds
+    b = graspd.object_sim_params(graspd.Object.load(tmp_path / "ball.sdf"), mass=2.0, dt=2e-5)
+    lo, hi = m.bounds
+    e = hi - lo
+    np.testing.assert_allclose(b.com, 0.5 * (lo + hi), atol=1e-12)
+    np.testing.assert_allclose(np.diag(b.inertia), 2.0 / 12 * np.array([e[1] ** 2 + e[2] ** 2, e[0] ** 2 + e[2] ** 2,
+                                                                        e[0] ** 2 + e[1] ** 2]), rtol=1e-9)
+    assert b.dt == 2e-5 and abs(b.length - np.sqrt(np.trace(np.array(b.inertia)) / 4.0)) < 1e-15
+    with pytest.raises(graspd.GraspdError, match="mass must be > 0"):
+        graspd.object_sim_params(obj, mass=0.0)
+
+
 def test_hand_frames(hand1k, tmp_path):
     d = graspd.HandFrame.default(hand1k)
     assert d.palm_link == "palm_link"

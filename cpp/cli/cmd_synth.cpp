@@ -203,28 +203,11 @@ int cmd_synth(int argc, char** argv) {
   graspd_contact_params_default(&setup.contact);
   setup.contact.alpha = alpha;
   graspd_sim_params_default(&setup.sim);
-  graspd_mass_properties mp;
-  graspd_sdf_info info;
-  graspd_sdf_get_info(sdf, &info);
-  bool closed = graspd_sdf_mass_properties(sdf, 1000.0, &mp) == GRASPD_OK && mp.mass > 0;
-  double tr = 0;
-  setup.sim.mass = mass;
-  if (closed) {
-    for (int k = 0; k < 3; ++k) setup.sim.com[k] = mp.com[k];
-    for (int k = 0; k < 9; ++k) setup.sim.inertia[k] = mp.inertia[k] * mass / mp.mass;
-  } else {
-    double e[3];
-    for (int k = 0; k < 3; ++k) {
-      setup.sim.com[k] = 0.5 * (info.bbox_min[k] + info.bbox_max[k]);
-      e[k] = info.bbox_max[k] - info.bbox_min[k];
-    }
-    for (int k = 0; k < 9; ++k) setup.sim.inertia[k] = 0;
-    setup.sim.inertia[0] = mass / 12 * (e[1] * e[1] + e[2] * e[2]);
-    setup.sim.inertia[4] = mass / 12 * (e[0] * e[0] + e[2] * e[2]);
-    setup.sim.inertia[8] = mass / 12 * (e[0] * e[0] + e[1] * e[1]);
+  if (graspd_sim_params_of_object(sdf, mass, &setup.sim, nullptr) != GRASPD_OK) {
+    graspd_sdf_destroy(sdf);
+    graspd_hand_destroy(hand);
+    return fail("object dynamics");
   }
-  for (int k = 0; k < 3; ++k) tr += setup.sim.inertia[4 * k];
-  setup.sim.length = std::sqrt(tr / (2 * mass));
   const std::vector<double> init = disturbances(dist);
   setup.num_sims = int64_t(init.size() / 6);
   setup.initial = init.data();

@@ -212,6 +212,7 @@ _SIGNATURES = {
     "graspd_mesh_winding_number": (c_int, [_P, D_IN, c_int64, D_OUT]),
     "graspd_sdf_mass_properties": (c_int, [_P, c_double, POINTER(MassPropertiesC)]),
     "graspd_sim_params_default": (None, [POINTER(SimParamsC)]),
+    "graspd_sim_params_of_object": (c_int, [_P, c_double, POINTER(SimParamsC), POINTER(c_int)]),
     "graspd_grasp_metric": (
         c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
                 D_OUT_OPT]),

@@ -112,17 +112,19 @@ class SynthOptions:
 
 
 def object_sim_params(obj, mass=0.1, **kw):
-    """SimParams of `obj` at total `mass` [kg]: mass properties of its mesh when it is closed,
-    else a solid box of its bounding box (com at the box centre)."""
-    try:
-        return SimParams.from_object(obj, mass=mass, **kw)
-    except GraspdError:
-        lo, hi = obj.bbox_min, obj.bbox_max
-        e = np.asarray(hi) - np.asarray(lo)
-        inertia = mass / 12.0 * np.diag([e[1] ** 2 + e[2] ** 2, e[0] ** 2 + e[2] ** 2, e[0] ** 2 + e[1] ** 2])
-        kw.setdefault("length", float(np.sqrt(np.trace(inertia) / (2 * mass))))
-        return SimParams(mass=mass, com=tuple(0.5 * (np.asarray(lo) + np.asarray(hi))),
-                         inertia=tuple(map(tuple, inertia)), **kw)
+    """SimParams of `obj` at total `mass` [kg]: the mass properties of its mesh scaled to
+    `mass`, or a solid box of its bounding box (com at the box centre) where the mesh encloses
+    no volume or there is none (a loaded grid); `length` is the radius of gyration. The C ABI's graspd_sim_params_of_object, as graspd_cli synth uses it; keyword
+    arguments (dt, gravity, length) override."""
+    from ._capi import SimParamsC
+
+    c = SimParamsC()
+    lib.graspd_sim_params_default(ctypes.byref(c))
+    call(lib.graspd_sim_params_of_object, obj._handle, float(mass), ctypes.byref(c), None)
+    params = dict(mass=c.mass, com=tuple(c.com), inertia=tuple(tuple(c.inertia[3 * i:3 * i + 3]) for i in range(3)),
+                  length=c.length)
+    params.update(kw)
+    return SimParams(**params)
 
 
 def _disturbances(d, length):

@@ -345,8 +345,9 @@ typedef struct graspd_mass_properties {
   double inertia[9];  /* [kg m^2] 3 x 3 row-major, about com, object axes */
 } graspd_mass_properties;
 
-/* Mass properties of the mesh an SDF was built from, at uniform density [kg/m^3]; the mesh
- * must be closed and wound outward (GRASPD_ERR_INVALID_MESH otherwise). */
+/* Mass properties of the mesh an SDF was built from, at uniform density [kg/m^3], by the
+ * divergence theorem: exact for a closed mesh wound outward; GRASPD_ERR_INVALID_MESH when the
+ * mesh encloses no positive volume (inward-wound, flat). */
 GRASPD_API graspd_status graspd_sdf_mass_properties(const graspd_sdf* sdf, double density,
                                                     graspd_mass_properties* out);
 
@@ -360,6 +361,15 @@ typedef struct graspd_sim_params {
 } graspd_sim_params;
 
 GRASPD_API void graspd_sim_params_default(graspd_sim_params* p);
+
+/* The object dynamics synthesis uses: p->mass = mass [kg], and com, inertia and length (the
+ * radius of gyration, sqrt(trace(inertia) / (2 mass))) of a uniform solid of that mass: the
+ * mesh's mass properties (graspd_sdf_mass_properties) scaled to mass, else, where it refuses
+ * the mesh or there is none (a grid loaded from a file), a solid box of the mesh bounds with
+ * its centre as com. *used_box (may be NULL) = 1 when the box stood in. p->dt and p->gravity
+ * are left as they are. */
+GRASPD_API graspd_status graspd_sim_params_of_object(const graspd_sdf* sdf, double mass, graspd_sim_params* p,
+                                                     int* used_box);
 
 /*
  * L_grasp for B configurations: M simulations from initial object velocities

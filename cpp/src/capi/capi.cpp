@@ -953,6 +953,47 @@ void graspd_sim_params_default(graspd_sim_params* p) {
   p->length = 0.05;
 }
 
+graspd_status graspd_sim_params_of_object(const graspd_sdf* sdf, double mass, graspd_sim_params* p, int* used_box) {
+  return guard([&] {
+    need(sdf, "sdf");
+    need(p, "p");
+    if (!(mass > 0) || !std::isfinite(mass)) fail(GRASPD_ERR_INVALID_ARGUMENT, "mass must be > 0, got ", mass);
+    bool box = sdf->mesh.faces.empty();
+    graspd::MassProperties mp{};
+    if (!box) {
+      try {
+        mp = graspd::mass_properties(sdf->mesh, 1000.0);
+        box = !(mp.mass > 0);
+      } catch (const graspd::Error& e) {
+        if (e.status() != GRASPD_ERR_INVALID_MESH) throw;
+        box = true;  // open or inconsistently wound: no volume to integrate
+      }
+    }
+    graspd_sim_params r = *p;
+    r.mass = mass;
+    for (int k = 0; k < 9; ++k) r.inertia[k] = 0;
+    if (!box) {
+      for (int i = 0; i < 3; ++i) {
+        r.com[i] = mp.com[i];
+        for (int j = 0; j < 3; ++j) r.inertia[3 * i + j] = mp.inertia(i, j) * (mass / mp.mass);
+      }
+    } else {
+      const graspd::SdfGrid& g = sdf->grid;
+      double e[3];
+      for (int k = 0; k < 3; ++k) {
+        r.com[k] = 0.5 * (g.bbox_min[k] + g.bbox_max[k]);
+        e[k] = g.bbox_max[k] - g.bbox_min[k];
+      }
+      r.inertia[0] = mass / 12 * (e[1] * e[1] + e[2] * e[2]);
+      r.inertia[4] = mass / 12 * (e[0] * e[0] + e[2] * e[2]);
+      r.inertia[8] = mass / 12 * (e[0] * e[0] + e[1] * e[1]);
+    }
+    r.length = std::sqrt((r.inertia[0] + r.inertia[4] + r.inertia[8]) / (2 * mass));
+    *p = r;
+    if (used_box) *used_box = box ? 1 : 0;
+  });
+}
+
 graspd_status graspd_grasp_metric(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_contact_params* contact,
                                   const graspd_sim_params* sim, int64_t M, const double* initial, int64_t B,
                                   const double* base, const double* q, double* L, double* per_sim) {
