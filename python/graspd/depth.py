@@ -100,17 +100,11 @@ def fuse_field(depth, intrinsics_, poses, resolution=128, bounds=None, trunc=0.0
     """The fused truncated signed distance field alone (docs/depth.md, steps 1-2), same inputs
     as Object.from_depth: returns (values (nz, ny, nx) float32 [m], negative inside, origin (3)
     [m], spacing [m])."""
-    from .object import depth_bounds, depth_inputs
+    from .object import fusion_args
 
-    if missing not in ("free", "unknown"):
-        raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
-    d, K, P = depth_inputs(depth, intrinsics_, poses)
-    N, H, W = d.shape
-    b = depth_bounds(d, K, P, bounds)
-    pl = None if plane is None else as_array(plane, (4,), "plane")
     dims, origin, h = (ctypes.c_int64 * 3)(), (ctypes.c_double * 3)(), ctypes.c_double()
-    args = (d, N, H, W, K, P, b, int(resolution), float(trunc), pl, int(missing == "free"), ctypes.byref(dims),
-            ctypes.byref(origin), ctypes.byref(h))
+    args = fusion_args(depth, intrinsics_, poses, resolution, bounds, trunc, plane, missing) + (
+        ctypes.byref(dims), ctypes.byref(origin), ctypes.byref(h))
     call(lib.graspd_depth_fuse_field, *args, None, 0)
     values = np.empty((dims[2], dims[1], dims[0]), dtype=np.float32)
     call(lib.graspd_depth_fuse_field, *args, values, values.size)

@@ -83,15 +83,10 @@ class Object:
         free where n . x + d < 0; missing: "free" (a 0 pixel shows background: the silhouette
         carves) or "unknown" (0 = sensor dropout, no information). The result is the SDF grid
         (sdf_resolution cells) of the fused watertight surface, whose mesh is ``obj.mesh``."""
-        if missing not in ("free", "unknown"):
-            raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
-        d, K, P = depth_inputs(depth, intrinsics, poses)
-        N, H, W = d.shape
-        b = depth_bounds(d, K, P, bounds)
-        pl = None if plane is None else as_array(plane, (4,), "plane")
         handle = ctypes.c_void_p()
-        call(lib.graspd_sdf_create_from_depth, d, N, H, W, K, P, b, int(resolution), float(trunc), pl,
-             int(missing == "free"), int(sdf_resolution), float(padding), ctypes.byref(handle))
+        call(lib.graspd_sdf_create_from_depth, *fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane,
+                                                            missing), int(sdf_resolution), float(padding),
+             ctypes.byref(handle))
         return cls(handle)
 
     @classmethod
@@ -188,6 +183,19 @@ class Object:
         out = np.zeros_like(p)
         call(lib.graspd_sdf_query_adj, self._handle, p, p.shape[0], float(r), out, ap, ag)
         return out
+
+
+def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing):
+    """The leading arguments of the C ABI's depth fusion calls (graspd_sdf_create_from_depth,
+    graspd_depth_fuse_field), checked: depth, N, H, W, intrinsics, poses, bounds, resolution,
+    trunc, plane, missing_is_free."""
+    if missing not in ("free", "unknown"):
+        raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
+    d, K, P = depth_inputs(depth, intrinsics, poses)
+    N, H, W = d.shape
+    b = depth_bounds(d, K, P, bounds)
+    pl = None if plane is None else as_array(plane, (4,), "plane")
+    return d, N, H, W, K, P, b, int(resolution), float(trunc), pl, int(missing == "free")
 
 
 def depth_inputs(depth, intrinsics, poses):
