@@ -59,10 +59,10 @@ graspd::EnergySetup setup_in(const graspd_energy_setup* s) {
   e.relaxed = s->relaxed == 1;
   if (e.relaxed && e.sim.num_sims() == 0)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "setup: the relaxed objective needs at least one simulation");
-  if (e.relaxed && graspd::energy_num_sim_groups(e.sim) > graspd::kMaxSimGroups)
+  const int groups = e.relaxed ? graspd::energy_num_sim_groups(e.sim) : 0;
+  if (groups > graspd::kMaxSimGroups)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "setup: at most ", graspd::kMaxSimGroups,
-         " initial object velocities apart from rest (a velocity and its opposite count once), got ",
-         graspd::energy_num_sim_groups(e.sim));
+         " initial object velocities apart from rest (a velocity and its opposite count once), got ", groups);
   e.finish();
   return e;
 }

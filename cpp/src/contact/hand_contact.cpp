@@ -85,14 +85,24 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
 namespace {
 // Points of link a in the frame of link b: y = R_b^T (x - p_b). Pairs whose bounding
 // spheres are apart, and points outside b's sphere, cannot be inside b: skipped (exact).
+// world: the points in the object frame ({x, y, z}, np each); computed here when null.
 template <typename Visit>
 void for_each_pair_point(const HandModel& h, const Pose* poses, const double* const* world, Visit visit) {
-  std::vector<Vec3> chunk_world;  // chunk centres, object frame, once per link (with world)
-  std::vector<char> link_done;
-  if (world) {
-    chunk_world.resize(h.chunk_center.size());
-    link_done.assign(size_t(h.num_links()), 0);
+  std::vector<double> own;
+  const double* xyz[3];
+  if (!world) {
+    const size_t np = size_t(h.num_points());
+    own.resize(3 * np);
+    for (size_t i = 0; i < np; ++i) {
+      const Vec3 x = poses[h.point_link[i]].apply(h.point_local[i]);
+      own[i] = x.x(), own[np + i] = x.y(), own[2 * np + i] = x.z();
+    }
+    xyz[0] = own.data(), xyz[1] = own.data() + np, xyz[2] = own.data() + 2 * np;
+    world = xyz;
   }
+  const double *wx = world[0], *wy = world[1], *wz = world[2];
+  std::vector<Vec3> chunk_world(h.chunk_center.size());  // chunk centres, object frame, once per link
+  std::vector<char> link_done(size_t(h.num_links()), 0);
   for (const auto& pr : h.collision_pairs) {
     const int a = pr.first, b = pr.second;
     const SdfGrid& g = *h.link_sdf[b];
@@ -102,29 +112,19 @@ void for_each_pair_point(const HandModel& h, const Pose* poses, const double* co
     const double rb = h.geom_sphere_radius[b];
     if ((ca - cb).norm() > h.point_sphere_radius[a] + rb) continue;
     const Mat3 RbT = Tb.R.transpose();
-    const int begin = h.link_point_begin[a], end = h.link_point_begin[a + 1];
-    if (world) {  // chunks of a's points apart from b's sphere are skipped whole
-      const double *wx = world[0], *wy = world[1], *wz = world[2];
-      if (!link_done[a]) {
-        for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) chunk_world[c] = Ta.apply(h.chunk_center[c]);
-        link_done[a] = 1;
-      }
-      for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) {
-        const double rc = h.chunk_radius[c] + rb;
-        if ((chunk_world[c] - cb).squaredNorm() > rc * rc) continue;
-        for (int i = h.chunk_begin[c]; i < h.chunk_begin[c + 1]; ++i) {
-          const double dx = wx[i] - cb.x(), dy = wy[i] - cb.y(), dz = wz[i] - cb.z();
-          if (dx * dx + dy * dy + dz * dz > rb * rb) continue;
-          const Vec3 x(wx[i], wy[i], wz[i]);
-          visit(a, b, g, x, RbT * (x - Tb.p), Tb);
-        }
-      }
-      continue;
+    if (!link_done[a]) {
+      for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) chunk_world[c] = Ta.apply(h.chunk_center[c]);
+      link_done[a] = 1;
     }
-    for (int i = begin; i < end; ++i) {
-      const Vec3 x = Ta.apply(h.point_local[i]);
-      if ((x - cb).squaredNorm() > rb * rb) continue;
-      visit(a, b, g, x, RbT * (x - Tb.p), Tb);
+    for (int c = h.link_chunk_begin[a]; c < h.link_chunk_begin[a + 1]; ++c) {  // chunks apart from b's sphere: skipped
+      const double rc = h.chunk_radius[c] + rb;
+      if ((chunk_world[c] - cb).squaredNorm() > rc * rc) continue;
+      for (int i = h.chunk_begin[c]; i < h.chunk_begin[c + 1]; ++i) {
+        const double dx = wx[i] - cb.x(), dy = wy[i] - cb.y(), dz = wz[i] - cb.z();
+        if (dx * dx + dy * dy + dz * dz > rb * rb) continue;
+        const Vec3 x(wx[i], wy[i], wz[i]);
+        visit(a, b, g, x, RbT * (x - Tb.p), Tb);
+      }
     }
   }
 }
