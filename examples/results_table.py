@@ -6,7 +6,8 @@ and top-5 grasps of each object.
     python examples/results_table.py [--num 10] [--steps 7000] [--variants all] [--out docs/results.md]
 
 Takes about 2 minutes per object and variant on 2 cores (synthesis ~1 min, evaluation ~1 min).
-Raw records go to out/results/<variant>.json.
+Raw records go to out/results/<variant>.json, the grasps to out/results/grasps/<variant>_<object>.json
+(grasp files: `python -m graspd eval FILE` judges them again).
 """
 
 import argparse
@@ -94,6 +95,10 @@ def main():
             gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=0, hand_spec=spec,
                                    progress=False, **VARIANTS[vname])
             ts = time.perf_counter() - t0
+            os.makedirs(os.path.join(args.raw, "grasps"), exist_ok=True)
+            graspd.save_grasps(os.path.join(args.raw, "grasps", raw_name(vname)[:-5] + f"_{oname}.json"),
+                               {"urdf": assets.allegro_right_hand_urdf(), "base_link": None, "geometry": "collision"},
+                               {"mesh": os.path.abspath(mesh), "scale": 1.0}, gs)
             recs = graspd.evaluate(gs, hand, mesh, workers=0, object_name=oname)
             for r in recs:
                 r["synth_s_per_grasp"] = ts / len(gs)

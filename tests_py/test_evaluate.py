@@ -145,6 +145,57 @@ def test_sd_and_hold_caged_object_stays():
     r = graspd.evaluate(grasp_at([off, 0, 0]), hand, obj, metrics=("sd", "hold"))
     assert r["sd_cm"] < 0.5 and r["sd_max_cm"] < 0.5
     assert r["hold_passed"] == 6 and r["hold"] is True
+    # The hold test's hand is one static body per plate with separating-axis contacts: the
+    # 0.5 mm gap bounds the motion (one concave mesh lets the box move ~2 mm and turn ~3
+    # degrees: Bullet keeps at most 4 contact points per pair of bodies).
+    assert r["hold_params"]["hand_bodies"] == "one per link geometry element" and r["hold_params"]["contact"] == "SAT"
+    for d in r["hold_by_direction"].values():
+        assert d["moved_cm"] < 0.1 and d["turned_deg"] < 1.0
+
+
+def test_hold_test_bodies_are_the_urdf_elements_with_exact_spheres(allegro):
+    from graspd import sim
+
+    ev = sys.modules["graspd.evaluate"]
+    ctx = ev._make_context(allegro, ev._as_mesh(trimesh.creation.icosphere(2, 0.04), 1.0)[0], "s", dict(ev.DEFAULTS))
+    rng = np.random.default_rng(3)
+    base = np.r_[rng.normal(size=3) * 0.05, rng.normal(size=4)]
+    base[3:] /= np.linalg.norm(base[3:])
+    q = allegro.lower + rng.uniform(0.2, 0.8, allegro.num_dofs) * (allegro.upper - allegro.lower)
+    T, hv, hf = ev._posed(ctx, base, q)
+    parts = ev._hold_parts(ctx, T)
+    spheres = [p["sphere"] for p in parts if "sphere" in p]
+    meshes = [p["mesh"] for p in parts if "mesh" in p]
+    assert len(spheres) == 4 and len(meshes) == len(parts) - 4
+    # Each sphere: the tessellated tip's vertices lie on it.
+    for c, r in spheres:
+        d = np.linalg.norm(hv - c, axis=1)
+        assert np.sum(np.abs(d - r) < 1e-12) == 642
+    # The meshes and the spheres' tessellations together are the posed hand mesh.
+    assert sum(len(f) for _, f in meshes) + 4 * 1280 == len(hf)
+    assert all(f.min() == 0 and f.max() == len(v) - 1 for v, f in meshes)
+    # A box caged by spheres (four on each face, 2 mm away) stays put in the hold test. (At
+    # 0.5 mm the spheres start inside the V-HACD hull, 0.3 mm larger than the box, plus
+    # Bullet's ~1 mm collision margin, and the squeeze turns the box by 20 degrees.)
+    c = 0.022 + 0.01
+    xml = ["<robot name='balls'><link name='cage'>"]
+    for axis in range(3):
+        for sign in (-1, 1):
+            for a in (-0.01, 0.01):
+                for b in (-0.01, 0.01):
+                    xyz = np.zeros(3)
+                    xyz[axis] = sign * c
+                    xyz[(axis + 1) % 3], xyz[(axis + 2) % 3] = a, b
+                    xml.append(f"<collision><origin xyz='{xyz[0]} {xyz[1]} {xyz[2]}'/>"
+                               "<geometry><sphere radius='0.01'/></geometry></collision>")
+    xml.append("</link></robot>")
+    balls = graspd.Hand.from_urdf_string("".join(xml), n_points=0)
+    assert [s["type"] for s in balls.link_shapes(0)] == ["sphere"] * 24
+    r = graspd.evaluate(grasp_at([0, 0, 0]), balls, trimesh.creation.box(extents=[0.04] * 3), metrics=("hold",))
+    assert r["hold_passed"] == 6
+    for d in r["hold_by_direction"].values():
+        assert d["moved_cm"] < 0.3 and d["turned_deg"] < 1.0
+    assert sim.HOLD_PARAMS["hand_bodies"] == r["hold_params"]["hand_bodies"]
 
 
 def test_sd_and_hold_object_falls_when_the_hand_is_away():

@@ -186,3 +186,54 @@ def test_bad_inputs(allegro, tmp_path):
         allegro.q_from_dict({"thumb": 0.3})
     with pytest.raises(graspd.GraspdError, match="geometry must be"):
         graspd.Hand.from_urdf(allegro.urdf, geometry="shiny")
+
+
+def test_link_shapes_name_the_urdf_geometry_behind_each_link_mesh(allegro):
+    import xml.etree.ElementTree as ET
+
+    # Independent reading of the Allegro URDF: every link's collision elements, in order.
+    root = ET.parse(allegro.urdf).getroot()
+    expected = {}
+    for link in root.findall("link"):
+        expected[link.get("name")] = [next(iter(c.find("geometry"))) for c in link.findall("collision")]
+    kinds = {"box": 0, "sphere": 0}
+    for i, name in enumerate(allegro.link_names):
+        v, f = allegro.link_mesh(i)
+        shapes = allegro.link_shapes(i)
+        assert [s["type"] for s in shapes] == [g.tag for g in expected[name]]
+        if shapes:  # the elements tile the link's mesh, in order
+            assert shapes[0]["faces"].start == 0 and shapes[-1]["faces"].stop == len(f)
+            assert shapes[-1]["vertices"].stop == len(v)
+        for s, g in zip(shapes, expected[name]):
+            kinds[s["type"]] += 1
+            local = v[s["vertices"]] - s["pose"][:3, 3]
+            local = local @ s["pose"][:3, :3]  # in the geometry frame
+            if s["type"] == "box":
+                size = np.array([float(x) for x in g.get("size").split()])
+                np.testing.assert_allclose(s["size"], size, rtol=0, atol=1e-15)
+                np.testing.assert_allclose(np.abs(local).max(axis=0), size / 2, rtol=0, atol=1e-12)
+            elif s["type"] == "sphere":
+                assert s["radius"] == float(g.get("radius"))
+                np.testing.assert_allclose(np.linalg.norm(local, axis=1), s["radius"], rtol=1e-12)
+            sub = f[s["faces"]]
+            assert sub.min() >= s["vertices"].start and sub.max() < s["vertices"].stop
+    assert kinds["box"] > 0 and kinds["sphere"] == 4  # 4 fingertips
+
+
+def test_link_shapes_of_a_link_with_several_elements():
+    xml = """<robot name='r'><link name='a'>
+      <collision><origin xyz='0.1 0 0' rpy='0 0 1.5707963267948966'/><geometry><box size='0.01 0.02 0.03'/></geometry></collision>
+      <collision><origin xyz='0 0.2 0'/><geometry><sphere radius='0.05'/></geometry></collision>
+      <collision><geometry><cylinder radius='0.02' length='0.1'/></geometry></collision>
+    </link></robot>"""
+    h = graspd.Hand.from_urdf_string(xml, n_points=10)
+    v, f = h.link_mesh(0)
+    s = h.link_shapes(0)
+    assert [x["type"] for x in s] == ["box", "sphere", "cylinder"]
+    assert s[0]["faces"] == slice(0, 12) and s[1]["faces"].start == 12 and s[2]["faces"].stop == len(f)
+    np.testing.assert_allclose(s[0]["pose"][:3, 3], [0.1, 0, 0])
+    np.testing.assert_allclose(s[0]["pose"][:3, :3], [[0, -1, 0], [1, 0, 0], [0, 0, 1]], atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(v[s[1]["vertices"]] - [0, 0.2, 0], axis=1), 0.05, rtol=1e-12)
+    assert s[2]["radius"] == 0.02 and s[2]["length"] == 0.1
+    with pytest.raises(graspd.GraspdError, match="out of range"):
+        h.link_shapes(5)

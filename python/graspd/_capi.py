@@ -112,6 +112,12 @@ class JointInfo(ctypes.Structure):
     ]
 
 
+class LinkShapeC(ctypes.Structure):
+    _fields_ = [("type", c_int), ("size", c_double * 3), ("radius", c_double), ("length", c_double),
+                ("scale", c_double * 3), ("pose", c_double * 16), ("face_begin", c_int64), ("face_end", c_int64),
+                ("vertex_begin", c_int64), ("vertex_end", c_int64)]
+
+
 class ContactParamsC(ctypes.Structure):
     _fields_ = [("k_n", c_double), ("k_f", c_double), ("mu", c_double), ("alpha", c_double), ("r", c_double)]
 
@@ -179,6 +185,7 @@ _SIGNATURES = {
     "graspd_hand_joint_info": (c_int, [_P, c_int64, POINTER(JointInfo)]),
     "graspd_hand_contact_points": (c_int, [_P, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
     "graspd_hand_link_mesh": (c_int, [_P, c_int64, D_OUT_OPT, POINTER(c_int64), I32_OUT_OPT, POINTER(c_int64)]),
+    "graspd_hand_link_shapes": (c_int, [_P, c_int64, POINTER(LinkShapeC), POINTER(c_int64)]),
     "graspd_hand_link_poses": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT]),
     "graspd_hand_link_poses_adj": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN]),
     "graspd_hand_points_world": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT]),

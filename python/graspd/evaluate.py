@@ -52,6 +52,7 @@ class _Context:
     params: dict
     grid: object = None  # graspd.Object of the same mesh: decides where exact queries are needed
     band: float = 0.0    # [m] points with |grid phi| below this get exact queries
+    link_shapes: dict = None  # link index -> hand.link_shapes(link) (the hold test's bodies)
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -59,11 +60,12 @@ def _make_context(hand, obj_mesh, obj_name, params):
         raise GraspdError(f"internal: expected ExactMesh, got {type(obj_mesh).__name__}")
     com = obj_mesh.vertices.mean(axis=0)
     L = float(np.max(np.linalg.norm(obj_mesh.vertices - com, axis=1)))
-    links = {}
+    links, shapes = {}, {}
     for i in range(hand.num_links):
         v, f = hand.link_mesh(i)
         if len(f):
             links[i] = ExactMesh(v, f)
+            shapes[i] = hand.link_shapes(i)
     lo, hi = obj_mesh.bounds
     import trimesh
 
@@ -76,11 +78,11 @@ def _make_context(hand, obj_mesh, obj_name, params):
                                     resolution=params["grid_resolution"], padding=0.01)
     except GraspdError:
         # A mesh the grid refuses (thinner than a cell, mostly open): exact queries everywhere.
-        return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf)
+        return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf, shapes)
     # Grid values are within sqrt(3) h of the exact distance (docs/sdf.md), and trilinear
     # interpolation of a 1-Lipschitz field adds at most sqrt(3) h / 2: beyond 3 h the grid's
     # sign is the exact one.
-    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing)
+    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing, shapes)
 
 
 def _grid_phi(ctx, pts):
@@ -108,6 +110,22 @@ def _object_signed_distance(ctx, pts):
     if len(near):
         phi[near] = ctx.obj_mesh.signed_distance(pts[near])
     return phi
+
+
+def _hold_parts(ctx, T):
+    """The hold test's hand bodies, one per URDF geometry element, in the object frame: spheres
+    exact ({"sphere": (centre (3), radius)}), everything else its triangles
+    ({"mesh": (vertices (n, 3), faces (m, 3))})."""
+    parts = []
+    for i, m in ctx.link_meshes.items():
+        R, t = T[i, :3, :3], T[i, :3, 3]
+        for s in ctx.link_shapes[i]:
+            if s["type"] == "sphere":
+                parts.append({"sphere": (R @ s["pose"][:3, 3] + t, s["radius"])})
+            elif s["faces"].stop > s["faces"].start:
+                v = m.vertices[s["vertices"]] @ R.T + t
+                parts.append({"mesh": (v, m.faces[s["faces"]] - s["vertices"].start)})
+    return parts
 
 
 def _posed(ctx, base, q):
@@ -352,7 +370,7 @@ def _evaluate_one(ctx, grasp, metrics):
         from .sim import simulate
 
         rec.update(simulate(hv, hf, ctx.obj_mesh.vertices, ctx.obj_mesh.faces, sd="sd" in metrics,
-                            hold="hold" in metrics))
+                            hold="hold" in metrics, hand_parts=_hold_parts(ctx, T)))
     rec["params"] = dict(ctx.params, com=ctx.com.tolist(), characteristic_length=ctx.char_length)
     rec["seconds"] = time.perf_counter() - t0
     return rec

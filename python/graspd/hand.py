@@ -8,7 +8,7 @@ import os
 import numpy as np
 
 from ._arrays import as_array, batch, per_config
-from ._capi import GraspdError, HandOptions, JointInfo, call, encode, lib
+from ._capi import GraspdError, HandOptions, JointInfo, LinkShapeC, call, encode, lib
 from .assets import default_package_dirs
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
 from .object import _check_object
@@ -208,6 +208,22 @@ class Hand:
         v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
         call(lib.graspd_hand_link_mesh, self._handle, i, v, ctypes.byref(nv), f, ctypes.byref(nf))
         return v, f
+
+    def link_shapes(self, link):
+        """The URDF geometry elements behind link_mesh(link), in URDF order: a list of dicts with
+        type ("box", "cylinder", "sphere" or "mesh"), size (3, box edges [m]), radius [m],
+        length [m] (cylinder, along its frame's z), scale (3, mesh), pose (4 x 4, the geometry
+        frame in the link frame), and faces / vertices (slices of link_mesh(link)'s arrays)."""
+        i = self.link_names.index(link) if isinstance(link, str) else int(link)
+        n = ctypes.c_int64(0)
+        call(lib.graspd_hand_link_shapes, self._handle, i, None, ctypes.byref(n))
+        arr = (LinkShapeC * max(n.value, 1))()
+        call(lib.graspd_hand_link_shapes, self._handle, i, arr, ctypes.byref(n))
+        kinds = ("box", "cylinder", "sphere", "mesh")
+        return [dict(type=kinds[s.type], size=np.array(s.size[:]), radius=s.radius, length=s.length,
+                     scale=np.array(s.scale[:]), pose=np.array(s.pose[:]).reshape(4, 4),
+                     faces=slice(s.face_begin, s.face_end), vertices=slice(s.vertex_begin, s.vertex_end))
+                for s in arr[:n.value]]
 
     def mesh(self, base_pose, q):
         """All links at a configuration as one trimesh.Trimesh in the object frame."""

@@ -18,9 +18,11 @@ from ._capi import GraspdError
 SD_PARAMS = dict(object_mass=1.0, gravity=9.8, time_step=1.0 / 240.0, steps=35, solver_iterations=150,
                  lateral_friction=1.2, hand_restitution=0.0, object_restitution=0.5,
                  vhacd_resolution=1000, vhacd_concavity=0.001, vhacd_max_vertices=64)
-#: Hold test parameters: 0.1 kg object, 9.8 m/s^2 along each axis direction for 1 s.
+#: Hold test parameters: 0.1 kg object, 9.8 m/s^2 along each axis direction for 1 s; the hand
+#: as one static body per URDF geometry element (spheres exact, the rest triangle meshes),
+#: contacts by separating-axis clipping (docs/evaluation.md).
 HOLD_PARAMS = dict(object_mass=0.1, acceleration=9.8, duration=1.0, max_translation=0.02,
-                   max_rotation_deg=15.0)
+                   max_rotation_deg=15.0, hand_bodies="one per link geometry element", contact="SAT")
 
 DIRECTIONS = {"-z": (0, 0, -1), "+z": (0, 0, 1), "-x": (-1, 0, 0), "+x": (1, 0, 0), "-y": (0, -1, 0), "+y": (0, 1, 0)}
 
@@ -83,9 +85,15 @@ def vhacd_decomposition(vertices, faces) -> str:
 
 
 class _World:
-    """A fresh PyBullet DIRECT client with the static hand and the dynamic object."""
+    """A fresh PyBullet DIRECT client with the static hand and the dynamic object.
 
-    def __init__(self, hand_vertices, hand_faces, object_vhacd, com, mass):
+    hand_parts: the static hand bodies in the object frame, each {"mesh": (vertices (n, 3) [m],
+    faces (m, 3))} (a concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}.
+    sat: separating-axis contact clipping (PyBullet's enableSAT, the object's hulls with their
+    polyhedral features), which gives a face contact its full set of points at once instead
+    of one new point per step."""
+
+    def __init__(self, hand_parts, object_vhacd, com, mass, sat=False):
         import pybullet as p
 
         self.p = p
@@ -96,22 +104,34 @@ class _World:
         try:
             c = self.cid
             p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],
-                                        numSolverIterations=SD_PARAMS["solver_iterations"], physicsClientId=c)
-            hv = np.ascontiguousarray(hand_vertices, dtype=np.float64)
-            hf = np.ascontiguousarray(hand_faces, dtype=np.int32).ravel()
-            hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.tolist(),
-                                        flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-            if hs < 0:
-                raise GraspdError("PyBullet could not create the hand's collision mesh", "INTERNAL")
-            self.hand = p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, physicsClientId=c)
-            os_ = p.createCollisionShape(p.GEOM_MESH, fileName=object_vhacd, physicsClientId=c)
+                                        numSolverIterations=SD_PARAMS["solver_iterations"],
+                                        enableSAT=int(sat), physicsClientId=c)
+            self.hand = []
+            for part in hand_parts:
+                where = [0.0, 0.0, 0.0]
+                if "sphere" in part:
+                    centre, radius = part["sphere"]
+                    hs = p.createCollisionShape(p.GEOM_SPHERE, radius=float(radius), physicsClientId=c)
+                    where = np.asarray(centre, dtype=np.float64).tolist()
+                else:
+                    hv = np.ascontiguousarray(part["mesh"][0], dtype=np.float64)
+                    hf = np.ascontiguousarray(part["mesh"][1], dtype=np.int32).ravel()
+                    hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.tolist(),
+                                                flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+                if hs < 0:
+                    raise GraspdError("PyBullet could not create the hand's collision shapes", "INTERNAL")
+                self.hand.append(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where,
+                                                   physicsClientId=c))
+            os_ = p.createCollisionShape(p.GEOM_MESH, fileName=object_vhacd,
+                                         flags=p.URDF_INITIALIZE_SAT_FEATURES if sat else 0, physicsClientId=c)
             if os_ < 0:
                 raise GraspdError("PyBullet could not load the object's convex decomposition", "INTERNAL")
             self.com = np.asarray(com, dtype=np.float64)
             self.obj = p.createMultiBody(baseMass=mass, baseCollisionShapeIndex=os_,
                                          baseInertialFramePosition=self.com.tolist(), physicsClientId=c)
-            p.changeDynamics(self.hand, -1, lateralFriction=SD_PARAMS["lateral_friction"],
-                             restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
+            for h in self.hand:
+                p.changeDynamics(h, -1, lateralFriction=SD_PARAMS["lateral_friction"],
+                                 restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
             p.changeDynamics(self.obj, -1, lateralFriction=SD_PARAMS["lateral_friction"],
                              restitution=SD_PARAMS["object_restitution"], physicsClientId=c)
             self.state = p.saveState(physicsClientId=c)
@@ -146,10 +166,12 @@ class _World:
             self.cid = None
 
 
-def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True):
+def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True, hand_parts=None):
     """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test.
 
-    hand_*: the posed hand mesh in the object frame; object_*: the object mesh.
+    hand_*: the posed hand mesh in the object frame (SD: one static body, the paper's protocol);
+    hand_parts: the hold test's hand bodies (see _World; evaluate gives one per URDF geometry
+    element, spheres exact; default: the one mesh as one body); object_*: the object mesh.
     Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
     hold_by_direction and the parameters used.
     """
@@ -159,7 +181,7 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     vh = vhacd_decomposition(object_vertices, object_faces)
     com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
     if sd:
-        world = _World(hand_vertices, hand_faces, vh, com, SD_PARAMS["object_mass"])
+        world = _World([{"mesh": (hand_vertices, hand_faces)}], vh, com, SD_PARAMS["object_mass"])
         try:
             by_dir = {}
             for name, d in DIRECTIONS.items():
@@ -170,7 +192,8 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         out.update(sd_cm=by_dir["-z"], sd_max_cm=max(by_dir.values()), sd_by_direction=by_dir,
                    sd_params=dict(SD_PARAMS))
     if hold:
-        world = _World(hand_vertices, hand_faces, vh, com, HOLD_PARAMS["object_mass"])
+        parts = hand_parts if hand_parts is not None else [{"mesh": (hand_vertices, hand_faces)}]
+        world = _World(parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
         try:
             steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
             res = {}

@@ -201,6 +201,32 @@ GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t 
                                                double* vertices, int64_t* nv,
                                                int32_t* faces, int64_t* nf);
 
+/* The URDF geometry elements (<collision> or <visual>, as chosen at creation) behind a
+ * link's mesh, in URDF order. Primitives keep their exact shape here (the mesh holds their
+ * tessellation: a sphere as 1,280 triangles); element k's triangles are faces
+ * [face_begin, face_end) of graspd_hand_link_mesh, its vertices [vertex_begin, vertex_end). */
+typedef enum graspd_shape_type {
+  GRASPD_SHAPE_BOX = 0,
+  GRASPD_SHAPE_CYLINDER = 1,
+  GRASPD_SHAPE_SPHERE = 2,
+  GRASPD_SHAPE_MESH = 3
+} graspd_shape_type;
+
+typedef struct graspd_link_shape {
+  int type;                          /* graspd_shape_type */
+  double size[3];                    /* box edge lengths [m] (boxes) */
+  double radius;                     /* [m] (cylinders, spheres) */
+  double length;                     /* [m] along the geometry frame's z (cylinders) */
+  double scale[3];                   /* mesh scale as written in the URDF (meshes) */
+  double pose[16];                   /* geometry frame in the link frame, row-major 4x4 */
+  int64_t face_begin, face_end;      /* its faces in graspd_hand_link_mesh */
+  int64_t vertex_begin, vertex_end;  /* its vertices there */
+} graspd_link_shape;
+
+/* First call with shapes = NULL to get the count n; then shapes holds n entries. */
+GRASPD_API graspd_status graspd_hand_link_shapes(const graspd_hand* hand, int64_t link,
+                                                 graspd_link_shape* shapes, int64_t* n);
+
 /*
  * Forward kinematics, batched over B configurations (OpenMP over the batch):
  * base (B x 7), q (B x num_dofs) -> link poses (B x num_links x 4 x 4), row-major

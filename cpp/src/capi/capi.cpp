@@ -519,6 +519,41 @@ graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t link, doubl
   });
 }
 
+graspd_status graspd_hand_link_shapes(const graspd_hand* hand, int64_t link, graspd_link_shape* shapes, int64_t* n) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    need(n, "n");
+    if (link < 0 || link >= h.num_links()) fail(GRASPD_ERR_INVALID_ARGUMENT, "link index ", link, " out of range");
+    const auto& S = h.link_shapes[size_t(link)];
+    if (shapes) {
+      if (*n < int64_t(S.size()))
+        fail(GRASPD_ERR_INVALID_ARGUMENT, "shapes holds ", *n, " entries, link ", link, " has ", S.size());
+      for (size_t k = 0; k < S.size(); ++k) {
+        const graspd::UrdfGeometry& g = S[k].geometry;
+        graspd_link_shape& o = shapes[k];
+        o = graspd_link_shape{};
+        switch (g.type) {
+          case graspd::UrdfGeometry::Box: o.type = GRASPD_SHAPE_BOX; break;
+          case graspd::UrdfGeometry::Cylinder: o.type = GRASPD_SHAPE_CYLINDER; break;
+          case graspd::UrdfGeometry::Sphere: o.type = GRASPD_SHAPE_SPHERE; break;
+          case graspd::UrdfGeometry::Mesh: o.type = GRASPD_SHAPE_MESH; break;
+        }
+        for (int c = 0; c < 3; ++c) o.size[c] = g.size[c], o.scale[c] = g.scale[c];
+        o.radius = g.radius;
+        o.length = g.length;
+        for (int r = 0; r < 3; ++r) {
+          for (int c = 0; c < 3; ++c) o.pose[4 * r + c] = g.origin.R(r, c);
+          o.pose[4 * r + 3] = g.origin.p[r];
+        }
+        o.pose[15] = 1;
+        o.face_begin = S[k].face_begin, o.face_end = S[k].face_end;
+        o.vertex_begin = S[k].vertex_begin, o.vertex_end = S[k].vertex_end;
+      }
+    }
+    *n = int64_t(S.size());
+  });
+}
+
 graspd_status graspd_hand_link_poses(const graspd_hand* hand, int64_t B, const double* base, const double* q,
                                      double* poses) {
   return guard([&] {

@@ -327,10 +327,19 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
   }
   // Geometry.
   h->link_mesh.resize(order.size());
+  h->link_shapes.resize(order.size());
   for (size_t k = 0; k < order.size(); ++k) {
     const UrdfLink& L = urdf.links[order[k]];
-    for (const auto& g : opts.visual ? L.visual : L.collision)
+    for (const auto& g : opts.visual ? L.visual : L.collision) {
+      HandModel::LinkShape s;
+      s.geometry = g;
+      s.face_begin = int64_t(h->link_mesh[k].faces.size());
+      s.vertex_begin = int64_t(h->link_mesh[k].vertices.size());
       h->link_mesh[k].append(geometry_mesh(g, urdf_dir, opts.package_dirs, L.name));
+      s.face_end = int64_t(h->link_mesh[k].faces.size());
+      s.vertex_end = int64_t(h->link_mesh[k].vertices.size());
+      h->link_shapes[k].push_back(s);
+    }
   }
   sample_points(*h, opts.n_points, opts.seed);
   // Per-link SDFs for self-collision (links whose geometry encloses a volume).

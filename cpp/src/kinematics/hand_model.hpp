@@ -39,6 +39,13 @@ struct HandModel {
   std::vector<int> link_parent;         // (nl), -1 for the root
   std::vector<HandJoint> joints;        // (nl - 1): joints[i - 1] moves link i
   std::vector<TriMesh> link_mesh;       // (nl) geometry in the link frame (may be empty)
+  // The URDF geometry elements behind each link_mesh, in order: what each is (a box, a
+  // sphere, ...) and which of the link's faces and vertices it became.
+  struct LinkShape {
+    UrdfGeometry geometry;           // as parsed (origin: geometry frame in the link frame)
+    int64_t face_begin = 0, face_end = 0, vertex_begin = 0, vertex_end = 0;
+  };
+  std::vector<std::vector<LinkShape>> link_shapes;  // (nl)
   std::vector<std::unique_ptr<SdfGrid>> link_sdf;  // (nl) or null
   // Degrees of freedom: movable, non-mimic joints in URDF order.
   std::vector<std::string> dof_names;   // (nd)
