@@ -237,3 +237,13 @@ def test_link_shapes_of_a_link_with_several_elements():
     assert s[2]["radius"] == 0.02 and s[2]["length"] == 0.1
     with pytest.raises(graspd.GraspdError, match="out of range"):
         h.link_shapes(5)
+    # Through the C ABI: an output array shorter than the count is refused, not overrun.
+    import ctypes
+
+    from graspd import _capi
+
+    n = ctypes.c_int64(2)
+    two = (_capi.LinkShapeC * 2)()
+    with pytest.raises(graspd.GraspdError, match="shapes holds 2 entries, link 0 has 3"):
+        _capi.call(_capi.lib.graspd_hand_link_shapes, h._handle, 0, two, ctypes.byref(n))
+    assert n.value == 2
