@@ -122,15 +122,17 @@ def main():
         lines.append(f"| {vname} | {oname} | {t['sd_top2']:.3f} | {t['hold_top2']:.2f} | {t['eps_top5']:.2f} | "
                      f"{t['iv']:.3f} | {t['ca']:.2f} | {t['sd']:.3f} | {t['hold']:.2f} | {t['synth_s']:.2f} |")
     lines += ["", "Over the four objects (mean of the per-object figures):", "",
-              "| variant | top-2 SD [cm] | top-2 hold | top-5 eps>0 | mean IV [cm^3] | mean CA [cm^2] | mean SD [cm] |",
-              "|---|---|---|---|---|---|---|"]
+              "| variant | top-2 SD [cm] | top-2 hold | top-5 eps>0 | mean IV [cm^3] | mean CA [cm^2] | mean SD [cm] | "
+              "hold (all) |",
+              "|---|---|---|---|---|---|---|---|"]
     for vname in dict.fromkeys(v for v, _ in table):
         rows = [t for (v, _), t in table.items() if v == vname]
         m = {k: float(np.mean([t[k] for t in rows])) for k in rows[0]}
         lines.append(f"| {vname} | {m['sd_top2']:.3f} | {m['hold_top2']:.2f} | {m['eps_top5']:.2f} | {m['iv']:.3f} | "
-                     f"{m['ca']:.2f} | {m['sd']:.3f} |")
+                     f"{m['ca']:.2f} | {m['sd']:.3f} | {m['hold']:.2f} |")
     lines += ["", "top-2 / top-5: the grasps of each object with the lowest SD; hold: the share holding in all six "
-              "hold-test directions; synth: wall seconds per grasp of a 10-grasp batch on 2 threads (clean timings: "
+              "hold-test directions (the hand as one body per URDF geometry element with separating-axis contacts, "
+              "docs/evaluation.md); synth: wall seconds per grasp of a 10-grasp batch on 2 threads (clean timings: "
               "docs/benchmarks.md)."]
     text = "\n".join(lines) + "\n"
     if os.path.exists(args.out):  # keep the section examples/depth_mug.py writes

@@ -244,9 +244,11 @@ class _Progress:
             if now - self.last > 0.2 or done >= total:
                 self.last = now
                 el = now - self.t0
-                eta = el * (total - done) / done if done else 0
+                # An estimate only once 2% is done: the first steps include the set-up.
+                left = (f"~{el * (total - done) / done:5.1f} s left" if done >= 0.02 * total and done
+                        else "estimating   ")
                 sys.stderr.write(f"\r{self.label}: {100.0 * done / max(total, 1):5.1f}%  {el:6.1f} s elapsed, "
-                                 f"~{eta:5.1f} s left ")
+                                 f"{left} ")
                 if done >= total:
                     sys.stderr.write("\n")
                 sys.stderr.flush()
