@@ -145,4 +145,37 @@ TEST(hand_through_abi) {
   graspd_hand_destroy(h);
 }
 
+TEST(link_shapes_through_abi) {
+  const char* xml = R"(<robot name="h"><link name="a">
+    <collision><origin xyz="0.1 0 0"/><geometry><box size="0.01 0.02 0.03"/></geometry></collision>
+    <collision><origin xyz="0 0.2 0" rpy="0.3 0 0"/><geometry><sphere radius="0.05"/></geometry></collision>
+    </link></robot>)";
+  graspd_hand_options o;
+  graspd_hand_options_default(&o);
+  o.n_points = 10;
+  graspd_hand* h = nullptr;
+  CHECK(graspd_hand_create_from_urdf_string(xml, nullptr, &o, &h) == GRASPD_OK);
+  int64_t n = -1;
+  CHECK(graspd_hand_link_shapes(h, 0, nullptr, &n) == GRASPD_OK && n == 2);
+  CHECK(graspd_hand_link_shapes(h, 0, nullptr, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(graspd_hand_link_shapes(h, 1, nullptr, &n) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("out of range"));
+  graspd_link_shape sh[3];
+  sh[1].type = -7;  // untouched when refused
+  n = 1;
+  CHECK(graspd_hand_link_shapes(h, 0, sh, &n) == GRASPD_ERR_INVALID_ARGUMENT && n == 1 && sh[1].type == -7);
+  CHECK(msg_has("shapes holds 1 entries, link 0 has 2"));
+  n = 3;
+  CHECK(graspd_hand_link_shapes(h, 0, sh, &n) == GRASPD_OK && n == 2);
+  CHECK(sh[0].type == GRASPD_SHAPE_BOX && sh[1].type == GRASPD_SHAPE_SPHERE);
+  CHECK(sh[0].size[2] == 0.03 && sh[1].radius == 0.05);
+  CHECK(sh[0].pose[3] == 0.1 && sh[1].pose[7] == 0.2 && sh[1].pose[15] == 1);
+  CHECK(std::abs(sh[1].pose[10] - std::cos(0.3)) < 1e-15);
+  int64_t nv = 0, nf = 0;
+  CHECK(graspd_hand_link_mesh(h, 0, nullptr, &nv, nullptr, &nf) == GRASPD_OK);
+  CHECK(sh[0].face_begin == 0 && sh[0].face_end == 12 && sh[1].face_begin == 12 && sh[1].face_end == nf);
+  CHECK(sh[0].vertex_end == sh[1].vertex_begin && sh[1].vertex_end == nv);
+  graspd_hand_destroy(h);
+}
+
 TEST_MAIN("capi")

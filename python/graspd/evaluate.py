@@ -370,7 +370,8 @@ def _evaluate_one(ctx, grasp, metrics):
         from .sim import simulate
 
         rec.update(simulate(hv, hf, ctx.obj_mesh.vertices, ctx.obj_mesh.faces, sd="sd" in metrics,
-                            hold="hold" in metrics, hand_parts=_hold_parts(ctx, T)))
+                            hold="hold" in metrics,
+                            hand_parts=_hold_parts(ctx, T) if "hold" in metrics else None))
     rec["params"] = dict(ctx.params, com=ctx.com.tolist(), characteristic_length=ctx.char_length)
     rec["seconds"] = time.perf_counter() - t0
     return rec

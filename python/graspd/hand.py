@@ -220,6 +220,8 @@ class Hand:
         arr = (LinkShapeC * max(n.value, 1))()
         call(lib.graspd_hand_link_shapes, self._handle, i, arr, ctypes.byref(n))
         kinds = ("box", "cylinder", "sphere", "mesh")
+        if any(not 0 <= s.type < len(kinds) for s in arr[:n.value]):
+            raise GraspdError("the library reports a link shape type this package does not know", "INTERNAL")
         return [dict(type=kinds[s.type], size=np.array(s.size[:]), radius=s.radius, length=s.length,
                      scale=np.array(s.scale[:]), pose=np.array(s.pose[:]).reshape(4, 4),
                      faces=slice(s.face_begin, s.face_end), vertices=slice(s.vertex_begin, s.vertex_end))

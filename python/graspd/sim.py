@@ -171,7 +171,9 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
 
     hand_*: the posed hand mesh in the object frame (SD: one static body, the paper's protocol);
     hand_parts: the hold test's hand bodies (see _World; evaluate gives one per URDF geometry
-    element, spheres exact; default: the one mesh as one body); object_*: the object mesh.
+    element, spheres exact); without them the hold test uses the one mesh, which Bullet's
+    4-point limit per body pair makes looser (hold_params["hand_bodies"] = "one mesh" then);
+    object_*: the object mesh.
     Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
     hold_by_direction and the parameters used.
     """
@@ -192,6 +194,9 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         out.update(sd_cm=by_dir["-z"], sd_max_cm=max(by_dir.values()), sd_by_direction=by_dir,
                    sd_params=dict(SD_PARAMS))
     if hold:
+        params = dict(HOLD_PARAMS)
+        if hand_parts is None:  # no elements given: the one mesh (the record says so)
+            params["hand_bodies"] = "one mesh"
         parts = hand_parts if hand_parts is not None else [{"mesh": (hand_vertices, hand_faces)}]
         world = _World(parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
         try:
@@ -208,5 +213,5 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         finally:
             world.close()
         passed = sum(r["passed"] for r in res.values())
-        out.update(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=dict(HOLD_PARAMS))
+        out.update(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=params)
     return out

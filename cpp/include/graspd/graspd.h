@@ -223,7 +223,9 @@ typedef struct graspd_link_shape {
   int64_t vertex_begin, vertex_end;  /* its vertices there */
 } graspd_link_shape;
 
-/* First call with shapes = NULL to get the count n; then shapes holds n entries. */
+/* First call with shapes = NULL: *n (out) = the link's element count. With shapes set, *n is in
+ * and out: in, the capacity of shapes (refused, nothing written, when below the count); out,
+ * the count. */
 GRASPD_API graspd_status graspd_hand_link_shapes(const graspd_hand* hand, int64_t link,
                                                  graspd_link_shape* shapes, int64_t* n);
 
