@@ -2,6 +2,8 @@
 
 #include <cstring>
 
+#include "common/cpu_features.hpp"
+
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #include <immintrin.h>
 #define GRASPD_HAVE_AVX2_PATH 1
@@ -159,20 +161,9 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
 }
 #endif
 
-bool detect_avx2() {
-#ifdef GRASPD_HAVE_AVX2_PATH
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
-}
-
 }  // namespace
 
-bool sdf_sample_block_uses_avx2() {
-  static const bool avx2 = detect_avx2();
-  return avx2;
-}
+bool sdf_sample_block_uses_avx2() { return cpu_has_avx2(); }
 
 void sdf_sample_block(const SdfGrid& g, int n, const double* x, const double* y, const double* z, double* phi,
                       double* gx, double* gy, double* gz, const SdfBlockHessian* hess, SdfCornerCache* cache) {

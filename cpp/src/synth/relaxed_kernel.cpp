@@ -2,6 +2,7 @@
 
 #include <atomic>
 
+#include "common/cpu_features.hpp"
 #include "common/lanes_scalar.hpp"
 
 namespace graspd {
@@ -9,19 +10,14 @@ namespace {
 #include "synth/relaxed_kernel.inl"
 
 std::atomic<bool> g_allow_avx2{true};
-
-bool cpu_has_avx2_fma() {
-#if defined(GRASPD_HAVE_AVX2_KERNELS)
-  return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-#else
-  return false;
-#endif
-}
 }  // namespace
 
 bool relaxed_kernel_uses_avx2() {
-  static const bool has = cpu_has_avx2_fma();
-  return has && g_allow_avx2.load(std::memory_order_relaxed);
+#if defined(GRASPD_HAVE_AVX2_KERNELS)
+  return cpu_has_avx2_fma() && g_allow_avx2.load(std::memory_order_relaxed);
+#else
+  return false;
+#endif
 }
 
 void relaxed_kernel_allow_avx2(bool allow) { g_allow_avx2.store(allow, std::memory_order_relaxed); }
