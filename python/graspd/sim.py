@@ -196,9 +196,8 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     if hold:
         params = dict(HOLD_PARAMS)
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
-            params["hand_bodies"] = "one mesh"
-        parts = hand_parts if hand_parts is not None else [{"mesh": (hand_vertices, hand_faces)}]
-        world = _World(parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
+            hand_parts, params["hand_bodies"] = [{"mesh": (hand_vertices, hand_faces)}], "one mesh"
+        world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
         try:
             steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
             res = {}
