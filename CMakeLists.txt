@@ -42,9 +42,10 @@ set(GRASPD_SOURCES
   cpp/src/kinematics/urdf.cpp
   cpp/src/kinematics/hand_model.cpp
   cpp/src/kinematics/fk.cpp
+  cpp/src/kinematics/transform_points.cpp
   cpp/src/contact/hand_contact.cpp
   cpp/src/contact/grasp_metric.cpp
-  cpp/src/contact/leak_block.cpp
+  cpp/src/contact/contact_block.cpp
   cpp/src/synth/energy.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
@@ -66,10 +67,11 @@ target_compile_options(graspd_objects PRIVATE -Wall -Wextra -Wno-unused-paramete
 # Kernels in four AVX2 lanes: their own units, compiled for AVX2 + FMA and called only
 # after a run-time CPU check; the library itself stays generic x86-64.
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "^(x86_64|AMD64|amd64)$" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(GRASPD_AVX2_SOURCES cpp/src/synth/relaxed_kernel_avx2.cpp)
+  set(GRASPD_AVX2_SOURCES cpp/src/synth/relaxed_kernel_avx2.cpp cpp/src/contact/contact_block_avx2.cpp)
   target_sources(graspd_objects PRIVATE ${GRASPD_AVX2_SOURCES})
   set_source_files_properties(${GRASPD_AVX2_SOURCES} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  set_source_files_properties(cpp/src/synth/relaxed_kernel.cpp PROPERTIES COMPILE_DEFINITIONS GRASPD_HAVE_AVX2_KERNELS)
+  set_source_files_properties(cpp/src/synth/relaxed_kernel.cpp cpp/src/contact/contact_block.cpp
+                              PROPERTIES COMPILE_DEFINITIONS GRASPD_HAVE_AVX2_KERNELS)
 endif()
 
 # The shared library: only the C ABI (GRASPD_API) is exported.

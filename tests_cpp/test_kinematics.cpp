@@ -6,6 +6,7 @@
 #include "common/error.hpp"
 #include "common/rng.hpp"
 #include "kinematics/fk.hpp"
+#include "kinematics/transform_points.hpp"
 
 using namespace graspd;
 
@@ -237,6 +238,27 @@ static std::string model_error(const std::string& xml, const std::string& base =
     return std::to_string(int(e.status())) + ":" + e.what();
   }
   return "no error";
+}
+
+// The points of the contact kernels are the points of Pose::apply, to the last bit.
+TEST(transform_points_matches_pose_apply) {
+  Rng rng(5);
+  const int n = 1003;
+  std::vector<double> lx(n), ly(n), lz(n), x(n), y(n), z(n);
+  int differ = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    Pose T;
+    T.R = Eigen::Quaterniond(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5)
+              .normalized()
+              .toRotationMatrix();
+    T.p = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * 0.2;
+    for (int i = 0; i < n; ++i)
+      lx[i] = 0.1 * (rng.uniform() - 0.5), ly[i] = 0.1 * (rng.uniform() - 0.5), lz[i] = 0.1 * (rng.uniform() - 0.5);
+    transform_points(T, n, lx.data(), ly.data(), lz.data(), x.data(), y.data(), z.data());
+    for (int i = 0; i < n; ++i) differ += !(T.apply(Vec3(lx[i], ly[i], lz[i])) == Vec3(x[i], y[i], z[i]));
+  }
+  std::printf("    transform_points: %d of %d points differ from Pose::apply\n", differ, 20 * n);
+  CHECK(differ == 0);
 }
 
 TEST(bad_urdfs_have_clear_errors) {

@@ -26,12 +26,37 @@ struct Avx2Lanes {
   static V sel(M m, V a, V b) { return {_mm256_blendv_pd(b.v, a.v, m.m)}; }
   static M lt(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LT_OQ)}; }
   static M gt(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
+  static M le(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ)}; }
+  static M ge(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
   static M ne(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_NEQ_UQ)}; }  // true for NaN, as a != b
   static M both(M a, M b) { return {_mm256_and_pd(a.m, b.m)}; }
   static bool none(M a) { return _mm256_movemask_pd(a.m) == 0; }
   static double sum(V a) {
     const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(a.v), _mm256_extractf128_pd(a.v, 1));
     return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
+  }
+  // Four rows of three (p[0..11]) <-> x, y, z lanes, by three 256-bit loads or stores and
+  // shuffles: a = (x0 y0 z0 x1), b = (y1 z1 x2 y2), c = (z2 x3 y3 z3).
+  static void load_rows3(const double* p, V& x, V& y, V& z) {
+    const __m256d a = _mm256_loadu_pd(p), b = _mm256_loadu_pd(p + 4), c = _mm256_loadu_pd(p + 8);
+    const __m256d ac = _mm256_permute2f128_pd(a, c, 0x21);  // (z0 x1 z2 x3)
+    const __m256d ab = _mm256_permute2f128_pd(a, b, 0x30);  // (x0 y0 x2 y2)
+    const __m256d bc = _mm256_permute2f128_pd(b, c, 0x30);  // (y1 z1 y3 z3)
+    x.v = _mm256_shuffle_pd(ab, ac, 0b1010);  // (x0 x1 x2 x3)
+    y.v = _mm256_shuffle_pd(ab, bc, 0b0101);  // (y0 y1 y2 y3)
+    z.v = _mm256_shuffle_pd(ac, bc, 0b1010);  // (z0 z1 z2 z3)
+  }
+  static void store_rows3(double* p, V x, V y, V z) {
+    const __m256d ab = _mm256_shuffle_pd(x.v, y.v, 0b0000);  // (x0 y0 x2 y2)
+    const __m256d ac = _mm256_shuffle_pd(z.v, x.v, 0b1010);  // (z0 x1 z2 x3)
+    const __m256d bc = _mm256_shuffle_pd(y.v, z.v, 0b1111);  // (y1 z1 y3 z3)
+    _mm256_storeu_pd(p, _mm256_permute2f128_pd(ab, ac, 0x20));      // (x0 y0 z0 x1)
+    _mm256_storeu_pd(p + 4, _mm256_permute2f128_pd(bc, ab, 0x30));  // (y1 z1 x2 y2)
+    _mm256_storeu_pd(p + 8, _mm256_permute2f128_pd(ac, bc, 0x31));  // (z2 x3 y3 z3)
+  }
+  static void zero_rows3(double* p) {
+    const __m256d z = _mm256_setzero_pd();
+    _mm256_storeu_pd(p, z), _mm256_storeu_pd(p + 4, z), _mm256_storeu_pd(p + 8, z);
   }
   static M flag(const unsigned char* p, int bit) {  // p[0..3]
     const __m256i k = _mm256_set1_epi64x(bit);

@@ -1,43 +1,41 @@
 #include "contact/hand_contact.hpp"
 
-#include "contact/leak_block.hpp"
+#include "contact/contact_block.hpp"
 #include "contact/point_block.hpp"
 
 #include <algorithm>
 
 namespace graspd {
 
-// Points are processed link by link in blocks (contact/point_block.hpp). Points that do
-// not touch (d >= 0, most of them) take a short path; the few that touch take the full
-// scalar functions of contact.hpp.
+// Points are processed link by link in blocks (contact/point_block.hpp) by the kernels of
+// contact/contact_block.hpp: the math of contact.hpp's per-point functions, in lanes.
+
+namespace {
+ContactConsts contact_consts(const ContactParams& P, const double* twist, const double* adj_wrench) {
+  ContactConsts c{};
+  c.r = P.r, c.k_n = P.k_n, c.k_f = P.k_f, c.mu = P.mu, c.leak = P.alpha * P.k_n;
+  for (int k = 0; k < 3; ++k) {
+    c.v0[k] = twist ? twist[k] : 0.0;
+    c.om[k] = twist ? twist[3 + k] : 0.0;
+    c.aF[k] = adj_wrench ? adj_wrench[k] : 0.0;
+    c.aT[k] = adj_wrench ? adj_wrench[3 + k] : 0.0;
+  }
+  return c;
+}
+}  // namespace
 
 void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, const double* base,
                   const double* q, const double* twist, double* forces, double* wrench, double* phi,
                   HandWork& w) {
   w.resize(h.num_links());
   fk_link_poses(h, base, q, w.poses.data());
-  const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
-  const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
-  Vec3 fsum = Vec3::Zero(), tsum = Vec3::Zero();
+  const ContactConsts c = contact_consts(P, twist, nullptr);
+  double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
   for_each_point_block(h, g, w.poses.data(), false, [&](int, int i0, const PointBlock& b) {
-      for (int j = 0; j < b.n; ++j) {
-        const int i = i0 + j;
-        const double d = b.phi[j] - P.r;
-        if (phi) phi[i] = d;
-        if (d >= 0) {
-          if (forces) store3(forces + 3 * i, Vec3::Zero());
-          continue;
-        }
-        const Vec3 x = b.point(j);
-        const Vec3 f = contact_force_at(P, d, b.grad(j), v0 + om.cross(x));  // the block's sample
-        if (forces) store3(forces + 3 * i, f);
-        fsum += f;
-        tsum += x.cross(f);
-      }
+    contact_block_forward(c, b.points(), forces ? forces + 3 * i0 : nullptr, phi ? phi + i0 : nullptr, F, M);
   });
   if (wrench) {
-    store3(wrench, fsum);
-    store3(wrench + 3, tsum);
+    for (int k = 0; k < 3; ++k) wrench[k] = F[k], wrench[3 + k] = M[k];
   }
 }
 
@@ -47,37 +45,14 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
                       HandWork& w) {
   w.resize(h.num_links());
   fk_link_poses(h, base, q, w.poses.data());
-  const Vec3 v0 = twist ? Vec3(twist[0], twist[1], twist[2]) : Vec3::Zero();
-  const Vec3 om = twist ? Vec3(twist[3], twist[4], twist[5]) : Vec3::Zero();
-  const Vec3 aF = adj_wrench ? Vec3(adj_wrench[0], adj_wrench[1], adj_wrench[2]) : Vec3::Zero();
-  const Vec3 aT = adj_wrench ? Vec3(adj_wrench[3], adj_wrench[4], adj_wrench[5]) : Vec3::Zero();
-  const double leak = P.alpha * P.k_n;
+  const ContactConsts c = contact_consts(P, twist, adj_wrench);
   for (int l = 0; l < h.num_links(); ++l) w.F[l] = w.M[l] = Vec3::Zero();
   for_each_point_block(h, g, w.poses.data(), true, [&](int l, int i0, PointBlock& b) {
-      Vec3& Fl = w.F[l];
-      Vec3& Ml = w.M[l];
-      const SdfBlockHessian H = b.hessian();
-      // Points that do not touch: no force, the leaked gradient only (many at once).
-      accumulate_leak_block(b.n, b.x, b.y, b.z, b.phi, b.gx, b.gy, b.gz, P.r, leak,
-                            adj_forces ? adj_forces + 3 * i0 : nullptr, aF, aT, Fl, Ml);
-      for (int j = 0; j < b.n; ++j) {
-        const int i = i0 + j;
-        if (b.phi[j] - P.r >= 0) {
-          if (forces_out) store3(forces_out + 3 * i, Vec3::Zero());
-          continue;
-        }
-        // Touching: the full force and its adjoint.
-        const Vec3 x = b.point(j);
-        Vec3 gf = adj_forces ? load3(adj_forces + 3 * i) : Vec3::Zero();
-        gf += aF + aT.cross(x);  // wrench = (sum f, sum x x f)
-        Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
-        const Vec3 f = contact_force_adj_at(H.sample(j, b.phi[j], b.grad(j)), P, v0 + om.cross(x), gx, &gv, gf);
-        if (forces_out) store3(forces_out + 3 * i, f);
-        gx += f.cross(aT);
-        gx += gv.cross(om);  // v = v0 + w x x
-        Fl += gx;
-        Ml += x.cross(gx);
-      }
+    double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
+    contact_block_adjoint(c, b.points(), adj_forces ? adj_forces + 3 * i0 : nullptr,
+                          forces_out ? forces_out + 3 * i0 : nullptr, F, M);
+    w.F[l] += Vec3(F[0], F[1], F[2]);
+    w.M[l] += Vec3(M[0], M[1], M[2]);
   });
   adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
 }

@@ -1,10 +1,13 @@
 // A block of hand contact points of one link in structure-of-arrays form, with their
-// SDF samples: positions first, then every sample at once (the AVX2 block sampler).
-// Short loops over independent points let the CPU overlap their long dependency chains.
+// SDF samples: positions first (transform_points), then every sample at once
+// (the block sampler), then the contact kernels over the block. Short loops over
+// independent points let the CPU overlap their long dependency chains.
 #pragma once
 #include <algorithm>
 
+#include "contact/contact_block.hpp"
 #include "kinematics/hand_model.hpp"
+#include "kinematics/transform_points.hpp"
 #include "sdf/grid_sample_block.hpp"
 
 namespace graspd {
@@ -29,14 +32,15 @@ struct PointBlock {
   // Points [begin, end) of the model (all on one link, posed by T).
   void fill(const HandModel& h, const SdfGrid& g, const Pose& T, int begin, int end, bool with_hessian) {
     n = end - begin;
-    for (int j = 0; j < n; ++j) {
-      const Vec3 p = T.apply(h.point_local[begin + j]);
-      x[j] = p.x();
-      y[j] = p.y();
-      z[j] = p.z();
-    }
+    const size_t np = h.point_local.size();
+    const double* L = h.point_local_soa.data() + begin;
+    transform_points(T, n, L, L + np, L + 2 * np, x, y, z);
     const SdfBlockHessian H = hessian();
     sdf_sample_block(g, n, x, y, z, phi, gx, gy, gz, with_hessian ? &H : nullptr);
+  }
+  // The block as the contact kernels' input (second-derivative fields as filled).
+  ContactPoints points() const {
+    return ContactPoints{n, x, y, z, phi, gx, gy, gz, txy, txz, tyz, ex, ey, ez, dist, in};
   }
 };
 

@@ -57,6 +57,7 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
   h.point_local.clear();
   h.point_normal.clear();
   h.point_link.clear();
+  h.point_local_soa.clear();
   struct Tri { int link; Vec3 a, b, c; double area; };
   std::vector<Tri> tris;
   double total = 0;
@@ -156,6 +157,10 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
   }
   for (int l = 0; l < h.num_links(); ++l)
     h.link_point_begin[l + 1] = h.link_point_begin[l] + int(std::count(h.point_link.begin(), h.point_link.end(), l));
+  const size_t np = h.point_local.size();
+  h.point_local_soa.resize(3 * np);
+  for (size_t i = 0; i < np; ++i)
+    for (int a = 0; a < 3; ++a) h.point_local_soa[a * np + i] = h.point_local[i][a];
 }
 
 }  // namespace

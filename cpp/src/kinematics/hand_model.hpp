@@ -52,6 +52,7 @@ struct HandModel {
   std::vector<double> dof_lower, dof_upper;  // (nd) [rad or m]
   // Contact points, grouped by link (point_link is non-decreasing).
   std::vector<Vec3> point_local;        // (np) [m] in link frames
+  std::vector<double> point_local_soa;  // (3 x np) the same as x, y, z arrays (np each), for kernels in lanes
   std::vector<Vec3> point_normal;       // (np) outward unit normals, link frames
   std::vector<int> point_link;          // (np)
   std::vector<int> link_point_begin;    // (nl + 1): points of link l are [begin[l], begin[l+1])

@@ -4,6 +4,7 @@
 
 #include "common/cpu_features.hpp"
 #include "common/lanes_scalar.hpp"
+#include "common/lanes_vec3.hpp"
 
 namespace graspd {
 namespace {

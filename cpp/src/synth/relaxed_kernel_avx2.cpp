@@ -3,6 +3,7 @@
 // (relaxed_kernel.cpp); it includes no header with inline code of its own, so nothing
 // built for AVX2 leaks into the rest of the library.
 #include "common/lanes_avx2.hpp"
+#include "common/lanes_vec3.hpp"
 #include "synth/relaxed_kernel.hpp"
 
 namespace graspd {
