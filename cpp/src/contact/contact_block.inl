@@ -80,11 +80,6 @@ void forward_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
   for (int k = 0; k < 3; ++k) Mo[k] += t[k];
 }
 
-// Adjoint, per lane: gf = adj_f + aF + aT x x (the force's adjoint, the wrench's included),
-//   leaking:  dL/dx = alpha k_n (gf . n) grad
-//   touching: as contact_force_adj_at, then + f x aT (the torque x x f) + gv x om (v = v0 + om x x).
-// Lane groups with no point touching (most) take a short loop of their own; those with one
-// are queued and done after it (a short loop keeps few values live: no spills).
 // gf = adj_f + aF + aT x x at a lane group.
 template <class L>
 V3<typename L::V> wrench_and_force_adjoint(const ContactConsts& c, const V3<typename L::V>& x, const double* adj_f,
@@ -98,6 +93,11 @@ V3<typename L::V> wrench_and_force_adjoint(const ContactConsts& c, const V3<type
   return gf;
 }
 
+// Adjoint, per lane: gf = adj_f + aF + aT x x (the force's adjoint, the wrench's included),
+//   leaking:  dL/dx = alpha k_n (gf . n) grad
+//   touching: as contact_force_adj_at, then + f x aT (the torque x x f) + gv x om (v = v0 + om x x).
+// Lane groups with no point touching (most) take a short loop of their own; those with one
+// are queued and done after it, chunk by chunk, so the long path stays out of the short loop.
 template <class L>
 void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, const double* adj_f,
                    double* forces_out, double* Fo, double* Mo) {
@@ -106,11 +106,27 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
   using W3 = V3<V>;
   const V zero = L::set1(0.0), leak = L::set1(c.leak);
   const W3 z3{zero, zero, zero};
-  W3 F = z3, Mt = z3;
+  W3 F = z3, Mt = z3;    // the leaking groups' sums
+  W3 Ft = z3, Mtt = z3;  // the touching groups' sums
   constexpr int kQueue = 32;
-  int queue[kQueue], nq = 0;
-  // The groups with a point touching.
-  auto touching = [&]() {
+  int queue[kQueue];
+  const int last = begin + (end - begin) / L::W * L::W;
+  for (int chunk = begin; chunk < last; chunk += kQueue * L::W) {
+    const int chunk_end = last - chunk < kQueue * L::W ? last : chunk + kQueue * L::W;
+    int nq = 0;
+    for (int i = chunk; i < chunk_end; i += L::W) {
+      const LaneSample<L> s(c, p, i);
+      if (!L::none(s.touch)) {
+        queue[nq++] = i;
+        continue;
+      }
+      const W3 gf = wrench_and_force_adjoint<L>(c, s.x, adj_f, i);
+      const W3 g_leak = scale(L::sel(s.leaking, leak * dot(gf, s.n), zero), s.g);
+      if (forces_out) L::zero_rows3(forces_out + 3 * i);
+      F = F + g_leak;
+      Mt = add_cross(Mt, s.x, g_leak);
+    }
+    // The groups with a point touching.
     const V one = L::set1(1.0), kn = L::set1(c.k_n), kf = L::set1(c.k_f), mukn = L::set1(c.mu * c.k_n);
     const W3 aT = bcast3<L>(c.aT), om = bcast3<L>(c.om);
     for (int k = 0; k < nq; ++k) {
@@ -156,28 +172,13 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
       g_touch = add_cross(g_touch, gv, om);  // v = v0 + om x x
       const W3 g_leak = scale(L::sel(s.leaking, leak * gfn, zero), s.g);
       const W3 gx = sel3<L>(s.touch, g_touch, g_leak);
-      F = F + gx;
-      Mt = add_cross(Mt, s.x, gx);
+      Ft = Ft + gx;
+      Mtt = add_cross(Mtt, s.x, gx);
     }
-    nq = 0;
-  };
-  for (int i = begin; i + L::W <= end; i += L::W) {
-    const LaneSample<L> s(c, p, i);
-    if (!L::none(s.touch)) {
-      queue[nq++] = i;
-      if (nq == kQueue) touching();
-      continue;
-    }
-    const W3 gf = wrench_and_force_adjoint<L>(c, s.x, adj_f, i);
-    const W3 g_leak = scale(L::sel(s.leaking, leak * dot(gf, s.n), zero), s.g);
-    if (forces_out) L::zero_rows3(forces_out + 3 * i);
-    F = F + g_leak;
-    Mt = add_cross(Mt, s.x, g_leak);
   }
-  touching();
   double t[3];
-  sum3<L>(F, t);
+  sum3<L>(F + Ft, t);
   for (int k = 0; k < 3; ++k) Fo[k] += t[k];
-  sum3<L>(Mt, t);
+  sum3<L>(Mt + Mtt, t);
   for (int k = 0; k < 3; ++k) Mo[k] += t[k];
 }

@@ -1,6 +1,7 @@
 // The contact kernels in four AVX2 lanes. This unit is compiled with -mavx2 -mfma
 // (CMakeLists.txt) and reached only after a run-time CPU check (contact_block.cpp); it
-// includes no header with inline code of its own, so nothing built for AVX2 leaks into the
+// includes no header with inline code of its own (the lane traits, and <cmath> for the
+// one-lane tail), so nothing built for AVX2 leaks into the
 // rest of the library. A tail of fewer than four points goes one lane at a time.
 #include "common/lanes_avx2.hpp"
 #include "common/lanes_scalar.hpp"
