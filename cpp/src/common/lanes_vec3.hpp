@@ -53,5 +53,32 @@ inline void sum3(const V3<typename L::V>& a, double* out) {
   out[2] = L::sum(a.z);
 }
 
+// H gg at lane group i, H the Hessian of phi as sdf_hessian gives it, from a block's sample
+// fields p.txy, p.txz, p.tyz, p.ex, p.ey, p.ez, p.dist, p.in (SdfBlockHessian): the mixed
+// terms of the cell interpolant on in-grid axes, plus (I - e e^T / |e|^2) / |e| on the
+// clamped ones (e and dist are read only where a lane is outside, as SdfBlockHessian allows).
+template <class L, class P>
+inline V3<typename L::V> sdf_hessian_times(const P& p, int i, const V3<typename L::V>& gg) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const V zero = L::set1(0.0);
+  const M i0 = L::flag(p.in + i, 1), i1 = L::flag(p.in + i, 2), i2 = L::flag(p.in + i, 4);
+  const V hxy = L::sel(L::both(i0, i1), L::load(p.txy + i), zero);
+  const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
+  const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
+  V3<V> Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
+  const M outside = L::flag_not_all(p.in + i, 7);
+  if (!L::none(outside)) {
+    const V dist = L::sel(outside, L::load(p.dist + i), zero);
+    const V inv = L::sel(L::gt(dist, zero), L::set1(1.0) / dist, zero), inv3 = inv * inv * inv;
+    const V3<V> e{L::sel(i0, zero, L::load(p.ex + i)), L::sel(i1, zero, L::load(p.ey + i)),
+                  L::sel(i2, zero, L::load(p.ez + i))};  // 0 on in-grid axes (unread there)
+    const V eg = dot(e, gg) * inv3;
+    Hg = Hg + V3<V>{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,
+                    L::sel(i2, zero, inv * gg.z) - e.z * eg};
+  }
+  return Hg;
+}
+
 }  // namespace
 }  // namespace graspd

@@ -102,7 +102,6 @@ template <class L>
 void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, const double* adj_f,
                    double* forces_out, double* Fo, double* Mo) {
   using V = typename L::V;
-  using M = typename L::M;
   using W3 = V3<V>;
   const V zero = L::set1(0.0), leak = L::set1(c.leak);
   const W3 z3{zero, zero, zero};
@@ -127,7 +126,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
       Mt = add_cross(Mt, s.x, g_leak);
     }
     // The groups with a point touching.
-    const V one = L::set1(1.0), kn = L::set1(c.k_n), kf = L::set1(c.k_f), mukn = L::set1(c.mu * c.k_n);
+    const V kn = L::set1(c.k_n), kf = L::set1(c.k_f), mukn = L::set1(c.mu * c.k_n);
     const W3 aT = bcast3<L>(c.aT), om = bcast3<L>(c.om);
     for (int k = 0; k < nq; ++k) {
       const int i = queue[k];
@@ -150,23 +149,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
       gn = gn - scale(gvtn, fr.v) - scale(fr.vn, gvt);
       // n = grad / |grad|, then grad = grad phi(x): the Hessian (sdf_hessian from the fields)
       const W3 gg = scale(s.inv_ng, gn - scale(dot(s.n, gn), s.n));
-      const M i0 = L::flag(p.in + i, 1), i1 = L::flag(p.in + i, 2), i2 = L::flag(p.in + i, 4);
-      const V hxy = L::sel(L::both(i0, i1), L::load(p.txy + i), zero);
-      const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
-      const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
-      W3 Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
-      const M outside = L::flag_not_all(p.in + i, 7);
-      if (!L::none(outside)) {
-        // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e| on the clamped
-        // axes (e and dist are read only where a lane is outside, see SdfBlockHessian)
-        const V dist = L::sel(outside, L::load(p.dist + i), zero);
-        const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
-        const W3 e{L::sel(i0, zero, L::load(p.ex + i)), L::sel(i1, zero, L::load(p.ey + i)),
-                   L::sel(i2, zero, L::load(p.ez + i))};  // 0 on in-grid axes (unread there)
-        const V eg = dot(e, gg) * inv3;
-        Hg = Hg + W3{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,
-                     L::sel(i2, zero, inv * gg.z) - e.z * eg};
-      }
+      const W3 Hg = sdf_hessian_times<L>(p, i, gg);
       W3 g_touch = scale(gm, s.g) + Hg;
       g_touch = add_cross(g_touch, f, aT);  // wrench torque x x f
       g_touch = add_cross(g_touch, gv, om);  // v = v0 + om x x

@@ -143,23 +143,7 @@ void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const Relaxed
         }
         // through n = grad / |grad|, then the Hessian of phi (sdf_hessian from the fields)
         const W3 gg = scale(inv_ng, gn - scale(dot(n, gn), n));
-        const M i0 = L::flag(p.in + i, 1), i1 = L::flag(p.in + i, 2), i2 = L::flag(p.in + i, 4);
-        const V hxy = L::sel(L::both(i0, i1), L::load(p.txy + i), zero);
-        const V hxz = L::sel(L::both(i0, i2), L::load(p.txz + i), zero);
-        const V hyz = L::sel(L::both(i1, i2), L::load(p.tyz + i), zero);
-        W3 Hg{hxy * gg.y + hxz * gg.z, hxy * gg.x + hyz * gg.z, hxz * gg.x + hyz * gg.y};
-        if (!L::none(L::flag_not_all(p.in + i, 7))) {
-          // outside the grid: the distance to it adds (I - e e^T / |e|^2) / |e| (e and dist
-          // are read only where a lane is outside, see SdfBlockHessian)
-          const M outside = L::flag_not_all(p.in + i, 7);
-          const V dist = L::sel(outside, L::load(p.dist + i), zero);
-          const V inv = L::sel(L::gt(dist, zero), one / dist, zero), inv3 = inv * inv * inv;
-          const W3 e{L::sel(i0, zero, L::load(p.ex + i)), L::sel(i1, zero, L::load(p.ey + i)),
-                     L::sel(i2, zero, L::load(p.ez + i))};  // 0 on in-grid axes (unread there)
-          const V eg = dot(e, gg) * inv3;
-          Hg = Hg + W3{L::sel(i0, zero, inv * gg.x) - e.x * eg, L::sel(i1, zero, inv * gg.y) - e.y * eg,
-                       L::sel(i2, zero, inv * gg.z) - e.z * eg};
-        }
+        const W3 Hg = sdf_hessian_times<L>(p, i, gg);
         gx = gx + sel3<L>(ok, grr + Hg, z3);
       }
       al = al + L::sel(ok, gl, zero);
