@@ -1,6 +1,7 @@
 // URDF parsing, hand building and forward kinematics; adj_fk_link_poses through
 // link poses, contact points and normals against central finite differences.
 #include <cstdio>
+#include <cstring>
 
 #include "check.hpp"
 #include "common/error.hpp"
@@ -254,8 +255,13 @@ TEST(transform_points_matches_pose_apply) {
     T.p = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5) * 0.2;
     for (int i = 0; i < n; ++i)
       lx[i] = 0.1 * (rng.uniform() - 0.5), ly[i] = 0.1 * (rng.uniform() - 0.5), lz[i] = 0.1 * (rng.uniform() - 0.5);
+    lx[5] = ly[5] = lz[5] = 0.0, lx[6] = -0.0;  // the origin, and a zero of each sign
     transform_points(T, n, lx.data(), ly.data(), lz.data(), x.data(), y.data(), z.data());
-    for (int i = 0; i < n; ++i) differ += !(T.apply(Vec3(lx[i], ly[i], lz[i])) == Vec3(x[i], y[i], z[i]));
+    for (int i = 0; i < n; ++i) {
+      const Vec3 p = T.apply(Vec3(lx[i], ly[i], lz[i]));
+      const double got[3] = {x[i], y[i], z[i]};
+      differ += std::memcmp(p.data(), got, sizeof got) != 0;  // bitwise, signs of zero included
+    }
   }
   std::printf("    transform_points: %d of %d points differ from Pose::apply\n", differ, 20 * n);
   CHECK(differ == 0);

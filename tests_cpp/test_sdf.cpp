@@ -1,6 +1,8 @@
 // Object SDF grids: accuracy against analytic SDFs, sign robustness, query and
 // its adjoint (adj_sdf_query, via sdf_eval's Hessian) against finite differences.
+#include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include "check.hpp"
@@ -157,6 +159,19 @@ TEST(sample_block_matches_scalar) {
     y[i] = (2 * rng.uniform() - 1) * s;
     z[i] = (2 * rng.uniform() - 1) * s;
   }
+  // Edge coordinates on one axis of every seventh point: nodes, the grid's bounds and one ulp
+  // either side of them, zeros of both signs, and non-finite values.
+  std::vector<double> edges[3];
+  for (int k = 0; k < 3; ++k) {
+    const double lo = g.origin[k], hi = g.origin[k] + double(g.dims[k] - 1) * g.h;
+    for (double v : {lo, hi, g.origin[k] + 7 * g.h})
+      for (double w : {v, std::nextafter(v, -1.0), std::nextafter(v, 1.0)}) edges[k].push_back(w);
+    for (double w : {0.0, -0.0, double(NAN), double(INFINITY), -double(INFINITY)}) edges[k].push_back(w);
+  }
+  for (int i = 0, e = 0; i < n; i += 7, ++e) {
+    const int k = e % 3;
+    (k == 0 ? x : k == 1 ? y : z)[i] = edges[k][size_t(e / 3) % edges[k].size()];
+  }
   std::vector<double> txy(n), txz(n), tyz(n), ex(n), ey(n), ez(n), dist(n);
   std::vector<unsigned char> in(n);
   SdfBlockHessian H;
@@ -173,13 +188,17 @@ TEST(sample_block_matches_scalar) {
     for (int i = 0; i < n; i += 3) x[i] += (2 * rng.uniform() - 1) * g.h, z[i] -= rng.uniform() * g.h;
   sdf_sample_block(g, n, x.data(), y.data(), z.data(), phi.data(), gx.data(), gy.data(), gz.data(), &H,
                    pass ? &cache : nullptr);
+  // Bitwise (signs of zero included), a NaN matching any NaN.
+  auto same = [](double a, double b) { return (std::isnan(a) && std::isnan(b)) || std::memcmp(&a, &b, sizeof a) == 0; };
   for (int i = 0; i < n; ++i) {
     const SdfSample s = sdf_sample<true>(g, Vec3(x[i], y[i], z[i]));
     const SdfSample b = H.sample(i, phi[i], Vec3(gx[i], gy[i], gz[i]));
-    mismatches += !(s.phi == phi[i] && s.grad.x() == gx[i] && s.grad.y() == gy[i] && s.grad.z() == gz[i]);
-    mismatches += !(s.txy == b.txy && s.txz == b.txz && s.tyz == b.tyz && s.e == b.e && s.dist == b.dist &&
-                    s.in[0] == b.in[0] && s.in[1] == b.in[1] && s.in[2] == b.in[2]);
-    mismatches += !(sdf_hessian(s) == sdf_hessian(b));
+    bool ok = same(s.phi, phi[i]) && same(s.txy, b.txy) && same(s.txz, b.txz) && same(s.tyz, b.tyz) &&
+              same(s.dist, b.dist);
+    for (int k = 0; k < 3; ++k) ok = ok && same(s.grad[k], b.grad[k]) && same(s.e[k], b.e[k]) && s.in[k] == b.in[k];
+    const Mat3 Hs = sdf_hessian(s), Hb = sdf_hessian(b);
+    for (int k = 0; k < 9; ++k) ok = ok && same(Hs.data()[k], Hb.data()[k]);
+    mismatches += !ok;
   }
   }
   std::printf("    sample block (%s, with and without corner cache): %d of %d differ from scalar\n",

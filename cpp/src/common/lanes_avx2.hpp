@@ -28,6 +28,7 @@ struct Avx2Lanes {
   static M gt(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GT_OQ)}; }
   static M le(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_LE_OQ)}; }
   static M ge(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_GE_OQ)}; }
+  static M nge(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_NGE_UQ)}; }  // true for NaN
   static M ne(V a, V b) { return {_mm256_cmp_pd(a.v, b.v, _CMP_NEQ_UQ)}; }  // true for NaN, as a != b
   static M both(M a, M b) { return {_mm256_and_pd(a.m, b.m)}; }
   static bool none(M a) { return _mm256_movemask_pd(a.m) == 0; }

@@ -20,6 +20,7 @@ struct ScalarLanes {
   static M gt(V a, V b) { return a > b; }
   static M le(V a, V b) { return a <= b; }
   static M ge(V a, V b) { return a >= b; }
+  static M nge(V a, V b) { return !(a >= b); }  // true for NaN
   static M ne(V a, V b) { return a != b; }
   static M both(M a, M b) { return a && b; }
   static bool none(M a) { return !a; }

@@ -7,7 +7,8 @@
 
 // What both directions need at a lane group: position, gradient, d = phi - r, the unit
 // normal n (0 where |grad| <= 1e-12), and the masks of points touching (d < 0 with a
-// gradient) and leaking (d >= 0 with a gradient).
+// gradient) and leaking (d >= 0 with a gradient, and alpha != 0). Contributions of the
+// other lanes are selected away, never multiplied by zero (a NaN or inf stays out).
 template <class L>
 struct LaneSample {
   V3<typename L::V> x, g, n;
@@ -19,13 +20,12 @@ struct LaneSample {
     x = load3<L>(p.x, p.y, p.z, i);
     g = load3<L>(p.gx, p.gy, p.gz, i);
     d = L::load(p.phi + i) - L::set1(c.r);
-    const V ng2 = dot(g, g);
-    // |grad| > 1e-12 as contact_force_at, tested on |grad|^2: the masks (and the branches on
-    // them) need not wait for the square root
-    const typename L::M ok = L::gt(ng2, L::set1(1e-24));
-    touch = L::both(ok, L::lt(d, zero));
+    const V ng = L::sqrt(dot(g, g));
+    const typename L::M ok = L::gt(ng, L::set1(1e-12));  // as contact_force_at
+    touch = L::both(ok, L::nge(d, zero));                // !(d >= 0): a NaN d touches, as there
     leaking = L::both(ok, L::ge(d, zero));
-    inv_ng = L::sel(ok, L::set1(1.0) / L::sqrt(ng2), zero);
+    if (c.leak == 0) leaking = L::lt(zero, zero);         // none (as contact_force_adj_at skips it)
+    inv_ng = L::sel(ok, L::set1(1.0) / ng, zero);
     n = scale(inv_ng, g);
   }
 };
@@ -120,7 +120,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
         continue;
       }
       const W3 gf = wrench_and_force_adjoint<L>(c, s.x, adj_f, i);
-      const W3 g_leak = scale(L::sel(s.leaking, leak * dot(gf, s.n), zero), s.g);
+      const W3 g_leak = sel3<L>(s.leaking, scale(leak * dot(gf, s.n), s.g), z3);
       if (forces_out) L::zero_rows3(forces_out + 3 * i);
       F = F + g_leak;
       Mt = add_cross(Mt, s.x, g_leak);
@@ -153,7 +153,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
       W3 g_touch = scale(gm, s.g) + Hg;
       g_touch = add_cross(g_touch, f, aT);  // wrench torque x x f
       g_touch = add_cross(g_touch, gv, om);  // v = v0 + om x x
-      const W3 g_leak = scale(L::sel(s.leaking, leak * gfn, zero), s.g);
+      const W3 g_leak = sel3<L>(s.leaking, scale(leak * gfn, s.g), z3);
       const W3 gx = sel3<L>(s.touch, g_touch, g_leak);
       Ft = Ft + gx;
       Mtt = add_cross(Mtt, s.x, gx);

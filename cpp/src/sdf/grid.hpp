@@ -54,7 +54,7 @@ inline SdfSample sdf_sample(const SdfGrid& g, const Vec3& x) {
   for (int k = 0; k < 3; ++k) {
     const double u = (x[k] - g.origin[k]) * inv_h;
     const double umax = double(g.dims[k] - 1);
-    const double uc = !(u >= 0) ? 0 : (u > umax ? umax : u);  // a NaN clamps to 0
+    const double uc = !(u > 0) ? 0.0 : (u > umax ? umax : u);  // a NaN (and -0) clamps to +0
     s.in[k] = (u >= 0 && u <= umax);
     s.e[k] = s.in[k] ? 0.0 : x[k] - (g.origin[k] + uc * g.h);  // exactly 0 inside
     dist2 += s.e[k] * s.e[k];

@@ -94,8 +94,8 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
       for (int k = 0; k < 3; ++k) {
         const __m256d p = _mm256_loadu_pd(P[k] + iq);
         const __m256d u = _mm256_mul_pd(_mm256_sub_pd(p, o[k]), inv_h);
-        // uc = !(u >= 0) ? 0 : (u > umax ? umax : u), as in sdf_sample: max_pd gives its second
-        // operand (0) for a NaN; uc == u exactly where u is in range (-0 == 0 included).
+        // uc = !(u > 0) ? 0 : (u > umax ? umax : u), as in sdf_sample: max_pd gives its second
+        // operand (+0) for a NaN and for u = -0; uc == u exactly where u is in range.
         const __m256d uc = _mm256_min_pd(_mm256_max_pd(u, zero), umax[k]);
         G.inm[k] = _mm256_cmp_pd(uc, u, _CMP_EQ_OQ);
         G.m[k] = _mm256_movemask_pd(G.inm[k]);
@@ -116,11 +116,11 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
       _mm_store_si128(reinterpret_cast<__m128i*>(G.idx), _mm256_cvttpd_epi32(idxd));
       for (int k = 0; k < 4; ++k) {  // the corners' cache lines, for pass 2
         if (cache && cache->cell[iq + k] == G.idx[k]) continue;
-        const char* src = reinterpret_cast<const char*>(V + G.idx[k]);
-        _mm_prefetch(src, _MM_HINT_T0);
-        _mm_prefetch(src + 4 * sy, _MM_HINT_T0);
-        _mm_prefetch(src + 4 * sz, _MM_HINT_T0);
-        _mm_prefetch(src + 4 * (sy + sz), _MM_HINT_T0);
+        const float* src = V + G.idx[k];
+        _mm_prefetch(reinterpret_cast<const char*>(src), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(src + sy), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(src + sz), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(src + sy + sz), _MM_HINT_T0);
       }
     }
     // Pass 2: corners and interpolation.
@@ -176,10 +176,11 @@ __attribute__((target("avx2"))) void block_avx2(const SdfGrid& g, int n, const d
       __m256d dist = zero;
       if (!G.all_in) {
         dist = G.dist;
+        // added only where outside (a lane inside keeps its values, the sign of a zero too)
         const __m256d outside = _mm256_cmp_pd(dist, zero, _CMP_GT_OQ);
-        T = _mm256_add_pd(T, _mm256_and_pd(outside, dist));
+        T = _mm256_blendv_pd(T, _mm256_add_pd(T, dist), outside);
         for (int k = 0; k < 3; ++k)
-          Gr[k] = _mm256_add_pd(Gr[k], _mm256_and_pd(outside, _mm256_mul_pd(G.e[k], G.inv)));
+          Gr[k] = _mm256_blendv_pd(Gr[k], _mm256_add_pd(Gr[k], _mm256_mul_pd(G.e[k], G.inv)), outside);
       }
       _mm256_storeu_pd(phi + i, T);
       _mm256_storeu_pd(gx + i, Gr[0]);
