@@ -2,7 +2,8 @@
 
 3,000 contact points on the Allegro right hand against the pybullet_data mug's SDF
 (256 cells): one evaluation of the forces and of dL/d(base pose, q) for an incoming
-force adjoint, per configuration, unbatched and batched, one thread and all cores.
+force adjoint, per configuration, unbatched and batched, one thread and all cores; the
+hand above the mug (all points outside the grid), then lowered around it.
 
 The peer a user would pick instead is a PyTorch CPU stack: pytorch_kinematics FK +
 grid_sample on the same SDF grid + autograd (the normal-force part only, which is
@@ -22,17 +23,17 @@ import numpy as np
 import graspd
 
 
-def configs(hand, B, rng):
-    base = np.tile([0.0, 0.02, 0.2, 0.0, 1.0, 0.0, 0.0], (B, 1))
+def configs(hand, B, rng, height=0.2):
+    base = np.tile([0.0, 0.02, height, 0.0, 1.0, 0.0, 0.0], (B, 1))
     base[:, :3] += rng.uniform(-0.01, 0.01, (B, 3))
     q = hand.lower + rng.uniform(0.2, 0.6, (B, hand.num_dofs)) * (hand.upper - hand.lower)
     return base, q
 
 
-def time_graspd(hand, obj, B, threads, repeats, rng):
+def time_graspd(hand, obj, B, threads, repeats, rng, height=0.2):
     graspd.set_num_threads(threads)
     params = graspd.ContactParams(r=0.05)
-    base, q = configs(hand, B, rng)
+    base, q = configs(hand, B, rng, height)
     adj = rng.normal(size=(B, hand.num_points, 3))
     if B == 1:
         base, q, adj = base[0], q[0], adj[0]
@@ -133,6 +134,23 @@ def main():
         else:
             note = "n/a (pip install torch pytorch-kinematics)" if not have_torch else "-"
             print(f"| {label} | {tg:.1f} | {note} | |")
+    # The same hand lowered 10 cm, around the mug: most points inside the grid, where the
+    # samples read the grid in 3-D (memory-bound on this machine class).
+    base, q = configs(hand, 1, rng, 0.1)
+    P = hand.link_poses(base[0], q[0])
+    pts = np.array([P[hand.link_names[l]][:3, :3] @ p + P[hand.link_names[l]][:3, 3]
+                    for p, l in zip(hand.contact_points, hand.contact_links)])
+    lo = np.asarray(obj.origin)
+    hi = lo + obj.spacing * (np.asarray(obj.dims) - 1)
+    inside = np.all((pts >= lo) & (pts <= hi), axis=1).mean()
+    touching = (obj.sdf(pts)[0] < 0.05).mean()
+    print(f"\nThe hand lowered 10 cm, around the mug ({inside:.0%} of the points inside the grid, "
+          f"{touching:.0%} within r = 5 cm of the surface):\n")
+    print("| case | graspd forces+friction+adjoint [us/config] |")
+    print("|---|---|")
+    for B, threads, label in [(16, 1, "batch of 16, 1 thread"), (64, cores, f"batch of 64, {cores} threads")]:
+        tg = time_graspd(hand, obj, B, threads, max(5, args.repeats // B), rng, 0.1) * 1e6
+        print(f"| {label} | {tg:.1f} |")
     graspd.set_num_threads(0)
 
 
