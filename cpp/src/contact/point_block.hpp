@@ -5,6 +5,7 @@
 #pragma once
 #include <algorithm>
 
+#include "common/error.hpp"
 #include "contact/contact_block.hpp"
 #include "kinematics/hand_model.hpp"
 #include "kinematics/transform_points.hpp"
@@ -48,6 +49,8 @@ struct PointBlock {
 template <typename Visit>
 void for_each_point_block(const HandModel& h, const SdfGrid& g, const Pose* poses, bool with_hessian,
                           Visit visit) {
+  if (h.point_local_soa.size() != 3 * h.point_local.size())
+    fail(GRASPD_ERR_INTERNAL, "hand model: point_local_soa does not hold the contact points (built outside build_hand?)");
   PointBlock b;
   for (int l = 0; l < h.num_links(); ++l) {
     const int end = h.link_point_begin[l + 1];
