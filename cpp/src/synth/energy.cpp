@@ -16,13 +16,12 @@ void EnergyPoints::resize(const HandModel& h) {
   hand_of = &h;
   n = np;
   n_pad = (np + 3) / 4 * 4;
-  constexpr int kArrays = 22;
+  constexpr int kArrays = 19;
   buf.assign(size_t(kArrays) * size_t(n_pad), 0.0);
   in.assign(size_t(n_pad), 7);
-  double** arrays[kArrays] = {&x,   &y,  &z,  &phi, &gx,  &gy,      &gz, &txy, &txz, &tyz, &ex,
-                              &ey,  &ez, &dist, &lam, &adj_lam, &ax, &ay,  &az,  &lx,  &ly,  &lz};
+  double** arrays[kArrays] = {&x,  &y,  &z,   &phi, &gx,  &gy,      &gz, &txy, &txz, &tyz,
+                              &ex, &ey, &ez, &dist, &lam, &adj_lam, &ax, &ay,  &az};
   for (int k = 0; k < kArrays; ++k) *arrays[k] = buf.data() + size_t(k) * size_t(n_pad);
-  for (int i = 0; i < np; ++i) lx[i] = h.point_local[i].x(), ly[i] = h.point_local[i].y(), lz[i] = h.point_local[i].z();
   for (int i = n; i < n_pad; ++i) phi[i] = 1e30;  // the padding: far away, lambda = 0, no gradient
   cell.assign(size_t(n_pad), -1);
   corners.assign(size_t(8) * size_t(n_pad), 0.f);
@@ -130,13 +129,14 @@ void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, co
   const bool relaxed_terms = need[kTermTask] || need[kTermPhys];
   if (relaxed_terms || need[kTermInter]) {
     pt.resize(h);
-    for (int l = 0; l < h.num_links(); ++l) {  // x = R x_local + p, as Pose::apply
+    for (int l = 0; l < h.num_links(); ++l) {  // x = R x_local + p (see transform_points.hpp)
       const Mat3& R = w.hand.poses[l].R;
       const Vec3& t = w.hand.poses[l].p;
       const double r00 = R(0, 0), r01 = R(0, 1), r02 = R(0, 2), r10 = R(1, 0), r11 = R(1, 1), r12 = R(1, 2);
       const double r20 = R(2, 0), r21 = R(2, 1), r22 = R(2, 2), t0 = t.x(), t1 = t.y(), t2 = t.z();
       double *__restrict X = pt.x, *__restrict Y = pt.y, *__restrict Z = pt.z;
-      const double *__restrict lx = pt.lx, *__restrict ly = pt.ly, *__restrict lz = pt.lz;
+      // the points in their link frames, as x, y, z arrays (np each)
+      const double *__restrict lx = h.point_local_soa.data(), *__restrict ly = lx + np, *__restrict lz = ly + np;
 #pragma omp simd
       for (int i = h.link_point_begin[l]; i < h.link_point_begin[l + 1]; ++i) {
         X[i] = r00 * lx[i] + r01 * ly[i] + r02 * lz[i] + t0;

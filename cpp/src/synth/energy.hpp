@@ -43,13 +43,12 @@ struct EnergyPoints {
   // (n_pad) each, into buf: positions [m]; SDF value [m], gradient, second-derivative
   // fields; lambda [N]; the adjoint's outputs d/dlambda, d/dx.
   double *x, *y, *z, *phi, *gx, *gy, *gz, *txy, *txz, *tyz, *ex, *ey, *ez, *dist, *lam, *adj_lam, *ax, *ay, *az;
-  double *lx, *ly, *lz;  // the points in their link frames (HandModel::point_local), copied once
   // The points' cells and corner values from the last evaluation (SdfCornerCache), valid
   // for the grid whose values start at cache_of.
   std::vector<int32_t> cell;
   std::vector<float> corners;
   const float* cache_of = nullptr;
-  const HandModel* hand_of = nullptr;  // whose points lx, ly, lz hold
+  const HandModel* hand_of = nullptr;  // whose points these arrays are sized for
   void resize(const HandModel& h);
 };
 
