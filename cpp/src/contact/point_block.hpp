@@ -23,8 +23,6 @@ struct PointBlock {
       ez[kPointBlock], dist[kPointBlock];
   unsigned char in[kPointBlock];
   int n = 0;
-  Vec3 point(int j) const { return Vec3(x[j], y[j], z[j]); }
-  Vec3 grad(int j) const { return Vec3(gx[j], gy[j], gz[j]); }
   SdfBlockHessian hessian() {
     SdfBlockHessian H;
     H.txy = txy, H.txz = txz, H.tyz = tyz, H.ex = ex, H.ey = ey, H.ez = ez, H.dist = dist, H.in = in;
