@@ -47,6 +47,7 @@ set(GRASPD_SOURCES
   cpp/src/contact/grasp_metric.cpp
   cpp/src/contact/contact_block.cpp
   cpp/src/synth/energy.cpp
+  cpp/src/synth/disturbances.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
   cpp/src/synth/synthesize.cpp

@@ -240,6 +240,9 @@ _SIGNATURES = {
     # synthesis
     "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT]),
     "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT]),
+    "graspd_term_name": (c_char_p, [c_int]),
+    "graspd_disturbance_name": (c_char_p, [c_int64]),
+    "graspd_disturbances": (c_int, [c_char_p, c_double, D_OUT_OPT, POINTER(c_int64)]),
     "graspd_energy_num_params": (c_int, [_P, POINTER(EnergySetupC), POINTER(c_int64)]),
     "graspd_energy_scales": (c_int, [POINTER(EnergySetupC), POINTER(c_double), POINTER(c_double)]),
     "graspd_energy": (c_int, [_P, _P, POINTER(EnergySetupC), c_int64, D_IN, D_IN_OPT, c_int, D_OUT, D_OUT_OPT]),

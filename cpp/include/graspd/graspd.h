@@ -431,6 +431,25 @@ GRASPD_API graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const 
 #define GRASPD_TERM_GRASP 5 /* L_grasp / v_ref with the real contact forces */
 #define GRASPD_NUM_TERMS 6
 
+/* Name of loss term k in [0, GRASPD_NUM_TERMS) ("task", "phys", "range", "limit", "inter",
+ * "grasp"), NULL outside: the one table of the names (Python and the CLI read it here). */
+GRASPD_API const char* graspd_term_name(int k);
+
+/* Named sets of initial object velocities for the synthesis simulations, rows of
+ * (v_com [m/s], w [rad/s]), at rest first (docs/method.md#disturbances):
+ *   "axes"       rest and |v| = 0.0173 m/s along +-x, +-y, +-z (7 rows; the default)
+ *   "axes+spin"  "axes" plus spins about +-x, +-y, +-z of |w| = 0.0173 / length (13 rows)
+ *   "paper"      rest and +-0.01 (1, 1, 1) m/s, the paper's (3 rows)
+ *   "diagonals"  rest and 0.01 (+-1, +-1, +-1) m/s (9 rows)
+ * length [m]: the object's radius of gyration (graspd_sim_params.length), read only by
+ * "axes+spin" (finite, > 0 there). out (capacity x 6) may be NULL to ask the count;
+ * *n: capacity in rows in, rows of the set out. Fails with INVALID_ARGUMENT for an unknown
+ * name (the message lists the known ones) or a capacity below the set's rows (*n then says
+ * how many are needed).
+ * graspd_disturbance_name(i): name of set i (i from 0), NULL past the last. */
+GRASPD_API graspd_status graspd_disturbances(const char* name, double length, double* out, int64_t* n);
+GRASPD_API const char* graspd_disturbance_name(int64_t i);
+
 /* The palm and open pose of a hand (synthesis initialisation). */
 typedef struct graspd_hand_frame {
   int64_t palm_link;  /* link index */

@@ -4,6 +4,7 @@
 
 #include "capi/capi_internal.hpp"
 #include "common/parallel.hpp"
+#include "synth/disturbances.hpp"
 #include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
 
@@ -135,6 +136,27 @@ graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* s
     graspd::HandFrame f = graspd::default_hand_frame(h);
     graspd::apply_hand_spec(h, ss.str(), spec_path, f);
     frame_out(h, f, out, open_q);
+  });
+}
+
+const char* graspd_term_name(int k) { return graspd::term_name(k); }
+
+const char* graspd_disturbance_name(int64_t i) {
+  const auto& names = graspd::disturbance_names();
+  return i >= 0 && i < int64_t(names.size()) ? names[size_t(i)].c_str() : nullptr;
+}
+
+graspd_status graspd_disturbances(const char* name, double length, double* out, int64_t* n) {
+  return guard([&] {
+    need(name, "name");
+    need(n, "n");
+    const std::vector<double> v = graspd::disturbances(name, length);
+    const int64_t rows = int64_t(v.size() / 6), capacity = *n;
+    *n = rows;
+    if (!out) return;
+    if (capacity < rows)
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "disturbances '", name, "' have ", rows, " rows, out holds ", capacity);
+    std::copy(v.begin(), v.end(), out);
   });
 }
 

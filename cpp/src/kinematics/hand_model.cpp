@@ -100,7 +100,7 @@ void sample_points(HandModel& h, int64_t n, uint64_t seed) {
   // Rest pose: joints at the middle of their range (0 for unbounded ones).
   std::vector<double> q(h.num_dofs());
   for (int d = 0; d < h.num_dofs(); ++d)
-    q[d] = std::isfinite(h.dof_lower[d]) && std::isfinite(h.dof_upper[d]) ? 0.5 * (h.dof_lower[d] + h.dof_upper[d]) : 0.0;
+    q[d] = h.dof_mid(d);
   const double base[7] = {0, 0, 0, 0, 0, 0, 1};
   std::vector<Pose> poses(h.num_links());
   fk_link_poses(h, base, q.data(), poses.data());
@@ -381,7 +381,7 @@ std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& 
   {
     std::vector<double> q(h->num_dofs());
     for (int d = 0; d < h->num_dofs(); ++d)
-      q[d] = std::isfinite(h->dof_lower[d]) && std::isfinite(h->dof_upper[d]) ? 0.5 * (h->dof_lower[d] + h->dof_upper[d]) : 0.0;
+      q[d] = h->dof_mid(d);
     const double base[7] = {0, 0, 0, 0, 0, 0, 1};
     std::vector<Pose> poses(h->num_links());
     fk_link_poses(*h, base, q.data(), poses.data());

@@ -1,6 +1,7 @@
 // The immutable hand model built from a URDF subtree: kinematic tree, link
 // geometry, surface contact points, per-link SDFs and self-collision pairs.
 #pragma once
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -73,6 +74,12 @@ struct HandModel {
   int num_links() const { return int(link_names.size()); }
   int num_dofs() const { return int(dof_names.size()); }
   int num_points() const { return int(point_local.size()); }
+  // Middle of dof j's range [rad or m]: the rest pose and the range loss's centre. An
+  // unbounded side (a continuous joint, infinite limits) makes it 0.
+  double dof_mid(int j) const {
+    const double lo = dof_lower[size_t(j)], hi = dof_upper[size_t(j)];
+    return std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
+  }
   double joint_value(int link, const double* q) const {
     const HandJoint& j = joints[link - 1];
     return j.dof < 0 ? 0.0 : j.multiplier * q[j.dof] + j.offset;
