@@ -46,12 +46,19 @@ set(GRASPD_SOURCES
   cpp/src/contact/hand_contact.cpp
   cpp/src/contact/grasp_metric.cpp
   cpp/src/contact/contact_block.cpp
+  cpp/src/contact/wrench.cpp
   cpp/src/synth/energy.cpp
   cpp/src/synth/disturbances.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
   cpp/src/synth/synthesize.cpp
-  cpp/src/capi/capi.cpp
+  cpp/src/capi/capi_common.cpp
+  cpp/src/capi/capi_sdf.cpp
+  cpp/src/capi/capi_hand.cpp
+  cpp/src/capi/capi_kinematics.cpp
+  cpp/src/capi/capi_contact.cpp
+  cpp/src/capi/capi_mesh.cpp
+  cpp/src/capi/capi_dynamics.cpp
   cpp/src/capi/capi_synth.cpp
   cpp/src/capi/capi_fusion.cpp)
 
@@ -132,7 +139,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion)
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion test_wrench test_object_dynamics)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -119,14 +119,14 @@ TEST(hand_through_abi) {
   CHECK(graspd_hand_dof_name(h, 1) == nullptr);
   double base[7] = {0, 0, 0, 0, 0, 0, 1}, q[1] = {0.5};
   std::vector<double> poses(2 * 16);
-  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_OK);
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data(), 32) == GRASPD_OK);
   CHECK(std::abs(poses[16 + 11] - 0.01) < 1e-15);  // z of link b
   base[6] = 0;
-  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data(), 32) == GRASPD_ERR_INVALID_ARGUMENT);
   CHECK(msg_has("quaternion"));
   base[6] = 1;
   q[0] = INFINITY;
-  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data()) == GRASPD_ERR_NON_FINITE);
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data(), 32) == GRASPD_ERR_NON_FINITE);
   CHECK(msg_has("q[0] is not finite"));
   graspd_contact_params P;
   graspd_contact_params_default(&P);
@@ -137,10 +137,10 @@ TEST(hand_through_abi) {
   for (auto& x : v) x *= 0.05;
   CHECK(graspd_sdf_create_from_arrays(v.data(), 8, kCubeFaces, 12, 16, 0.01, &s) == GRASPD_OK);
   q[0] = 0;
-  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), nullptr, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), 300, nullptr, nullptr, 0) == GRASPD_ERR_INVALID_ARGUMENT);
   CHECK(msg_has("alpha"));
   graspd_contact_params_default(&P);
-  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), nullptr, nullptr) == GRASPD_OK);
+  CHECK(graspd_hand_contact(h, s, &P, 1, base, q, nullptr, f.data(), 300, nullptr, nullptr, 0) == GRASPD_OK);
   graspd_sdf_destroy(s);
   graspd_hand_destroy(h);
 }

@@ -138,9 +138,9 @@ int cmd_hand(int argc, char** argv) {
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   int64_t nl, nd, nj, np, npairs;
   graspd_hand_get_sizes(hand, &nl, &nd, &nj, &np);
-  graspd_hand_collision_pairs(hand, &npairs, nullptr);
+  graspd_hand_collision_pairs(hand, &npairs, nullptr, 0);
   std::vector<int32_t> links(np);
-  graspd_hand_contact_points(hand, nullptr, nullptr, links.data());
+  graspd_hand_contact_points(hand, nullptr, 0, nullptr, 0, links.data(), np);
   std::vector<int64_t> count(nl, 0);
   for (int32_t l : links) ++count[l];
   std::printf("hand '%s': %lld links, %lld dofs, %lld contact points, %lld self-collision pairs (loaded in %.2f s)\n",

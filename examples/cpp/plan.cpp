@@ -20,8 +20,13 @@ int main(int argc, char** argv) {
   }
   int64_t nl, nd, nj, np;
   graspd_hand_get_sizes(hand, &nl, &nd, &nj, &np);
-  std::vector<double> base = {0, 0, 0, 0, 0, 0, 1}, q(nd, 0.0), poses(nl * 16);
-  graspd_hand_link_poses(hand, 1, base.data(), q.data(), poses.data());
+  std::vector<double> base = {0, 0, 0, 0, 0, 0, 1}, q(nd), poses(nl * 16);
+  graspd_hand_neutral(hand, q.data(), nd);  // the middle of each joint's range
+  // Every output carries its capacity in elements; a short buffer is refused with a message.
+  if (graspd_hand_link_poses(hand, 1, base.data(), q.data(), poses.data(), int64_t(poses.size())) != GRASPD_OK) {
+    std::fprintf(stderr, "%s\n", graspd_last_error());
+    return 1;
+  }
   std::printf("%lld links, %lld dofs, %lld contact points\n", (long long)nl, (long long)nd, (long long)np);
   std::printf("last link at (%.4f, %.4f, %.4f) m\n", poses[(nl - 1) * 16 + 3], poses[(nl - 1) * 16 + 7],
               poses[(nl - 1) * 16 + 11]);

@@ -16,6 +16,14 @@
  *  - Adjoint functions (suffix _adj) follow Warp's order: primal inputs, then one
  *    adj_ output per differentiable input (accumulated with +=, so zero them first),
  *    then the incoming adjoints of the outputs.
+ *  - Outputs carry their capacity (zstd style): an output whose size depends on the hand
+ *    (num_dofs, num_links, num_points) or on the model is followed by `<name>_capacity`, the
+ *    number of ELEMENTS (doubles or int32s, numpy's .size; not bytes, not rows) the buffer
+ *    holds. A capacity below the size needed fails with GRASPD_ERR_INVALID_ARGUMENT, nothing
+ *    written, and a message naming the output, its capacity and the size needed. Outputs
+ *    shaped like an input of the same call (adj_base like base, adj_q like q, energy and L
+ *    (B)) carry none: they are sized as that input is. Two-call queries (mesh arrays, link
+ *    shapes, disturbance sets) pass a count in and out instead, as documented there.
  */
 #ifndef GRASPD_GRASPD_H
 #define GRASPD_GRASPD_H
@@ -172,8 +180,15 @@ GRASPD_API const char* graspd_hand_link_name(const graspd_hand* hand, int64_t i)
 GRASPD_API graspd_status graspd_hand_link_parent(const graspd_hand* hand, int64_t i, int64_t* out);
 /* Name of dof j (movable non-mimic joints in URDF order); NULL if out of range. */
 GRASPD_API const char* graspd_hand_dof_name(const graspd_hand* hand, int64_t j);
-/* Limits of the dofs (num_dofs each) [rad or m]; continuous joints give -inf / +inf. */
-GRASPD_API graspd_status graspd_hand_dof_limits(const graspd_hand* hand, double* lower, double* upper);
+/* Limits of the dofs: lower, upper (num_dofs) [rad or m], each may be NULL; continuous joints
+ * give -inf / +inf. */
+GRASPD_API graspd_status graspd_hand_dof_limits(const graspd_hand* hand, double* lower,
+                                                int64_t lower_capacity, double* upper,
+                                                int64_t upper_capacity);
+/* The rest pose q (num_dofs) [rad or m]: the middle of each dof's range, 0 for a dof with an
+ * unbounded side (continuous joints). The same values the range loss is centred on. q may be
+ * NULL only for a hand without dofs. */
+GRASPD_API graspd_status graspd_hand_neutral(const graspd_hand* hand, double* q, int64_t q_capacity);
 
 typedef struct graspd_joint_info {
   const char* name;
@@ -194,7 +209,9 @@ GRASPD_API graspd_status graspd_hand_joint_info(const graspd_hand* hand, int64_t
 /* Contact points in their link frames: points (np x 3) [m], normals (np x 3) outward
  * unit, links (np) link index. Any output may be NULL. */
 GRASPD_API graspd_status graspd_hand_contact_points(const graspd_hand* hand, double* points,
-                                                    double* normals, int32_t* links);
+                                                    int64_t points_capacity, double* normals,
+                                                    int64_t normals_capacity, int32_t* links,
+                                                    int64_t links_capacity);
 /* Link geometry mesh in the link frame (collision or visual as chosen at creation):
  * first call with vertices = faces = NULL to get the counts. */
 GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t link,
@@ -236,7 +253,7 @@ GRASPD_API graspd_status graspd_hand_link_shapes(const graspd_hand* hand, int64_
  */
 GRASPD_API graspd_status graspd_hand_link_poses(const graspd_hand* hand, int64_t B,
                                                 const double* base, const double* q,
-                                                double* poses);
+                                                double* poses, int64_t poses_capacity);
 /* Adjoint: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given adj_poses: (B x nl x 4 x 4). */
 GRASPD_API graspd_status graspd_hand_link_poses_adj(const graspd_hand* hand, int64_t B,
                                                     const double* base, const double* q,
@@ -245,7 +262,10 @@ GRASPD_API graspd_status graspd_hand_link_poses_adj(const graspd_hand* hand, int
 /* Contact points in the object frame: points (B x np x 3) [m], normals (B x np x 3) or NULL. */
 GRASPD_API graspd_status graspd_hand_points_world(const graspd_hand* hand, int64_t B,
                                                   const double* base, const double* q,
-                                                  double* points, double* normals);
+                                                  double* points, int64_t points_capacity,
+                                                  double* normals, int64_t normals_capacity);
+/* Adjoint: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given adj_points: (B x np x 3) and
+ * adj_normals: (B x np x 3, or NULL). */
 GRASPD_API graspd_status graspd_hand_points_world_adj(const graspd_hand* hand, int64_t B,
                                                       const double* base, const double* q,
                                                       double* adj_base, double* adj_q,
@@ -286,9 +306,11 @@ GRASPD_API graspd_status graspd_contact_forces_adj(const graspd_sdf* sdf,
                                                    const double* velocities, int64_t n,
                                                    double* adj_points, double* adj_velocities,
                                                    const double* adj_forces);
-/* Net wrench about `center` (3) [m]: (force [N], torque [N m]) = (sum f, sum (x - c) x f). */
+/* Net wrench (6) about `center` (3, NULL = origin) [m] of forces (n x 3) [N] at points
+ * (n x 3) [m]: (force [N], torque [N m]) = (sum f, sum (x - c) x f). */
 GRASPD_API graspd_status graspd_wrench(const double* points, const double* forces, int64_t n,
                                        const double* center, double* wrench);
+/* Adjoint: adj_points, adj_forces: (n x 3, each may be NULL) +=, given adj_wrench: (6). */
 GRASPD_API graspd_status graspd_wrench_adj(const double* points, const double* forces,
                                            int64_t n, const double* center, double* adj_points,
                                            double* adj_forces, const double* adj_wrench);
@@ -298,14 +320,15 @@ GRASPD_API graspd_status graspd_wrench_adj(const double* points, const double* f
  * points, SDF query, forces, and the net wrench about the object origin.
  * base (B x 7), q (B x num_dofs); twist (B x 6, NULL = zero): object linear velocity
  * [m/s] and angular velocity [rad/s] about the object origin, the hand static, so the
- * relative velocity at x is v + w x x. Outputs: forces (B x np x 3) or NULL,
- * wrench (B x 6) or NULL, phi (B x np) or NULL.
+ * relative velocity at x is v + w x x. Outputs: forces (B x np x 3) [N] or NULL,
+ * wrench (B x 6) or NULL, phi (B x np) [m] or NULL.
  */
 GRASPD_API graspd_status graspd_hand_contact(const graspd_hand* hand, const graspd_sdf* sdf,
                                              const graspd_contact_params* params, int64_t B,
                                              const double* base, const double* q,
                                              const double* twist, double* forces,
-                                             double* wrench, double* phi);
+                                             int64_t forces_capacity, double* wrench,
+                                             double* phi, int64_t phi_capacity);
 /* Adjoint of graspd_hand_contact: adj_base: (B x 7) +=, adj_q: (B x num_dofs) +=, given
  * adj_forces: (B x np x 3, or NULL) and adj_wrench: (B x 6, or NULL). If forces_out is not
  * NULL the forward forces (B x np x 3) are written too (one pass does both). */
@@ -314,7 +337,8 @@ GRASPD_API graspd_status graspd_hand_contact_adj(const graspd_hand* hand, const 
                                                  const double* base, const double* q,
                                                  const double* twist, double* adj_base,
                                                  double* adj_q, const double* adj_forces,
-                                                 const double* adj_wrench, double* forces_out);
+                                                 const double* adj_wrench, double* forces_out,
+                                                 int64_t forces_out_capacity);
 
 /*
  * Hand self-collision (paper L_inter): for every pair of links (a, b) that are not
@@ -329,9 +353,10 @@ GRASPD_API graspd_status graspd_hand_self_collision_adj(const graspd_hand* hand,
                                                         int64_t B, const double* base,
                                                         const double* q, double* adj_base,
                                                         double* adj_q, const double* adj_energy);
-/* Number of link pairs checked for self-collision, and the pairs (npairs x 2) (may be NULL). */
+/* Number of link pairs checked for self-collision (*npairs, out), and the pairs
+ * (npairs x 2) int32 link indices (may be NULL: ask the count first). */
 GRASPD_API graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs,
-                                                     int32_t* pairs);
+                                                     int32_t* pairs, int64_t pairs_capacity);
 
 /* ======================================================================== */
 /* Exact mesh queries (evaluation: the true mesh, not a grid)                 */

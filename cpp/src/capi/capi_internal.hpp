@@ -1,12 +1,14 @@
 // Shared by the C ABI translation units: the opaque handle types and the argument
 // checks. Nothing here is exported (cmake/graspd.map keeps only graspd_*).
 #pragma once
+#include <initializer_list>
 #include <memory>
 #include <string>
 
 #include "common/error.hpp"
 #include "common/parallel.hpp"
 #include "contact/grasp_metric.hpp"
+#include "contact/hand_contact.hpp"
 #include "graspd/graspd.h"
 #include "kinematics/hand_model.hpp"
 #include "mesh/mesh_query.hpp"
@@ -75,6 +77,51 @@ void batch_work(int64_t B, Init init, Fn fn) {
     for (int64_t b = 0; b < B; ++b) errors.run([&] { fn(b, w); });
   }
   errors.rethrow();
+}
+
+// A caller's buffer of `capacity` elements (doubles, int32s: numpy's .size) must hold
+// `needed`; `shape` says how needed is counted (e.g. "num_links x 16"). A NULL buffer is not
+// checked (the callers that require it say so first).
+void need_capacity(const void* p, int64_t capacity, int64_t needed, const char* name, const char* shape);
+
+// Two-call mesh export: counts always, arrays when the buffers are given and large enough.
+void export_mesh(const graspd::TriMesh& m, double* vertices, int64_t* nv, int32_t* faces, int64_t* nf);
+
+// An output of a call over B hand configurations. `shape` (per configuration, e.g.
+// "num_links x 16") set: the buffer carries its capacity, checked against B * per elements;
+// shape NULL: it is sized like an input of the call (adj_base like base, adj_q like q).
+struct BatchOut {
+  const void* p;
+  const char* name;
+  bool required;                // NULL refused
+  int64_t per = 0;              // elements per configuration (with shape)
+  int64_t capacity = 0;         // elements the caller's buffer holds (with shape)
+  const char* shape = nullptr;  // per-configuration shape, for the message
+};
+
+// The validated inputs of a call over B hand configurations, and its OpenMP loop.
+struct HandBatch {
+  const graspd::HandModel& h;
+  int64_t B;
+  const double* base;  // (B x 7)
+  const double* q;     // (B x num_dofs), NULL for a hand without dofs
+  const double* base_of(int64_t b) const { return base + 7 * b; }
+  const double* q_of(int64_t b) const { return q ? q + int64_t(h.num_dofs()) * b : nullptr; }
+  // fn(b, work) for every configuration, one HandWork per thread (see batch_work).
+  template <typename Fn>
+  void run(Fn fn) const;
+};
+
+// The one validator of batched hand calls: hand not NULL, B >= 0; when B > 0 also base (B x 7,
+// finite, nonzero quaternions), q (B x num_dofs, finite) and every output (required ones not
+// NULL, capacities large enough), in that order. Callers return early when B == 0.
+HandBatch hand_batch(const graspd_hand* hand, int64_t B, const double* base, const double* q,
+                     std::initializer_list<BatchOut> outputs = {});
+
+template <typename Fn>
+void HandBatch::run(Fn fn) const {
+  const int nl = h.num_links();
+  batch_work<graspd::HandWork>(B, [nl](graspd::HandWork& w) { w.resize(nl); }, fn);
 }
 
 }  // namespace graspd::capi

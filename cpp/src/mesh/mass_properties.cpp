@@ -69,4 +69,38 @@ MassProperties mass_properties(const TriMesh& m, double density) {
   return mp;
 }
 
+ObjectDynamics object_dynamics(const TriMesh& m, const Vec3& lo, const Vec3& hi, double mass) {
+  if (!(mass > 0) || !std::isfinite(mass)) fail(GRASPD_ERR_INVALID_ARGUMENT, "mass must be > 0, got ", mass);
+  bool box = m.faces.empty();
+  MassProperties mp{};
+  if (!box) {
+    try {
+      mp = mass_properties(m, 1000.0);
+      box = !(mp.mass > 0);
+    } catch (const Error& e) {
+      if (e.status() != GRASPD_ERR_INVALID_MESH) throw;
+      box = true;  // open or inconsistently wound: no volume to integrate
+    }
+  }
+  ObjectDynamics d;
+  d.mass = mass;
+  d.used_box = box;
+  if (!box) {
+    d.com = mp.com;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) d.inertia(i, j) = mp.inertia(i, j) * (mass / mp.mass);
+  } else {
+    double e[3];
+    for (int k = 0; k < 3; ++k) {
+      d.com[k] = 0.5 * (lo[k] + hi[k]);
+      e[k] = hi[k] - lo[k];
+    }
+    d.inertia(0, 0) = mass / 12 * (e[1] * e[1] + e[2] * e[2]);
+    d.inertia(1, 1) = mass / 12 * (e[0] * e[0] + e[2] * e[2]);
+    d.inertia(2, 2) = mass / 12 * (e[0] * e[0] + e[1] * e[1]);
+  }
+  d.length = std::sqrt((d.inertia(0, 0) + d.inertia(1, 1) + d.inertia(2, 2)) / (2 * mass));
+  return d;
+}
+
 }  // namespace graspd
