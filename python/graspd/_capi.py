@@ -32,6 +32,11 @@ STATUS_NAMES = {
     9: "CANCELLED",
 }
 
+#: graspd_geometry, graspd_joint_type, graspd_shape_type (graspd.h), by name.
+GEOMETRY_VALUES = {"collision": 0, "visual": 1}
+JOINT_TYPE_VALUES = {"fixed": 0, "revolute": 1, "continuous": 2, "prismatic": 3}
+SHAPE_TYPE_VALUES = {"box": 0, "cylinder": 1, "sphere": 2, "mesh": 3}
+
 
 class GraspdError(Exception):
     """An error reported by graspd (bad input, missing file, malformed URDF, ...).
@@ -181,14 +186,15 @@ _SIGNATURES = {
     "graspd_hand_link_name": (c_char_p, [_P, c_int64]),
     "graspd_hand_link_parent": (c_int, [_P, c_int64, POINTER(c_int64)]),
     "graspd_hand_dof_name": (c_char_p, [_P, c_int64]),
-    "graspd_hand_dof_limits": (c_int, [_P, D_OUT, D_OUT]),
+    "graspd_hand_dof_limits": (c_int, [_P, D_OUT_OPT, c_int64, D_OUT_OPT, c_int64]),
+    "graspd_hand_neutral": (c_int, [_P, D_OUT_OPT, c_int64]),
     "graspd_hand_joint_info": (c_int, [_P, c_int64, POINTER(JointInfo)]),
-    "graspd_hand_contact_points": (c_int, [_P, D_OUT_OPT, D_OUT_OPT, I32_OUT_OPT]),
+    "graspd_hand_contact_points": (c_int, [_P, D_OUT_OPT, c_int64, D_OUT_OPT, c_int64, I32_OUT_OPT, c_int64]),
     "graspd_hand_link_mesh": (c_int, [_P, c_int64, D_OUT_OPT, POINTER(c_int64), I32_OUT_OPT, POINTER(c_int64)]),
     "graspd_hand_link_shapes": (c_int, [_P, c_int64, POINTER(LinkShapeC), POINTER(c_int64)]),
-    "graspd_hand_link_poses": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT]),
+    "graspd_hand_link_poses": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, c_int64]),
     "graspd_hand_link_poses_adj": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN]),
-    "graspd_hand_points_world": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT]),
+    "graspd_hand_points_world": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, c_int64, D_OUT_OPT, c_int64]),
     "graspd_hand_points_world_adj": (c_int, [_P, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN, D_IN_OPT]),
     # contact
     "graspd_contact_params_default": (None, [POINTER(ContactParamsC)]),
@@ -201,12 +207,13 @@ _SIGNATURES = {
     "graspd_wrench_adj": (c_int, [D_IN, D_IN, c_int64, D_IN_OPT, D_OUT_OPT, D_OUT_OPT, D_IN]),
     "graspd_hand_contact": (
         c_int,
-        [_P, _P, POINTER(ContactParamsC), c_int64, D_IN, D_IN_OPT, D_IN_OPT, D_OUT_OPT, D_OUT_OPT, D_OUT_OPT],
+        [_P, _P, POINTER(ContactParamsC), c_int64, D_IN, D_IN_OPT, D_IN_OPT, D_OUT_OPT, c_int64, D_OUT_OPT, D_OUT_OPT,
+         c_int64],
     ),
     "graspd_hand_contact_adj": (
         c_int,
         [_P, _P, POINTER(ContactParamsC), c_int64, D_IN, D_IN_OPT, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN_OPT, D_IN_OPT,
-         D_OUT_OPT],
+         D_OUT_OPT, c_int64],
     ),
     "graspd_hand_self_collision": (c_int, [_P, c_double, c_int64, D_IN, D_IN_OPT, D_OUT]),
     "graspd_hand_self_collision_adj": (c_int, [_P, c_double, c_int64, D_IN, D_IN_OPT, D_OUT, D_OUT_OPT, D_IN]),
@@ -226,7 +233,7 @@ _SIGNATURES = {
     "graspd_grasp_metric_adj": (
         c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
                 D_OUT_OPT, D_IN]),
-    "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT]),
+    "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT, c_int64]),
     # objects from depth
     "graspd_sdf_create_from_depth": (
         c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int, c_int64,
@@ -301,6 +308,11 @@ def call(fn, *args):
     if status != 0:
         msg = lib.graspd_last_error().decode("utf-8", "replace")
         raise GraspdError(msg, STATUS_NAMES.get(status, str(status)))
+
+
+def capacity(a):
+    """The capacity argument of an output buffer (graspd.h): its element count, 0 for None."""
+    return 0 if a is None else int(a.size)
 
 
 def encode(s):

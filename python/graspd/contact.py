@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ctypes
 from dataclasses import dataclass
 
 import numpy as np
@@ -53,13 +54,21 @@ class SimParams:
 
     @classmethod
     def from_object(cls, obj, density=None, mass=0.1, **kw):
-        """Mass properties of obj's mesh: at `density` [kg/m^3], or scaled to `mass` [kg]; the
-        speed length is the radius of gyration."""
-        mp = obj.mass_properties(1000.0 if density is None else density)
-        scale = 1.0 if density is not None else mass / mp["mass"]
-        m, inertia = mp["mass"] * scale, mp["inertia"] * scale
-        kw.setdefault("length", float(np.sqrt(np.trace(inertia) / (2 * m))))
-        return cls(mass=m, com=tuple(mp["com"]), inertia=tuple(map(tuple, inertia)), **kw)
+        """The dynamics of obj as a uniform solid of total `mass` [kg] (or, with `density`
+        [kg/m^3], of the mass its mesh encloses at that density): the mesh's mass properties
+        scaled to the mass, or a solid box of its bounds (com at the box centre) where the
+        mesh encloses no volume or there is none (a loaded grid); `length` is the radius of
+        gyration. The library computes them (graspd_sim_params_of_object); keyword arguments
+        (dt, gravity, length) override."""
+        if density is not None:
+            mass = obj.mass_properties(density)["mass"]  # refuses a mesh without volume
+        c = _capi.SimParamsC()
+        lib.graspd_sim_params_default(ctypes.byref(c))
+        call(lib.graspd_sim_params_of_object, obj._handle, float(mass), ctypes.byref(c), None)
+        params = dict(mass=c.mass, com=tuple(c.com), inertia=tuple(tuple(c.inertia[3 * i:3 * i + 3]) for i in range(3)),
+                      length=c.length)
+        params.update(kw)
+        return cls(**params)
 
     def _c(self):
         from ._capi import SimParamsC

@@ -8,12 +8,13 @@ import os
 import numpy as np
 
 from ._arrays import as_array, batch, per_config
-from ._capi import GraspdError, HandOptions, JointInfo, LinkShapeC, call, encode, lib
+from ._capi import GEOMETRY_VALUES, JOINT_TYPE_VALUES, SHAPE_TYPE_VALUES, GraspdError, HandOptions, JointInfo, \
+    LinkShapeC, call, capacity, encode, lib
 from .assets import default_package_dirs
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
 from .object import _check_object
 
-JOINT_TYPES = {0: "fixed", 1: "revolute", 2: "continuous", 3: "prismatic"}
+JOINT_TYPES = {v: k for k, v in JOINT_TYPE_VALUES.items()}  #: graspd_joint_type value -> name
 
 
 class Hand:
@@ -46,7 +47,7 @@ class Hand:
         #: movable, non-mimic joints in URDF order (the entries of q)
         self.joint_names = [lib.graspd_hand_dof_name(handle, j).decode() for j in range(self.num_dofs)]
         lo, up = np.empty(self.num_dofs), np.empty(self.num_dofs)
-        call(lib.graspd_hand_dof_limits, handle, lo, up)
+        call(lib.graspd_hand_dof_limits, handle, lo, capacity(lo), up, capacity(up))
         self.lower, self.upper = lo, up  #: joint limits [rad or m] (+-inf for continuous joints)
         self.joints = []  #: every joint of the hand, as dicts
         for i in range(nj.value):
@@ -58,15 +59,15 @@ class Hand:
                                     lower=ji.lower, upper=ji.upper))
         pts, nrm = np.empty((self.num_points, 3)), np.empty((self.num_points, 3))
         links = np.empty(self.num_points, dtype=np.int32)
-        call(lib.graspd_hand_contact_points, handle, pts, nrm, links)
+        call(lib.graspd_hand_contact_points, handle, pts, capacity(pts), nrm, capacity(nrm), links, capacity(links))
         self.contact_points = pts  #: (n, 3) [m] in link frames
         self.contact_normals = nrm  #: (n, 3) outward unit normals in link frames
         self.contact_links = links  #: (n,) link index of each point
         npairs = ctypes.c_int64()
-        call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), None)
+        call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), None, 0)
         pairs = np.empty((npairs.value, 2), dtype=np.int32)
         if npairs.value:
-            call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), pairs)
+            call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), pairs, capacity(pairs))
         self.collision_pairs = pairs  #: (m, 2): points of link a tested against the SDF of link b
 
     def __del__(self):
@@ -81,13 +82,13 @@ class Hand:
     # ---- construction ---------------------------------------------------
     @staticmethod
     def _options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution):
-        if geometry not in ("collision", "visual"):
+        if geometry not in GEOMETRY_VALUES:
             raise GraspdError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
         dirs = [os.fspath(d) for d in (package_dirs or [])] + default_package_dirs()
         opts = HandOptions()
         lib.graspd_hand_options_default(ctypes.byref(opts))
         opts.base_link = encode(base_link)
-        opts.geometry = 0 if geometry == "collision" else 1
+        opts.geometry = GEOMETRY_VALUES[geometry]
         opts.n_points = int(n_points)
         opts.seed = int(seed)
         opts.package_dirs = encode(os.pathsep.join(dirs)) if dirs else None
@@ -142,9 +143,11 @@ class Hand:
         return base, qq, B, single
 
     def neutral(self):
-        """Joint values at the middle of each range (0 for unbounded joints)."""
-        mid = 0.5 * (self.lower + self.upper)
-        return np.where(np.isfinite(mid), mid, 0.0)
+        """Joint values (num_dofs,) at the middle of each range, 0 for a joint with an unbounded
+        side (the library's rest pose, graspd_hand_neutral: the range loss is centred there)."""
+        q = np.empty(self.num_dofs)
+        call(lib.graspd_hand_neutral, self._handle, q if self.num_dofs else None, capacity(q))
+        return q
 
     def q_from_dict(self, values: dict, default=None):
         """q from {joint name: value}; unknown names raise, missing ones take `default` (neutral)."""
@@ -170,7 +173,7 @@ class Hand:
         """Link transforms (B, num_links, 4, 4) (or (num_links, 4, 4) for one configuration)."""
         base, qq, B, single = self._config(base_pose, q)
         out = np.empty((B, self.num_links, 4, 4))
-        call(lib.graspd_hand_link_poses, self._handle, B, base, qq, out)
+        call(lib.graspd_hand_link_poses, self._handle, B, base, qq, out, capacity(out))
         return out[0] if single else out
 
     def link_poses_adj(self, base_pose, q, adj_poses):
@@ -186,7 +189,7 @@ class Hand:
         base, qq, B, single = self._config(base_pose, q)
         pts = np.empty((B, self.num_points, 3))
         nrm = np.empty((B, self.num_points, 3)) if normals else None
-        call(lib.graspd_hand_points_world, self._handle, B, base, qq, pts, nrm)
+        call(lib.graspd_hand_points_world, self._handle, B, base, qq, pts, capacity(pts), nrm, capacity(nrm))
         if single:
             return (pts[0], nrm[0]) if normals else pts[0]
         return (pts, nrm) if normals else pts
@@ -219,7 +222,7 @@ class Hand:
         call(lib.graspd_hand_link_shapes, self._handle, i, None, ctypes.byref(n))
         arr = (LinkShapeC * max(n.value, 1))()
         call(lib.graspd_hand_link_shapes, self._handle, i, arr, ctypes.byref(n))
-        kinds = ("box", "cylinder", "sphere", "mesh")
+        kinds = tuple(sorted(SHAPE_TYPE_VALUES, key=SHAPE_TYPE_VALUES.get))
         if any(not 0 <= s.type < len(kinds) for s in arr[:n.value]):
             raise GraspdError("the library reports a link shape type this package does not know", "INTERNAL")
         return [dict(type=kinds[s.type], size=np.array(s.size[:]), radius=s.radius, length=s.length,
@@ -255,7 +258,8 @@ class Hand:
         f = np.empty((B, self.num_points, 3))
         w = np.empty((B, 6))
         phi = np.empty((B, self.num_points))
-        call(lib.graspd_hand_contact, self._handle, obj._handle, params._c(), B, base, qq, tw, f, w, phi)
+        call(lib.graspd_hand_contact, self._handle, obj._handle, params._c(), B, base, qq, tw, f, capacity(f), w, phi,
+             capacity(phi))
         if single:
             return dict(forces=f[0], wrench=w[0], phi=phi[0])
         return dict(forces=f, wrench=w, phi=phi)
@@ -275,7 +279,7 @@ class Hand:
         ab, aq = np.zeros((B, 7)), np.zeros((B, self.num_dofs))
         f = np.empty((B, self.num_points, 3))
         call(lib.graspd_hand_contact_adj, self._handle, obj._handle, params._c(), B, base, qq, tw, ab,
-             aq if self.num_dofs else None, gf, gw, f)
+             aq if self.num_dofs else None, gf, gw, f, capacity(f))
         return (ab[0], aq[0], f[0]) if single else (ab, aq, f)
 
     def grasp_metric(self, obj, base_pose, q, sim: SimParams, initial=PAPER_INITIAL_VELOCITIES,
