@@ -186,8 +186,8 @@ GRASPD_API graspd_status graspd_hand_dof_limits(const graspd_hand* hand, double*
                                                 int64_t lower_capacity, double* upper,
                                                 int64_t upper_capacity);
 /* The rest pose q (num_dofs) [rad or m]: the middle of each dof's range, 0 for a dof with an
- * unbounded side (continuous joints). The same values the range loss is centred on. q may be
- * NULL only for a hand without dofs. */
+ * unbounded side (continuous joints); the pose contact points are selected in. q may be NULL
+ * only for a hand without dofs. */
 GRASPD_API graspd_status graspd_hand_neutral(const graspd_hand* hand, double* q, int64_t q_capacity);
 
 typedef struct graspd_joint_info {
