@@ -145,6 +145,68 @@ TEST(hand_through_abi) {
   graspd_hand_destroy(h);
 }
 
+// Outputs carry their capacity in elements: a short one is refused, named with its capacity
+// and the size needed, and nothing is written (ASan would also catch a write past the end).
+TEST(short_outputs_are_refused) {
+  const char* xml = R"(<robot name="h"><link name="a"><collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision></link>
+    <link name="b"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>
+    <joint name="spin" type="continuous"><parent link="a"/><child link="b"/><origin xyz="0 0 0.01"/><axis xyz="0 0 1"/>
+    </joint></robot>)";
+  graspd_hand_options o;
+  graspd_hand_options_default(&o);
+  o.n_points = 40;
+  graspd_hand* h = nullptr;
+  CHECK(graspd_hand_create_from_urdf_string(xml, nullptr, &o, &h) == GRASPD_OK);
+  const double base[14] = {0, 0, 0, 0, 0, 0, 1, 0, 0, 0.1, 0, 0, 0, 1};
+  double q[2] = {0.3, -0.2};
+  // Exactly sized heap buffers, so ASan sees any write past the capacity.
+  std::vector<double> poses(2 * 16 - 1, 7.0);
+  CHECK(graspd_hand_link_poses(h, 1, base, q, poses.data(), 31) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("poses holds 31 elements (poses_capacity), 32 needed (B = 1 x num_links x 16)"));
+  CHECK(poses[0] == 7.0 && poses[30] == 7.0);
+  std::vector<double> two(64);
+  CHECK(graspd_hand_link_poses(h, 2, base, q, two.data(), 63) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("64 needed (B = 2 x num_links x 16)"));
+  CHECK(graspd_hand_link_poses(h, 2, base, q, two.data(), 64) == GRASPD_OK);
+  CHECK(two[32 + 16 + 11] > 0.1);  // link b of configuration 1 sits 0.1 m higher
+  std::vector<double> pts(3 * 40), nrm(3 * 40 - 1);
+  CHECK(graspd_hand_points_world(h, 1, base, q, pts.data(), 120, nrm.data(), 119) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("normals holds 119 elements (normals_capacity), 120 needed (B = 1 x num_points x 3)"));
+  CHECK(graspd_hand_points_world(h, 1, base, q, pts.data(), 120, nullptr, 0) == GRASPD_OK);
+  CHECK(graspd_hand_points_world(h, 1, base, q, nullptr, 0, nullptr, 0) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("points must not be NULL"));
+  std::vector<int32_t> links(39);
+  CHECK(graspd_hand_contact_points(h, nullptr, 0, nullptr, 0, links.data(), 39) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("links holds 39 elements (links_capacity), 40 needed (num_points)"));
+  std::vector<double> lo(1), up(1);
+  CHECK(graspd_hand_dof_limits(h, lo.data(), 1, up.data(), 0) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("upper holds 0 elements (upper_capacity), 1 needed (num_dofs)"));
+  CHECK(graspd_hand_dof_limits(h, lo.data(), 1, up.data(), 1) == GRASPD_OK);
+  CHECK(std::isinf(lo[0]) && std::isinf(up[0]));
+  // The rest pose: a continuous joint's middle is 0.
+  double mid = 5;
+  CHECK(graspd_hand_neutral(h, &mid, 0) == GRASPD_ERR_INVALID_ARGUMENT && mid == 5);
+  CHECK(msg_has("q holds 0 elements (q_capacity), 1 needed (num_dofs)"));
+  CHECK(graspd_hand_neutral(h, nullptr, 1) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(graspd_hand_neutral(h, &mid, 1) == GRASPD_OK && mid == 0.0);
+  int64_t npairs = -1;
+  CHECK(graspd_hand_collision_pairs(h, &npairs, nullptr, 0) == GRASPD_OK && npairs >= 0);
+  graspd_sdf* s = nullptr;
+  std::vector<double> v(kCube, kCube + 24);
+  for (auto& x : v) x *= 0.05;
+  CHECK(graspd_sdf_create_from_arrays(v.data(), 8, kCubeFaces, 12, 16, 0.01, &s) == GRASPD_OK);
+  std::vector<double> f(120), phi(39), fo(119), ab(7, 0.0), aq(1, 0.0), aw(6, 1.0);
+  CHECK(graspd_hand_contact(h, s, nullptr, 1, base, q, nullptr, f.data(), 120, nullptr, phi.data(), 39) ==
+        GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("phi holds 39 elements (phi_capacity), 40 needed (B = 1 x num_points)"));
+  CHECK(graspd_hand_contact_adj(h, s, nullptr, 1, base, q, nullptr, ab.data(), aq.data(), nullptr, aw.data(),
+                                fo.data(), 119) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("forces_out holds 119 elements"));
+  CHECK(ab[0] == 0 && aq[0] == 0);  // refused before any accumulation
+  graspd_sdf_destroy(s);
+  graspd_hand_destroy(h);
+}
+
 TEST(link_shapes_through_abi) {
   const char* xml = R"(<robot name="h"><link name="a">
     <collision><origin xyz="0.1 0 0"/><geometry><box size="0.01 0.02 0.03"/></geometry></collision>
