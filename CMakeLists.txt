@@ -35,12 +35,18 @@ set(GRASPD_SOURCES
   cpp/src/mesh/mesh.cpp
   cpp/src/mesh/mesh_query.cpp
   cpp/src/mesh/mass_properties.cpp
+  cpp/src/mesh/sample_surface.cpp
   cpp/src/sdf/grid_build.cpp
   cpp/src/sdf/grid_io.cpp
   cpp/src/sdf/grid_sample_block.cpp
   cpp/src/sdf/fusion.cpp
   cpp/src/kinematics/urdf.cpp
   cpp/src/kinematics/hand_model.cpp
+  cpp/src/kinematics/hand_tree.cpp
+  cpp/src/kinematics/resolve_uri.cpp
+  cpp/src/kinematics/link_geometry.cpp
+  cpp/src/kinematics/contact_points.cpp
+  cpp/src/kinematics/self_collision.cpp
   cpp/src/kinematics/fk.cpp
   cpp/src/kinematics/transform_points.cpp
   cpp/src/contact/hand_contact.cpp
@@ -132,7 +138,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion test_hand_build)
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion test_hand_build test_sample_surface)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

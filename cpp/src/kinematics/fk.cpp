@@ -20,6 +20,15 @@ void fk_link_poses(const HandModel& h, const double* base, const double* q, Pose
   }
 }
 
+std::vector<Pose> rest_link_poses(const HandModel& h) {
+  std::vector<double> q(size_t(h.num_dofs()));
+  for (int d = 0; d < h.num_dofs(); ++d) q[size_t(d)] = h.dof_mid(d);
+  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+  std::vector<Pose> poses(size_t(h.num_links()));
+  fk_link_poses(h, base, q.data(), poses.data());
+  return poses;
+}
+
 void adj_fk_link_poses(const HandModel& h, const double* base, const double* q, const Pose* poses,
                        Vec3* F, Vec3* M, double* adj_base, double* adj_q) {
   (void)q;

@@ -8,12 +8,17 @@
 // tree gives dL/dq and dL/dbase: a revolute joint with world axis a through o gets
 // a . (M_sub - o x F_sub), a prismatic one a . F_sub.
 #pragma once
+#include <vector>
+
 #include "kinematics/hand_model.hpp"
 
 namespace graspd {
 
 // base (7): position + quaternion (x, y, z, w), q (nd) -> poses (nl).
 void fk_link_poses(const HandModel& h, const double* base, const double* q, Pose* poses);
+
+// Link poses (nl) at the rest pose: base at the identity, every dof at HandModel::dof_mid.
+std::vector<Pose> rest_link_poses(const HandModel& h);
 
 // Consumes F, M (nl each; overwritten with subtree sums) and accumulates into
 // adj_base: (7) and adj_q: (nd).

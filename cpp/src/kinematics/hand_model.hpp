@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "common/math.hpp"
+#include "kinematics/resolve_uri.hpp"
 #include "kinematics/urdf.hpp"
 #include "mesh/mesh.hpp"
 #include "sdf/grid.hpp"
@@ -86,12 +87,10 @@ struct HandModel {
   }
 };
 
-// Builds the model; urdf_dir resolves relative mesh paths.
+// Builds the model; urdf_dir resolves relative mesh paths. In order: the tree
+// (hand_tree), link meshes and SDFs (link_geometry), contact points (contact_points),
+// the self-collision index (self_collision).
 std::unique_ptr<HandModel> build_hand(const UrdfModel& urdf, const std::string& urdf_dir,
                                       const HandOptions& opts);
-
-// package://pkg/rest, file://path, absolute or relative (to urdf_dir) paths -> file path.
-std::string resolve_uri(const std::string& uri, const std::string& urdf_dir,
-                        const std::vector<std::string>& package_dirs);
 
 }  // namespace graspd

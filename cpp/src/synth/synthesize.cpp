@@ -9,6 +9,7 @@
 #include "common/parallel.hpp"
 #include "common/rng.hpp"
 #include "kinematics/fk.hpp"
+#include "mesh/sample_surface.hpp"
 
 namespace graspd {
 namespace {
@@ -24,25 +25,14 @@ Mat3 frame_rotation(const Vec3& a0, const Vec3& b0, const Vec3& a1, const Vec3& 
 // A point on the surface, uniform by area, and the outward normal there.
 void sample_surface(const SdfGrid& g, const TriMesh& m, Rng& rng, Vec3& x, Vec3& n) {
   if (!m.faces.empty()) {
-    // Cumulative areas are rebuilt per call: cheap next to an optimisation.
-    std::vector<double> cum(m.faces.size());
-    double total = 0;
-    for (size_t f = 0; f < m.faces.size(); ++f) {
-      const auto& t = m.faces[f];
-      total += 0.5 * (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]).norm();
-      cum[f] = total;
-    }
-    if (!(total > 0)) fail(GRASPD_ERR_INVALID_MESH, "the object mesh has zero area");
-    const double pick = rng.uniform() * total;
-    const size_t f = std::min(size_t(std::upper_bound(cum.begin(), cum.end(), pick) - cum.begin()), cum.size() - 1);
-    double u = rng.uniform(), v = rng.uniform();
-    if (u + v > 1) u = 1 - u, v = 1 - v;
-    const auto& t = m.faces[f];
-    x = m.vertices[t[0]] + u * (m.vertices[t[1]] - m.vertices[t[0]]) + v * (m.vertices[t[2]] - m.vertices[t[0]]);
+    // The area table is rebuilt per call: cheap next to an optimisation.
+    const SurfaceSampler sampler = SurfaceSampler::of_mesh(m);
+    if (sampler.empty()) fail(GRASPD_ERR_INVALID_MESH, "the object mesh has zero area");
+    const SurfacePoint s = sampler.sample(rng.uniform(), rng);
+    x = s.position;
     Vec3 gr;
     sdf_eval(g, x, gr, nullptr);
-    const Vec3 fn = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
-    n = gr.norm() > 1e-9 ? Vec3(gr.normalized()) : Vec3(fn.normalized());
+    n = gr.norm() > 1e-9 ? Vec3(gr.normalized()) : s.normal;
     return;
   }
   // No mesh (a loaded grid): random points in the mesh box projected onto phi = 0.
