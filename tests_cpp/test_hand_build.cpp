@@ -12,7 +12,10 @@
 #include "check.hpp"
 #include "test_hands.hpp"
 #include "common/error.hpp"
+#include "kinematics/fk.hpp"
 #include "kinematics/hand_model.hpp"
+#include "kinematics/hand_tree.hpp"
+#include "kinematics/resolve_uri.hpp"
 
 using namespace graspd;
 namespace fs = std::filesystem;
@@ -89,16 +92,19 @@ static std::string read_text(const std::string& path) {
 }
 
 // The Allegro right hand of example-robot-data: $GRASPD_ALLEGRO_URDF, or looked up in the
-// active virtual environment ($VIRTUAL_ENV); empty when neither has it.
+// virtual environment $VIRTUAL_ENV, else ./.venv (ctest runs in the source tree, where the
+// README puts it); empty when none has it.
 static std::string allegro_urdf() {
   if (const char* p = std::getenv("GRASPD_ALLEGRO_URDF")) return p;
-  const char* venv = std::getenv("VIRTUAL_ENV");
-  if (!venv) return "";
+  std::vector<fs::path> venvs;
+  if (const char* v = std::getenv("VIRTUAL_ENV")) venvs.push_back(v);
+  venvs.push_back(".venv");
   std::error_code ec;
-  for (const auto& e : fs::directory_iterator(fs::path(venv) / "lib", ec)) {
-    const fs::path p = e.path() / "site-packages/cmeel.prefix/share/example-robot-data/robots/allegro_hand_description/urdf/allegro_right_hand.urdf";
-    if (fs::is_regular_file(p, ec)) return p.string();
-  }
+  for (const fs::path& venv : venvs)
+    for (const auto& e : fs::directory_iterator(venv / "lib", ec)) {
+      const fs::path p = e.path() / "site-packages/cmeel.prefix/share/example-robot-data/robots/allegro_hand_description/urdf/allegro_right_hand.urdf";
+      if (fs::is_regular_file(p, ec)) return p.string();
+    }
   return "";
 }
 
@@ -154,6 +160,192 @@ TEST(model_is_the_same_bit_for_bit) {
 #endif
   }
   fs::remove_all(dir);
+}
+
+// The same mesh reached by a relative path, file://, and package:// gives the same model.
+TEST(mesh_uris_give_the_same_model) {
+  const fs::path dir = temp_dir("uris");
+  fs::create_directories(dir / "mypkg_hb" / "meshes");
+  { std::ofstream(dir / "mypkg_hb" / "meshes" / "part.obj") << kObj; }
+  const uint64_t rel = model_checksum(*build(mesh_hand("mypkg_hb/meshes/part.obj"), dir.string(), 200));
+  const uint64_t file = model_checksum(*build(mesh_hand("file://" + (dir / "mypkg_hb/meshes/part.obj").string()), "", 200));
+  HandOptions o;
+  o.n_points = 200;
+  o.package_dirs = {dir.string()};
+  const uint64_t pkg = model_checksum(*build_hand(parse_urdf(mesh_hand("package://mypkg_hb/meshes/part.obj"), "t"), "", o));
+  CHECK(rel == file && rel == pkg);
+  fs::remove_all(dir);
+}
+
+TEST(split_package_dirs) {
+  using V = std::vector<std::string>;
+  CHECK(split_package_dirs("a:b;c") == V({"a", "b", "c"}));
+  CHECK(split_package_dirs("::/x/y;;z:") == V({"/x/y", "z"}));
+  CHECK(split_package_dirs("/one/dir") == V({"/one/dir"}));
+  CHECK(split_package_dirs("").empty());
+  CHECK(split_package_dirs(":;:").empty());
+  CHECK(split_package_dirs(" a : b") == V({" a ", " b"}));  // no trimming: spaces are part of names
+}
+
+static std::string uri_error(const std::string& uri, const std::string& dir, const std::vector<std::string>& dirs) {
+  try {
+    resolve_uri(uri, dir, dirs);
+  } catch (const Error& e) {
+    return std::to_string(int(e.status())) + ":" + e.what();
+  }
+  return "no error";
+}
+
+TEST(resolve_uri) {
+  const fs::path t = temp_dir("resolve");
+  const std::string pkg = "graspd_test_pkg_" + std::to_string(::getpid());
+  auto touch = [](const fs::path& p) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p) << "x";
+  };
+  touch(t / "holder" / pkg / "meshes/a.stl");             // d/pkg/rest
+  touch(t / "prefix" / "share" / pkg / "meshes/a.stl");   // d/share/pkg/rest
+  touch(t / "second" / pkg / "meshes/a.stl");
+  touch(t / "tree" / pkg / "meshes/b.stl");                // beside the URDF's folders
+  fs::create_directories(t / "tree" / pkg / "urdf");
+  const std::string uri = "package://" + pkg + "/meshes/a.stl";
+  // Plain paths: absolute as they are, relative to urdf_dir, file:// stripped; not checked.
+  CHECK(resolve_uri("/abs/m.stl", "/some/dir", {}) == "/abs/m.stl");
+  CHECK(resolve_uri("meshes/m.stl", "/some/dir", {}) == "/some/dir/meshes/m.stl");
+  CHECK(resolve_uri("meshes/m.stl", "", {}) == "meshes/m.stl");
+  CHECK(resolve_uri("file:///abs/m.stl", "/some/dir", {}) == "/abs/m.stl");
+  CHECK(resolve_uri("file://rel/m.stl", "/some/dir", {}) == "/some/dir/rel/m.stl");
+  // package://: a folder holding the package, the package itself, a prefix with share/.
+  CHECK(resolve_uri(uri, "", {(t / "holder").string()}) == (t / "holder" / pkg / "meshes/a.stl").string());
+  CHECK(resolve_uri(uri, "", {(t / "holder" / pkg).string()}) == (t / "holder" / pkg / "meshes/a.stl").string());
+  CHECK(resolve_uri(uri, "", {(t / "prefix").string()}) == (t / "prefix" / "share" / pkg / "meshes/a.stl").string());
+  // First match wins; folders without the file are passed over.
+  CHECK(resolve_uri(uri, "", {(t / "tree").string(), (t / "second").string(), (t / "holder").string()}) ==
+        (t / "second" / pkg / "meshes/a.stl").string());
+  // ROS_PACKAGE_PATH (split like package_dirs) comes after package_dirs.
+  ::setenv("ROS_PACKAGE_PATH", ("/nonexistent:" + (t / "prefix").string()).c_str(), 1);
+  CHECK(resolve_uri(uri, "", {}) == (t / "prefix" / "share" / pkg / "meshes/a.stl").string());
+  CHECK(resolve_uri(uri, "", {(t / "second").string()}) == (t / "second" / pkg / "meshes/a.stl").string());
+  ::unsetenv("ROS_PACKAGE_PATH");
+  // Last resort: the package folder at or above the URDF's folder.
+  const std::string b = "package://" + pkg + "/meshes/b.stl";
+  CHECK(resolve_uri(b, (t / "tree" / pkg / "urdf").string(), {}) == (t / "tree" / pkg / "meshes/b.stl").string());
+  CHECK(resolve_uri(b, (t / "tree").string(), {}) == (t / "tree" / pkg / "meshes/b.stl").string());
+  // Not found: GRASPD_ERR_IO naming the package.
+  const std::string e = uri_error("package://" + pkg + "_missing/m.stl", "", {(t / "holder").string()});
+  std::printf("    %s\n", e.c_str());
+  CHECK(e.rfind(std::to_string(int(GRASPD_ERR_IO)) + ":", 0) == 0);
+  CHECK(e.find("package '" + pkg + "_missing' not found") != std::string::npos);
+  CHECK(uri_error(b, "", {(t / "holder").string()}).find("not found") != std::string::npos);  // b.stl only in tree/
+  fs::remove_all(t);
+}
+
+static const char* kMimic = R"(<robot name='m'>
+  <link name='a'/><link name='b'/><link name='c'/><link name='d'/>
+  <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/></joint>
+  <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/>
+    <mimic joint='j1' multiplier='3' offset='0.5'/></joint>
+  <joint name='j3' type='prismatic'><parent link='a'/><child link='d'/><limit lower='0' upper='1'/>
+    <mimic joint='j2' multiplier='-2' offset='0.25'/></joint>
+</robot>)";
+
+static std::string mimic_error(const std::string& xml, int j) {
+  try {
+    const UrdfModel u = parse_urdf(xml, "t");
+    resolve_mimic(u, UrdfIndex(u), j);
+  } catch (const Error& e) {
+    return std::to_string(int(e.status())) + ":" + e.what();
+  }
+  return "no error";
+}
+
+TEST(mimic_resolution) {
+  const UrdfModel u = parse_urdf(kMimic, "t");
+  const UrdfIndex idx(u);
+  const MimicDriver m0 = resolve_mimic(u, idx, 0), m1 = resolve_mimic(u, idx, 1), m2 = resolve_mimic(u, idx, 2);
+  CHECK(m0.driver == 0 && m0.multiplier == 1 && m0.offset == 0);
+  CHECK(m1.driver == 0 && m1.multiplier == 3 && m1.offset == 0.5);
+  // j3 = -2 (3 j1 + 0.5) + 0.25 = -6 j1 - 0.75
+  CHECK(m2.driver == 0 && m2.multiplier == -6 && m2.offset == -0.75);
+  const std::string invalid = std::to_string(int(GRASPD_ERR_INVALID_MODEL)) + ":";
+  const std::string ghost = mimic_error(std::string(kMimic).replace(std::string(kMimic).find("joint='j1' multiplier"), 10, "joint='zz'"), 1);
+  std::printf("    %s\n", ghost.c_str());
+  CHECK(ghost == invalid + "joint 'j2' mimics joint 'zz', which does not exist");
+  // Through the chain, j3 -> j2 -> (missing): the message names the joint of the chain that breaks.
+  const std::string ghost3 = mimic_error(std::string(kMimic).replace(std::string(kMimic).find("joint='j1' multiplier"), 10, "joint='zz'"), 2);
+  CHECK(ghost3 == invalid + "joint 'j2' mimics joint 'zz', which does not exist");
+  const char* cycle = R"(<robot name='m'><link name='a'/><link name='b'/><link name='c'/>
+    <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/><mimic joint='j2'/></joint>
+    <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/><mimic joint='j1'/></joint>
+    </robot>)";
+  CHECK(mimic_error(cycle, 0) == invalid + "mimic joints form a cycle at joint 'j1'");
+  const char* fixed = R"(<robot name='m'><link name='a'/><link name='b'/><link name='c'/>
+    <joint name='j1' type='fixed'><parent link='a'/><child link='b'/></joint>
+    <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/><mimic joint='j1'/></joint>
+    </robot>)";
+  CHECK(mimic_error(fixed, 1) == invalid + "joint 'j2' mimics fixed joint 'j1'");
+  // In a hand: the driver must be inside the subtree (cut below j1, j2 loses its driver).
+  HandOptions o;
+  o.n_points = 0;
+  o.base_link = "b";
+  std::string msg;
+  try {
+    build_hand(u, "", o);
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  CHECK(msg == "joint 'j2' mimics joint 'j1', which is outside the hand below base_link");
+}
+
+TEST(tree_order_and_urdf_links) {
+  const UrdfModel u = parse_urdf(kHand, "t");
+  HandModel h;
+  const std::vector<int> urdf_link = build_hand_tree(u, "", h);
+  CHECK(int(urdf_link.size()) == h.num_links() && h.num_links() == 8);
+  for (int k = 0; k < h.num_links(); ++k) CHECK(u.links[size_t(urdf_link[size_t(k)])].name == h.link_names[size_t(k)]);
+  // Breadth first: depth never decreases along the order.
+  auto depth = [&](int l) { int d = 0; for (; h.link_parent[size_t(l)] >= 0; l = h.link_parent[size_t(l)]) ++d; return d; };
+  for (int k = 1; k < h.num_links(); ++k) CHECK(h.link_parent[size_t(k)] < k && depth(k) >= depth(k - 1));
+  CHECK(h.num_dofs() == 3 && int(h.joints.size()) == h.num_links() - 1);
+  // Duplicates and dangling links are caught by the index.
+  std::string msg;
+  try {
+    UrdfIndex(parse_urdf("<robot name='x'><link name='a'/><link name='a'/></robot>", "t"));
+  } catch (const Error& e) {
+    msg = e.what();
+  }
+  CHECK(msg == "URDF defines link 'a' twice");
+}
+
+// A hand of primitives whose only dof is continuous: the rest pose is 0 and finite, and
+// so is everything built at it (points, pairs, spheres).
+TEST(continuous_joint_rest_pose) {
+  const char* xml = R"(<robot name='c'>
+    <link name='palm'><collision><geometry><box size='0.04 0.04 0.01'/></geometry></collision></link>
+    <link name='wheel'><collision><geometry><cylinder radius='0.01' length='0.005'/></geometry></collision></link>
+    <link name='tip'><collision><geometry><sphere radius='0.005'/></geometry></collision></link>
+    <joint name='spin' type='continuous'><parent link='palm'/><child link='wheel'/><origin xyz='0 0 0.02'/><axis xyz='0 0 1'/></joint>
+    <joint name='bend' type='revolute'><parent link='wheel'/><child link='tip'/><origin xyz='0.02 0 0'/><axis xyz='0 1 0'/>
+      <limit lower='-0.5' upper='1.5'/></joint>
+    </robot>)";
+  auto h = build(xml, "", 300);
+  CHECK(h->num_dofs() == 2 && h->dof_names[0] == "spin");
+  CHECK(std::isinf(h->dof_lower[0]) && std::isinf(h->dof_upper[0]));
+  CHECK(h->dof_mid(0) == 0.0 && std::isfinite(h->dof_mid(0)));
+  CHECK(h->dof_mid(1) == 0.5);
+  // One-sided and infinite limits on a prismatic joint: also 0.
+  HandModel m;
+  m.dof_lower = {-INFINITY, 0.0, -1.0};
+  m.dof_upper = {1.0, INFINITY, 3.0};
+  CHECK(m.dof_mid(0) == 0.0 && m.dof_mid(1) == 0.0 && m.dof_mid(2) == 1.0);
+  for (const Pose& p : rest_link_poses(*h)) CHECK(p.p.allFinite() && p.R.allFinite());
+  CHECK(h->num_points() == 300);
+  for (int i = 0; i < h->num_points(); ++i) CHECK(h->point_local[size_t(i)].allFinite());
+  for (int l = 0; l < h->num_links(); ++l) CHECK(std::isfinite(h->point_sphere_radius[size_t(l)]));
+  // tip is no neighbour of palm (wheel lies between): a pair unless touching at rest.
+  bool tip_palm = false;
+  for (const auto& pr : h->collision_pairs) tip_palm |= pr.first == 2 && pr.second == 0;
+  CHECK(tip_palm);
 }
 
 TEST_MAIN("hand_build")
