@@ -1,131 +1,28 @@
-"""`graspd_cli` of the Python package: `eval` (PyBullet, SciPy) and `fuse` (image files) run
-here; every other command runs the bundled C++ binary."""
+"""The Python package's front door, `graspd_cli` (the console script) and `python -m graspd`:
+it starts the bundled C++ binary, which holds the one table of commands (docs/cli.md). The
+binary hands the commands the Python package implements (graspd._commands) back to this
+interpreter, which it learns from GRASPD_PYTHON."""
 
 from __future__ import annotations
 
-import argparse
-import json
 import os
 import sys
-import time
 from pathlib import Path
 
 
-def eval_main(argv) -> int:
-    ap = argparse.ArgumentParser(
-        prog="graspd_cli eval",
-        description="Evaluate the grasps of one or more grasp files (docs/grasp_format.md) and print the "
-                    "results table: CA, IV, CA/IV, epsilon, Vol, SD and hold rate per object and overall.")
-    ap.add_argument("files", nargs="+", help="grasp files (JSON)")
-    ap.add_argument("--top-k", type=int, default=None, metavar="K",
-                    help="keep the K grasps of each object with the lowest simulation displacement")
-    ap.add_argument("-o", "--out", default=None, metavar="DIR",
-                    help="write results.md, results.csv, grasps.csv and records.json here "
-                         "(default: <first file>_eval/)")
-    ap.add_argument("-j", "--workers", type=int, default=0, help="processes (0 = all cores, the default)")
-    ap.add_argument("--metrics", default=",".join(("ca", "iv", "iv_exact", "epsilon", "sd", "hold")),
-                    help="comma-separated subset of ca,iv,iv_exact,epsilon,sd,hold")
-    ap.add_argument("--voxel-size", type=float, default=None, help="voxel size of CA and IV [m] (1e-3)")
-    ap.add_argument("--mu", type=float, default=None, help="friction coefficient of the wrench space (0.8)")
-    ap.add_argument("--render", type=int, default=0, metavar="N",
-                    help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
-    ap.add_argument("--export", default=None, metavar="EXT",
-                    help="also write each evaluated grasp's posed hand mesh to DIR as hand_<id>.EXT (obj, ply, glb, stl)")
-    ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
-    args = ap.parse_args(argv)
-
-    import graspd
-    from graspd.evaluate import summarize, table_csv, table_markdown, top_k
-
-    metrics = tuple(m.strip() for m in args.metrics.split(",") if m.strip())
-    params = {}
-    if args.voxel_size is not None:
-        params["voxel_size"] = args.voxel_size
-    if args.mu is not None:
-        params["mu"] = args.mu
-    t0 = time.perf_counter()
-    records = []
-    try:
-        for f in args.files:
-            if not args.quiet:
-                print(f"evaluating {f}", flush=True)
-            records += graspd.evaluate_file(f, metrics=metrics, workers=args.workers, progress=not args.quiet,
-                                            **params)
-        if args.top_k is not None:
-            records = top_k(records, args.top_k)
-    except graspd.GraspdError as e:
-        print(f"graspd_cli eval: {e}", file=sys.stderr)
-        return 1
-    secs = time.perf_counter() - t0
-    rows = summarize(records)
-    md = table_markdown(rows)
-    print()
-    print(md)
-    print(f"\n{len(records)} grasps in {secs:.1f} s ({secs / max(1, len(records)):.2f} s per grasp)")
-    out = Path(args.out) if args.out else Path(args.files[0]).with_suffix("").with_name(
-        Path(args.files[0]).stem + "_eval")
-    out.mkdir(parents=True, exist_ok=True)
-    title = "top-%d grasps per object by SD" % args.top_k if args.top_k else "all grasps"
-    (out / "results.md").write_text(f"# Grasp evaluation ({title})\n\n{md}\n")
-    (out / "results.csv").write_text(table_csv(rows))
-    keys = ["object", "id", "ca_cm2", "iv_cm3", "iv_exact_cm3", "ca_over_iv", "epsilon", "volume", "num_contacts",
-            "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds"]
-    lines = [",".join(keys)] + [",".join("" if r.get(k) is None else str(r.get(k)) for k in keys) for r in records]
-    (out / "grasps.csv").write_text("\n".join(lines) + "\n")
-    (out / "records.json").write_text(json.dumps(records, indent=1, default=float) + "\n")
-    print(f"wrote {out}/results.md, results.csv, grasps.csv, records.json")
-    if args.render or args.export:
-        try:
-            _pictures_and_meshes(args, records, out)
-        except graspd.GraspdError as e:
-            print(f"graspd_cli eval: {e}", file=sys.stderr)
-            return 1
-    return 0
-
-
-def _pictures_and_meshes(args, records, out):
-    """Render the best grasps and export posed hand meshes, per grasp file."""
-    import graspd
-    from graspd.evaluate import _hand_kwargs
-    from graspd.render import render_grasp
-
-    wanted = {(r["object"], r["id"]) for r in records}
-    ranked = sorted(records, key=lambda r: r.get("sd_cm", 0.0))
-    best = {(r["object"], r["id"]) for r in ranked[:args.render]}
-    for f in args.files:
-        gf = graspd.load_grasps(f)
-        hand = graspd.Hand.from_urdf(**_hand_kwargs(gf.hand))
-        for g in gf.grasps:
-            obj = g.object or gf.object
-            key = (obj["name"], g.id)
-            if key not in wanted:
-                continue
-            safe = "".join(c if c.isalnum() or c in "-_+." else "_" for c in f"{obj['name']}_{g.id}")
-            if args.export:
-                q = hand.q_from_dict(g.joint_positions)
-                path = out / f"hand_{safe}.{args.export}"
-                hand.mesh(g.base_pose(), q).export(path)
-                print(f"wrote {path}")
-            if key in best:
-                mesh = graspd.ExactMesh.from_file(obj["mesh"], obj["scale"])
-                path = out / f"grasp_{safe}.png"
-                render_grasp(hand, mesh, g, str(path))
-                print(f"wrote {path}")
+def binary_path() -> Path:
+    """The graspd_cli binary bundled with the package."""
+    return Path(__file__).resolve().parent / "graspd_cli"
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    if argv and argv[0] == "eval":
-        return eval_main(argv[1:])
-    if argv and argv[0] == "fuse":
-        from ._fuse_cli import fuse_main
-
-        return fuse_main(argv[1:])
-    exe = Path(__file__).resolve().parent / "graspd_cli"
+    argv = sys.argv[1:] if argv is None else list(argv)
+    exe = binary_path()
     if not exe.exists():
         sys.stderr.write(f"graspd_cli: the bundled binary is missing ({exe}); reinstall graspd\n")
         return 1
-    os.execv(str(exe), [str(exe)] + list(argv))
+    env = dict(os.environ, GRASPD_PYTHON=sys.executable)
+    os.execve(str(exe), [str(exe)] + argv, env)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,96 @@
+// graspd_cli hand: the links, joints, limits and contact points of a URDF hand.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+namespace graspd_cli {
+
+namespace {
+const char* joint_type_name(int t) {
+  switch (t) {
+    case GRASPD_JOINT_FIXED: return "fixed";
+    case GRASPD_JOINT_REVOLUTE: return "revolute";
+    case GRASPD_JOINT_CONTINUOUS: return "continuous";
+    case GRASPD_JOINT_PRISMATIC: return "prismatic";
+  }
+  return "?";
+}
+}  // namespace
+
+int cmd_hand(int argc, char** argv) {
+  if (argc < 1) return usage_error(nullptr, "hand: missing URDF path");
+  const std::string urdf = argv[0];
+  std::string base_link, package_dirs;
+  graspd_hand_options opts;
+  graspd_hand_options_default(&opts);
+  ArgCursor args(argc - 1, argv + 1);
+  while (!args.done()) {
+    const std::string a = args.next();
+    long long n;
+    if (a == "--base-link") {
+      const char* v = args.value();
+      if (!v) return usage_error(nullptr, "--base-link needs a link name");
+      base_link = v;
+    } else if (a == "--geometry") {
+      const char* v = args.value();
+      if (!v) return usage_error(nullptr, "--geometry needs collision or visual");
+      if (std::string(v) == "collision") opts.geometry = GRASPD_GEOMETRY_COLLISION;
+      else if (std::string(v) == "visual") opts.geometry = GRASPD_GEOMETRY_VISUAL;
+      else return usage_error(nullptr, "--geometry must be collision or visual");
+    } else if (a == "--points") {
+      if (!parse_int(args.value(), &n, 0)) return usage_error(nullptr, "--points needs a count >= 0");
+      opts.n_points = n;
+    } else if (a == "--seed") {
+      if (!parse_int(args.value(), &n, 0)) return usage_error(nullptr, "--seed needs an integer >= 0");
+      opts.seed = uint64_t(n);
+    } else if (a == "--package-dir") {
+      const char* v = args.value();
+      if (!v) return usage_error(nullptr, "--package-dir needs a directory");
+      if (!package_dirs.empty()) package_dirs += ":";
+      package_dirs += v;
+    } else {
+      return usage_error(nullptr, "hand: unknown option '" + a + "'");
+    }
+  }
+  opts.base_link = base_link.empty() ? nullptr : base_link.c_str();
+  opts.package_dirs = package_dirs.empty() ? nullptr : package_dirs.c_str();
+  graspd_hand* raw = nullptr;
+  const auto t0 = std::chrono::steady_clock::now();
+  if (graspd_hand_create_from_urdf(urdf.c_str(), &opts, &raw) != GRASPD_OK) return fail(nullptr, "cannot load hand");
+  const HandPtr hand(raw);
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  int64_t nl, nd, nj, np, npairs;
+  graspd_hand_get_sizes(hand.get(), &nl, &nd, &nj, &np);
+  graspd_hand_collision_pairs(hand.get(), &npairs, nullptr);
+  std::vector<int32_t> links(np);
+  graspd_hand_contact_points(hand.get(), nullptr, nullptr, links.data());
+  std::vector<int64_t> count(nl, 0);
+  for (int32_t l : links) ++count[l];
+  std::printf("hand '%s': %lld links, %lld dofs, %lld contact points, %lld self-collision pairs (loaded in %.2f s)\n",
+              graspd_hand_name(hand.get()), (long long)nl, (long long)nd, (long long)np, (long long)npairs, secs);
+  std::printf("\nlinks (parent; contact points):\n");
+  for (int64_t l = 0; l < nl; ++l) {
+    int64_t parent;
+    graspd_hand_link_parent(hand.get(), l, &parent);
+    std::printf("  %3lld %-28s parent %-28s points %lld\n", (long long)l, graspd_hand_link_name(hand.get(), l),
+                parent < 0 ? "-" : graspd_hand_link_name(hand.get(), parent), (long long)count[l]);
+  }
+  std::printf("\njoints (type; dof; limits):\n");
+  for (int64_t j = 0; j < nj; ++j) {
+    graspd_joint_info info;
+    graspd_hand_joint_info(hand.get(), j, &info);
+    std::printf("  %-28s %-10s ", info.name, joint_type_name(info.type));
+    if (info.dof < 0) std::printf("-\n");
+    else if (info.is_mimic)
+      std::printf("mimics %s (x %.4g %+.4g)\n", graspd_hand_dof_name(hand.get(), info.dof), info.multiplier,
+                  info.offset);
+    else std::printf("dof %-3lld [%.4f, %.4f]\n", (long long)info.dof, info.lower, info.upper);
+  }
+  return 0;
+}
+
+}  // namespace graspd_cli

@@ -1,0 +1,126 @@
+// graspd_cli synth: the grasp file (docs/grasp_format.md), written with nlohmann-json.
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "synth.hpp"
+
+namespace graspd_cli {
+
+namespace {
+using Json = nlohmann::ordered_json;  // keys in the order written
+
+Json numbers(const double* x, int64_t n) {
+  Json a = Json::array();
+  for (int64_t i = 0; i < n; ++i) a.push_back(x[i]);
+  return a;
+}
+
+// The first non-finite number in j, named by its path ("grasps[3].losses.grasp is not
+// finite (nan)"), or "".
+std::string first_non_finite(const Json& j, const std::string& where) {
+  if (j.is_number_float()) {
+    const double v = j.get<double>();
+    return std::isfinite(v) ? "" : where + " is not finite (" + (std::isnan(v) ? "nan" : v > 0 ? "inf" : "-inf") + ")";
+  }
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string bad = first_non_finite(it.value(), where.empty() ? it.key() : where + "." + it.key());
+      if (!bad.empty()) return bad;
+    }
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) {
+      const std::string bad = first_non_finite(j[i], where + "[" + std::to_string(i) + "]");
+      if (!bad.empty()) return bad;
+    }
+  }
+  return "";
+}
+
+Json history_of(const SynthArgs& a, const SynthRun& r, int64_t k) {
+  const int64_t nd = int64_t(r.dof_names.size()), H = r.history_rows, row = 1 + GRASPD_NUM_TERMS + 7 + nd;
+  Json names = Json::array({"step"});
+  for (int t = 0; t < GRASPD_NUM_TERMS; ++t) names.push_back(graspd_term_name(t));
+  Json values = Json::array(), base = Json::array(), joints = Json::array();
+  for (int64_t h = 0; h < H; ++h) {
+    const double* hr = r.history.data() + (k * H + h) * row;
+    values.push_back(numbers(hr, 1 + GRASPD_NUM_TERMS));
+    base.push_back(numbers(hr + 1 + GRASPD_NUM_TERMS, 7));
+    joints.push_back(numbers(hr + 1 + GRASPD_NUM_TERMS + 7, nd));
+  }
+  return Json{{"every", a.history_every}, {"terms", names}, {"values", values}, {"base_pose", base},
+              {"joint_positions", joints}};
+}
+
+Json grasp_file(const SynthArgs& a, const SynthRun& r) {
+  Json hand{{"urdf", absolute_path(a.urdf)}};
+  if (!a.base_link.empty()) hand["base_link"] = a.base_link;
+  hand["geometry"] = "collision";
+  Json doc{{"format", "graspd-grasps"},
+           {"version", 1},
+           {"hand", hand},
+           {"object", {{"mesh", absolute_path(a.mesh)}, {"scale", a.scale}}},
+           {"synthesis",
+            {{"steps", a.steps}, {"relaxed", a.relaxed}, {"coarse_to_fine", a.coarse_to_fine}, {"alpha", a.alpha},
+             {"disturbances", a.disturbances}, {"mass", a.mass}, {"contact_points", r.num_contact_points},
+             {"wall_s", r.wall_s}}}};
+  Json grasps = Json::array();
+  const int64_t nd = int64_t(r.dof_names.size());
+  for (size_t k = 0; k < r.seeds.size(); ++k) {
+    const double* x = r.params.data() + r.n * int64_t(k);
+    Json joints = Json::object(), losses = Json::object();
+    for (int64_t j = 0; j < nd; ++j) joints[r.dof_names[j]] = x[7 + j];
+    for (int t = 0; t < GRASPD_NUM_TERMS; ++t) losses[graspd_term_name(t)] = r.terms[GRASPD_NUM_TERMS * k + t];
+    // The same per-grasp record as graspd.synthesize's (Grasp.extra).
+    Json g{{"id", "seed" + std::to_string(r.seeds[k])},
+           {"seed", r.seeds[k]},
+           {"base_position", numbers(x, 3)},
+           {"base_quaternion_xyzw", numbers(x + 3, 4)},
+           {"joint_positions", joints},
+           {"losses", losses},
+           {"synthesis",
+            {{"steps", a.steps}, {"relaxed", a.relaxed}, {"coarse_to_fine", a.coarse_to_fine},
+             {"leaky", a.alpha > 0}, {"disturbances", a.disturbances}, {"r0", r.r0[k]},
+             {"wall_s_batch", r.wall_s}}}};
+    if (r.history_rows) g["history"] = history_of(a, r, int64_t(k));
+    grasps.push_back(std::move(g));
+  }
+  doc["grasps"] = std::move(grasps);
+  return doc;
+}
+}  // namespace
+
+std::string write_grasp_file(const std::string& path, const SynthArgs& args, const SynthRun& run) {
+  const Json doc = grasp_file(args, run);
+  const std::string bad = first_non_finite(doc, "");
+  if (!bad.empty())
+    return "refusing to write '" + path + "': " + bad;
+  // Doubles print in their shortest round-trip form (std::numeric_limits<double>::max_digits10
+  // at most): load_grasps reads back the very same values.
+  const std::string text = doc.dump(2) + "\n";
+  const std::string tmp = path + ".partial";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) return "cannot write '" + path + "': " + std::strerror(errno);
+    f << text;
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      return "error writing '" + path + "'";
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    return "cannot write '" + path + "': " + why;
+  }
+  return "";
+}
+
+}  // namespace graspd_cli

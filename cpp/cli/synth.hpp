@@ -1,0 +1,51 @@
+// graspd_cli synth in three steps: parse the options, run the synthesis, write the grasp file
+// (cmd_synth.cpp composes them).
+#pragma once
+
+#include <graspd/graspd.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace graspd_cli {
+
+// The command line of `graspd_cli synth` (defaults as in its --help).
+struct SynthArgs {
+  std::string urdf, base_link, hand_spec, package_dirs, mesh, out;
+  std::string disturbances = "axes";
+  double scale = 1, mass = 2.0, alpha = 0.1;
+  long long num = 10, steps = 7000, seed = 0, threads = 0, resolution = 256, points = 3000, history_every = 0;
+  bool relaxed = true, coarse_to_fine = false, quiet = false;
+  double lr_pose = 0, lr_force = 0;  // from graspd_synth_options_default
+};
+
+// Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with
+// *help set).
+int parse_synth_args(int argc, char** argv, SynthArgs* args, bool* help);
+
+// The --help text (lists the disturbance sets of the library).
+std::string synth_usage();
+
+// What a synthesis produced, copied out of the library (no handles).
+struct SynthRun {
+  std::vector<std::string> dof_names;  // (nd)
+  int64_t num_contact_points = 0;
+  int64_t n = 0;                       // parameters per grasp (7 + nd + forces)
+  std::vector<uint64_t> seeds;         // (N)
+  std::vector<double> params;          // (N x n): base position [m], quaternion xyzw, joints, ...
+  std::vector<double> terms;           // (N x GRASPD_NUM_TERMS)
+  std::vector<double> r0;              // (N) [m]
+  int64_t history_rows = 0;            // H
+  std::vector<double> history;         // (N x H x (1 + GRASPD_NUM_TERMS + 7 + nd))
+  double wall_s = 0;
+};
+
+// Loads the hand and object and synthesises; 0 or the exit status after an error message.
+int run_synthesis(const SynthArgs& args, SynthRun* run);
+
+// Writes the grasp file (docs/grasp_format.md) to path: "" when written, else why not (a
+// non-finite value names its field; nothing is left at path then).
+std::string write_grasp_file(const std::string& path, const SynthArgs& args, const SynthRun& run);
+
+}  // namespace graspd_cli

@@ -1,0 +1,121 @@
+// graspd_cli synth: the options and their help.
+#include <cstdio>
+#include <string>
+
+#include "cli_common.hpp"
+#include "synth.hpp"
+
+namespace graspd_cli {
+
+namespace {
+std::string disturbance_names(const char* sep) {
+  std::string s;
+  for (int64_t i = 0; const char* name = graspd_disturbance_name(i); ++i) s += (i ? sep : "") + std::string(name);
+  return s;
+}
+
+bool known_disturbances(const std::string& name) {
+  for (int64_t i = 0; const char* n = graspd_disturbance_name(i); ++i)
+    if (name == n) return true;
+  return false;
+}
+}  // namespace
+
+std::string synth_usage() {
+  std::string u =
+      "usage: graspd_cli synth --hand HAND.urdf --object MESH --out grasps.json [options]\n"
+      "\n"
+      "Synthesise grasps with Grasp'D (docs/method.md) and write them in the grasp file format\n"
+      "(docs/grasp_format.md), in the object mesh's frame and units times --scale.\n"
+      "\n"
+      "  --hand URDF            hand URDF (required)\n"
+      "  --base-link L          root link of the hand subtree (default: the URDF root)\n"
+      "  --hand-spec S          hand-spec XML: palm frame and open pose (default: derived)\n"
+      "  --package-dir DIR      where package:// URIs resolve (repeatable)\n"
+      "  --points N             hand contact points (3000)\n"
+      "  --object MESH          object mesh file: OBJ, STL, PLY, ... (required)\n"
+      "  --scale s              mesh vertices times s (1)\n"
+      "  --resolution R         SDF grid cells along the longest axis (256)\n"
+      "  --mass M               object mass [kg] the simulations assume (2)\n"
+      "  --num N                grasps (10)\n"
+      "  --steps K              optimiser steps per grasp (7000)\n"
+      "  --seed S               grasp k starts from seed S + k (0)\n"
+      "  --threads T            OpenMP threads (default: all cores)\n";
+  u += "  --disturbances D       " + disturbance_names(" | ") + ": initial object velocities (axes)\n";
+  u +=
+      "  --no-relaxation        optimise L_grasp directly (ablation)\n"
+      "  --coarse-to-fine       the paper's coarse-to-fine schedule (off by default)\n"
+      "  --no-coarse-to-fine    r = 0 throughout (the default)\n"
+      "  --no-leaky             alpha = 0 (ablation)\n"
+      "  --alpha A              leaky-gradient factor (0.1)\n"
+      "  --lr-pose X            Adamax learning rate of pose and joints (0.003)\n"
+      "  --lr-force X           Adamax learning rate of the prescribed forces [N] (0.01)\n"
+      "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
+      "  --out FILE             output grasp file (required)\n"
+      "  --quiet                no progress display\n";
+  return u;
+}
+
+int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
+  SynthArgs& s = *out;
+  graspd_synth_options so;
+  graspd_synth_options_default(&so);
+  s.lr_pose = so.lr_pose;
+  s.lr_force = so.lr_force;
+  *help = false;
+  ArgCursor args(argc, argv);
+  while (!args.done()) {
+    const std::string a = args.next();
+    if (a == "-h" || a == "--help") {
+      *help = true;
+      return 0;
+    }
+    auto str = [&](std::string& dst) {
+      const char* v = args.value();
+      if (v) dst = v;
+      return v != nullptr;
+    };
+    auto dbl = [&](double& dst) { return parse_double(args.value(), &dst); };
+    auto integer = [&](long long& dst, long long lo) { return parse_int(args.value(), &dst, lo); };
+    bool ok = true;
+    if (a == "--hand") ok = str(s.urdf);
+    else if (a == "--base-link") ok = str(s.base_link);
+    else if (a == "--hand-spec") ok = str(s.hand_spec);
+    else if (a == "--package-dir") {
+      std::string d;
+      ok = str(d);
+      s.package_dirs += (s.package_dirs.empty() ? "" : ":") + d;
+    } else if (a == "--points") ok = integer(s.points, 1);
+    else if (a == "--object") ok = str(s.mesh);
+    else if (a == "--scale") ok = dbl(s.scale) && s.scale > 0;
+    else if (a == "--resolution") ok = integer(s.resolution, 8);
+    else if (a == "--mass") ok = dbl(s.mass) && s.mass > 0;
+    else if (a == "--num") ok = integer(s.num, 1);
+    else if (a == "--steps") ok = integer(s.steps, 0);
+    else if (a == "--seed") ok = integer(s.seed, 0);
+    else if (a == "--threads") ok = integer(s.threads, 0);
+    else if (a == "--disturbances") {
+      ok = str(s.disturbances);
+      if (ok && !known_disturbances(s.disturbances))
+        return usage_error("synth", "--disturbances: unknown set '" + s.disturbances + "' (known: " +
+                                        disturbance_names(", ") + ")");
+    } else if (a == "--no-relaxation") s.relaxed = false;
+    else if (a == "--no-coarse-to-fine") s.coarse_to_fine = false;
+    else if (a == "--coarse-to-fine") s.coarse_to_fine = true;
+    else if (a == "--no-leaky") s.alpha = 0;
+    else if (a == "--alpha") ok = dbl(s.alpha) && s.alpha >= 0 && s.alpha <= 1;
+    else if (a == "--lr-pose") ok = dbl(s.lr_pose) && s.lr_pose >= 0;
+    else if (a == "--lr-force") ok = dbl(s.lr_force) && s.lr_force >= 0;
+    else if (a == "--history-every") ok = integer(s.history_every, 0);
+    else if (a == "--out" || a == "-o") ok = str(s.out);
+    else if (a == "--quiet") s.quiet = true;
+    else return usage_error("synth", "unknown option '" + a + "'");
+    if (!ok) return usage_error("synth", "bad or missing value for " + a);
+  }
+  if (s.urdf.empty()) return usage_error("synth", "--hand is required");
+  if (s.mesh.empty()) return usage_error("synth", "--object is required");
+  if (s.out.empty()) return usage_error("synth", "--out is required");
+  return 0;
+}
+
+}  // namespace graspd_cli

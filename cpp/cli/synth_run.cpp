@@ -1,0 +1,107 @@
+// graspd_cli synth: load the hand and the object, synthesise, copy the results out.
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "cli_common.hpp"
+#include "synth.hpp"
+
+namespace graspd_cli {
+
+namespace {
+struct Progress {
+  bool on;
+  std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+};
+
+// Called from one thread at a time (graspd_synthesize's contract).
+int progress_cb(int64_t done, int64_t total, void* user) {
+  Progress& p = *static_cast<Progress*>(user);
+  if (!p.on) return 0;
+  const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - p.t0).count();
+  const double eta = done ? el * double(total - done) / double(done) : 0.0;
+  std::fprintf(stderr, "\rsynthesising: %5.1f%%  %6.1f s elapsed, ~%5.1f s left ", 100.0 * double(done) / double(total),
+               el, eta);
+  if (done >= total) std::fputc('\n', stderr);
+  std::fflush(stderr);
+  return 0;
+}
+}  // namespace
+
+int run_synthesis(const SynthArgs& a, SynthRun* run) {
+  graspd_hand_options ho;
+  graspd_hand_options_default(&ho);
+  ho.base_link = a.base_link.empty() ? nullptr : a.base_link.c_str();
+  ho.package_dirs = a.package_dirs.empty() ? nullptr : a.package_dirs.c_str();
+  ho.n_points = a.points;
+  graspd_hand* hand_raw = nullptr;
+  if (graspd_hand_create_from_urdf(a.urdf.c_str(), &ho, &hand_raw) != GRASPD_OK)
+    return fail("synth", "cannot load the hand");
+  const HandPtr hand(hand_raw);
+  int64_t nl, nd, nj, np;
+  graspd_hand_get_sizes(hand.get(), &nl, &nd, &nj, &np);
+  graspd_hand_frame frame;
+  std::vector<double> open_q(nd);
+  const graspd_status fs = a.hand_spec.empty()
+                               ? graspd_hand_frame_default(hand.get(), &frame, open_q.data())
+                               : graspd_hand_frame_from_spec(hand.get(), a.hand_spec.c_str(), &frame, open_q.data());
+  if (fs != GRASPD_OK) return fail("synth", "cannot read the hand-spec");
+  graspd_sdf* sdf_raw = nullptr;
+  if (graspd_sdf_create_from_file(a.mesh.c_str(), a.scale, a.resolution, 0.01, &sdf_raw) != GRASPD_OK)
+    return fail("synth", "cannot build the object");
+  const SdfPtr sdf(sdf_raw);
+  // Object dynamics: mass properties of a closed mesh, else a solid box of its bounds.
+  graspd_energy_setup setup{};
+  graspd_contact_params_default(&setup.contact);
+  setup.contact.alpha = a.alpha;
+  graspd_sim_params_default(&setup.sim);
+  if (graspd_sim_params_of_object(sdf.get(), a.mass, &setup.sim, nullptr) != GRASPD_OK)
+    return fail("synth", "object dynamics");
+  // The disturbance set, from the library's table ("axes+spin" reads the radius of gyration).
+  int64_t rows = 0;
+  if (graspd_disturbances(a.disturbances.c_str(), setup.sim.length, nullptr, &rows) != GRASPD_OK)
+    return fail("synth", "disturbances");
+  std::vector<double> initial(size_t(rows) * 6);
+  if (graspd_disturbances(a.disturbances.c_str(), setup.sim.length, initial.data(), &rows) != GRASPD_OK)
+    return fail("synth", "disturbances");
+  setup.num_sims = rows;
+  setup.initial = initial.data();
+  setup.relaxed = a.relaxed ? 1 : 0;
+  graspd_synth_options so;
+  graspd_synth_options_default(&so);
+  so.lr_pose = a.lr_pose;
+  so.lr_force = a.lr_force;
+  so.steps = a.steps;
+  so.coarse_to_fine = a.coarse_to_fine ? 1 : 0;
+  so.history_every = a.history_every;
+  if (a.threads > 0) graspd_set_num_threads(int(a.threads));
+
+  SynthRun& r = *run;
+  for (int64_t j = 0; j < nd; ++j) r.dof_names.push_back(graspd_hand_dof_name(hand.get(), j));
+  r.num_contact_points = np;
+  if (graspd_energy_num_params(hand.get(), &setup, &r.n) != GRASPD_OK) return fail("synth", "synthesis setup");
+  const long long num = a.num;
+  r.seeds.resize(num);
+  for (long long k = 0; k < num; ++k) r.seeds[k] = uint64_t(a.seed + k);
+  r.params.resize(size_t(num * r.n));
+  r.terms.resize(size_t(num * GRASPD_NUM_TERMS));
+  r.r0.resize(num);
+  r.history_rows = a.history_every > 0 ? a.steps / a.history_every : 0;
+  r.history.resize(size_t(num * r.history_rows * (1 + GRASPD_NUM_TERMS + 7 + nd)));
+  Progress prog{!a.quiet && isatty(2)};
+  if (!a.quiet && !prog.on)
+    std::fprintf(stderr, "synthesising %lld grasps x %lld steps (%lld contact points, %s disturbances)\n", num,
+                 a.steps, (long long)np, a.disturbances.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  const graspd_status st = graspd_synthesize(hand.get(), sdf.get(), &frame, open_q.data(), &setup, &so, num,
+                                             r.seeds.data(), r.params.data(), r.terms.data(), r.r0.data(),
+                                             r.history_rows ? r.history.data() : nullptr, progress_cb, &prog);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (st != GRASPD_OK) return fail("synth", "synthesis failed");
+  return 0;
+}
+
+}  // namespace graspd_cli
