@@ -5,7 +5,8 @@ PYTHON      ?= python3
 VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
-DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev python3-venv
+DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
+               python3-venv
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)

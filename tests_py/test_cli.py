@@ -1,5 +1,6 @@
 """graspd_cli (the bundled C++ binary, through the package's entry point)."""
 
+import re
 import subprocess
 import sys
 
@@ -45,3 +46,202 @@ def test_sdf_build_info_query(tmp_path):
     assert phi == pytest.approx(float(obj.sdf([[0.0, 0.0, 0.5]])[0][0]), abs=1e-8)
     r = cli("sdf", "build", tmp_path / "missing.obj", "-o", out)
     assert r.returncode == 1 and "cannot open mesh file" in r.stderr
+
+
+def test_help_is_the_readme_block_and_lists_the_abi_names():
+    import re
+    from pathlib import Path
+
+    from graspd._capi import lib
+
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = re.search(r"## CLI\n\n```\n(.*?)```", readme, re.S).group(1)
+    assert cli("--help").stdout == block
+    names = []
+    while (n := lib.graspd_disturbance_name(len(names))) is not None:
+        names.append(n.decode())
+    assert "axes+spin" in names
+    assert " | ".join(names) in cli("synth", "--help").stdout
+    r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", "--disturbances", "spin")
+    assert r.returncode == 2 and "known: " + ", ".join(names) in r.stderr
+    for opt, v in (("--scale", "nan"), ("--alpha", "inf"), ("--mass", "1e999"), ("--num", "0"), ("--steps", "1.5")):
+        r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", opt, v)
+        assert r.returncode == 2 and f"bad or missing value for {opt}" in r.stderr
+
+
+def _compare_grasp_files(a, b):
+    """The same grasps: pose, joints, losses, seeds and r0 equal to the last bit."""
+    assert [g.id for g in a.grasps] == [g.id for g in b.grasps]
+    for ga, gb in zip(a.grasps, b.grasps):
+        assert ga.base_position == gb.base_position and ga.base_quaternion_xyzw == gb.base_quaternion_xyzw
+        assert ga.joint_positions == gb.joint_positions and list(ga.joint_positions) == list(gb.joint_positions)
+        assert ga.extra["losses"] == gb.extra["losses"]
+        assert ga.extra["seed"] == gb.extra["seed"]
+        assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
+        for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances"):
+            assert ga.extra["synthesis"][k] == gb.extra["synthesis"][k], k
+        for k in ("every", "terms", "values", "base_pose", "joint_positions"):
+            assert ga.extra["history"][k] == gb.extra["history"][k], k
+
+
+def test_cli_synth_writes_what_the_python_api_writes(tmp_path):
+    import trimesh
+
+    from graspd import assets
+
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(2, 0.04).export(mesh)
+    urdf, spec = assets.allegro_right_hand_urdf(), assets.allegro_right_hand_spec()
+    out = tmp_path / "cli.json"
+    r = cli("synth", "--hand", urdf, "--hand-spec", spec, "--object", mesh, "--num", "2", "--seed", "5", "--steps",
+            "40", "--points", "400", "--resolution", "40", "--history-every", "20", "--disturbances", "axes+spin",
+            "--threads", "2", "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr
+    hand = graspd.Hand.from_urdf(urdf, n_points=400)
+    obj = graspd.Object.from_mesh(str(mesh), resolution=40)
+    gs = graspd.synthesize(hand, obj, num=2, seed=5, steps=40, hand_spec=spec, disturbances="axes+spin",
+                           history_every=20, progress=False)
+    py = tmp_path / "py.json"
+    graspd.save_grasps(py, {"urdf": urdf, "base_link": None, "geometry": "collision"},
+                       {"mesh": str(mesh), "scale": 1.0}, gs)
+    a, b = graspd.load_grasps(out), graspd.load_grasps(py)
+    assert a.hand["urdf"] == b.hand["urdf"] and a.object["mesh"] == b.object["mesh"]
+    _compare_grasp_files(a, b)
+    assert a.grasps[0].extra["losses"]["grasp"] > 0  # something was computed
+    # The CLI's run facts: the top-level synthesis record.
+    top = a.extra["synthesis"]
+    assert top["disturbances"] == "axes+spin" and top["mass"] == 2.0 and top["contact_points"] == 400
+    # Full precision: the text holds the shortest round-trip form of each double.
+    import json
+
+    raw = json.loads(out.read_text())
+    assert raw["grasps"][1]["base_position"] == gs[1].base_position
+    # A grasp file written by Python and read back and written again: identical text.
+    again = tmp_path / "again.json"
+    graspd.save_grasps(again, a.hand, {"mesh": a.object["mesh"], "scale": a.object["scale"]}, a.grasps)
+    _compare_grasp_files(graspd.load_grasps(again), a)
+
+
+def _grasp_dict():
+    return {"id": "g", "seed": 3, "base_position": [0.1, 0.2, 0.3], "base_quaternion_xyzw": [0, 0, 0, 1.0],
+            "joint_positions": {"j0": 0.5}, "losses": {"task": 0.1, "grasp": 0.2},
+            "synthesis": {"r0": 0.01}, "history": {"values": [[0, 1.0], [10, 2.0]]}}
+
+
+SPOILERS = [  # (field as named in the error, how to put a value there)
+    ("grasps[0].base_position[1]", lambda d, v: d["grasps"][0]["base_position"].__setitem__(1, v)),
+    ("grasps[0].base_quaternion_xyzw[3]", lambda d, v: d["grasps"][0]["base_quaternion_xyzw"].__setitem__(3, v)),
+    ("grasps[0].joint_positions.j0", lambda d, v: d["grasps"][0]["joint_positions"].__setitem__("j0", v)),
+    ("grasps[0].losses.grasp", lambda d, v: d["grasps"][0]["losses"].__setitem__("grasp", v)),
+    ("grasps[0].synthesis.r0", lambda d, v: d["grasps"][0]["synthesis"].__setitem__("r0", v)),
+    ("grasps[0].history.values[1][1]", lambda d, v: d["grasps"][0]["history"]["values"][1].__setitem__(1, v)),
+    ("object.scale", lambda d, v: d["object"].__setitem__("scale", v)),
+]
+
+
+@pytest.mark.parametrize("field,spoil", SPOILERS, ids=[f for f, _ in SPOILERS])
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), -float("inf")], ids=["nan", "inf", "-inf"])
+def test_writer_and_reader_refuse_non_finite_values(tmp_path, field, spoil, value):
+    import json
+
+    d = {"hand": {"urdf": "/h.urdf", "base_link": None, "geometry": "collision"},
+         "object": {"mesh": "/o.obj", "scale": 1.0}, "grasps": [_grasp_dict()]}
+    spoil(d, value)
+    want = f"{field} is not finite ({value})"
+    g = d["grasps"][0]
+    rest = {k: v for k, v in g.items() if k not in ("base_position", "base_quaternion_xyzw", "joint_positions", "id")}
+    grasp = graspd.Grasp(g["base_position"], g["base_quaternion_xyzw"], g["joint_positions"], g["id"], extra=rest)
+    path = tmp_path / "g.json"
+    with pytest.raises(graspd.GraspdError, match=re.escape(want)) as e:
+        graspd.save_grasps(path, d["hand"], d["object"], [grasp])
+    assert e.value.status == "NON_FINITE" and not path.exists()
+    # A file that holds one: Python's json writes NaN / Infinity, and reads 1e999 as inf.
+    text = json.dumps(dict(format="graspd-grasps", version=1, **d))
+    path.write_text(text.replace("-Infinity", "-1e999").replace("Infinity", "1e999"))
+    with pytest.raises(graspd.GraspdError, match=re.escape(f"{path}: {want}")) as e:
+        graspd.load_grasps(path)
+    assert e.value.status == "NON_FINITE"
+
+
+# ---- eval and fuse started from outside the environment -------------------------------------
+# The binary is run directly with nothing of the environment in reach (env -i, PATH without
+# its Python): it finds the interpreter that owns its package, or says what to do.
+CLEAN = ["env", "-i", "PATH=/usr/bin:/bin"]
+
+
+def _copy_package(dest):
+    import shutil
+    from pathlib import Path
+
+    src = Path(graspd.__file__).resolve().parent
+    shutil.copytree(src, dest, symlinks=True, ignore=shutil.ignore_patterns("__pycache__", "graspd_cli.python"))
+    assert (dest / "graspd_cli").exists(), "the package has no graspd_cli binary (copy build/graspd_cli there)"
+    return dest / "graspd_cli"
+
+
+def _run_clean(exe, *args):
+    return subprocess.run(CLEAN + [str(exe), *args], capture_output=True, text=True, timeout=120)
+
+
+def _assert_python_commands_run(exe):
+    r = _run_clean(exe, "eval", "--help")
+    assert r.returncode == 0 and r.stdout.startswith("usage: graspd_cli eval"), r.stderr
+    r = _run_clean(exe, "fuse", "--help")
+    assert r.returncode == 0 and r.stdout.startswith("usage: graspd_cli fuse"), r.stderr
+
+
+def test_python_commands_from_an_installed_package_in_a_venv(tmp_path):
+    """The wheel layout <venv>/lib/pythonX.Y/site-packages/graspd/graspd_cli: the venv's Python."""
+    import sysconfig
+    from pathlib import Path
+
+    import numpy
+
+    env = tmp_path / "env"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(env)], check=True)
+    site = Path(subprocess.run([str(env / "bin" / "python"), "-c", "import sysconfig; print(sysconfig.get_path('purelib'))"],
+                               capture_output=True, text=True, check=True).stdout.strip())
+    exe = _copy_package(site / "graspd")
+    # The dependencies (numpy, trimesh, ...) from this environment, after the venv's own graspd.
+    (site / "deps.pth").write_text(str(Path(numpy.__file__).resolve().parents[1]) + "\n")
+    assert sysconfig.get_python_version() in site.parent.name
+    _assert_python_commands_run(exe)
+
+
+def test_python_commands_with_the_recorded_interpreter(tmp_path):
+    """A package outside site-packages with graspd_cli.python (written at install): that Python,
+    importing this package."""
+    exe = _copy_package(tmp_path / "pkg" / "graspd")
+    r = _run_clean(exe, "eval", "--help")
+    assert r.returncode == 1 and "no interpreter is recorded" in r.stderr
+    assert "python -m graspd eval" in r.stderr and "GRASPD_PYTHON=" in r.stderr
+    record = exe.parent / "graspd_cli.python"
+    record.write_text(sys.executable + "\n")
+    _assert_python_commands_run(exe)
+    record.write_text(str(tmp_path / "gone" / "python3") + "\n")
+    r = _run_clean(exe, "fuse", "--help")
+    assert r.returncode == 1 and "is not there any more" in r.stderr and "GRASPD_PYTHON" in r.stderr
+    # GRASPD_PYTHON (what the Python front door sets) comes first.
+    r = subprocess.run(CLEAN + [f"GRASPD_PYTHON={sys.executable}", str(exe), "fuse", "--help"], capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0 and r.stdout.startswith("usage: graspd_cli fuse"), r.stderr
+
+
+def test_python_commands_from_a_cpp_install_say_what_to_install(tmp_path):
+    """A binary outside any Python package (cmake --install): exactly what to install and run."""
+    import shutil
+
+    src = _copy_package(tmp_path / "pkg" / "graspd")
+    (tmp_path / "bin").mkdir()
+    exe = tmp_path / "bin" / "graspd_cli"
+    shutil.copy2(src, exe)
+    for lib in src.parent.glob("libgraspd.so*"):
+        shutil.copy2(lib, tmp_path / "bin", follow_symlinks=False)
+    for cmd in ("eval", "fuse"):
+        r = _run_clean(exe, cmd, "--help")
+        assert r.returncode == 1, r.stdout
+        assert f"{cmd} is implemented in the graspd Python package" in r.stderr
+        assert "python3 -m pip install " in r.stderr and f"python3 -m graspd {cmd}" in r.stderr
+        assert "GRASPD_PYTHON=/path/to/python" in r.stderr
+    r = _run_clean(exe, "--version")  # the native commands need no Python
+    assert r.returncode == 0 and r.stdout.startswith("graspd ")

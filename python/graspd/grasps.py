@@ -91,6 +91,26 @@ def _floats(x, n, where):
     return a
 
 
+def non_finite_field(x, where=""):
+    """The first non-finite number in a JSON-like value (dicts, lists, numbers), named by its
+    path as the C++ writer names it ("grasps[3].losses.grasp is not finite (nan)"), or None."""
+    if isinstance(x, bool) or x is None or isinstance(x, str):
+        return None
+    if isinstance(x, (float, np.floating)):
+        return None if math.isfinite(x) else f"{where} is not finite ({float(x)})"
+    if isinstance(x, dict):
+        for k, v in x.items():
+            bad = non_finite_field(v, f"{where}.{k}" if where else str(k))
+            if bad:
+                return bad
+    elif isinstance(x, (list, tuple, np.ndarray)):
+        for i, v in enumerate(x):
+            bad = non_finite_field(v, f"{where}[{i}]")
+            if bad:
+                return bad
+    return None
+
+
 @dataclass
 class GraspFile:
     """A grasp file: the hand, the object and the grasps (paths resolved to absolute)."""
@@ -122,6 +142,9 @@ def load_grasps(path) -> GraspFile:
         raise GraspdError(f"{path}:{e.lineno}: not valid JSON: {e.msg}", "PARSE") from None
     if not isinstance(d, dict):
         raise GraspdError(f"{path}: the top level must be an object", "PARSE")
+    bad = non_finite_field(d)  # Python's json reads NaN, Infinity and 1e999
+    if bad:
+        raise GraspdError(f"{path}: {bad}", "NON_FINITE")
     base = str(path.resolve().parent)
     for key in ("hand", "object", "grasps"):
         if key not in d:
@@ -163,8 +186,14 @@ def _object_spec(o, base, where):
 
 
 def save_grasps(path, hand: dict, object: dict, grasps, **extra):
-    """Write a grasp file. hand: {urdf, base_link, geometry}; object: {mesh, scale}."""
+    """Write a grasp file. hand: {urdf, base_link, geometry}; object: {mesh, scale}; extra:
+    more top-level fields. Refuses (GraspdError "NON_FINITE", nothing written) a NaN or inf
+    anywhere, naming the field."""
     d = dict(format=FORMAT, version=VERSION, hand=dict(hand), object=dict(object),
              grasps=[g.to_dict() if isinstance(g, Grasp) else Grasp.from_dict(g).to_dict() for g in grasps])
     d.update(extra)
-    Path(path).write_text(json.dumps(d, indent=2) + "\n")
+    bad = non_finite_field(d)
+    if bad:
+        raise GraspdError(f"refusing to write '{path}': {bad}", "NON_FINITE")
+    # repr of a float is its shortest round-trip form: load_grasps reads the same values back.
+    Path(path).write_text(json.dumps(d, indent=2, allow_nan=False) + "\n")
