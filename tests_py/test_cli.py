@@ -245,3 +245,20 @@ def test_python_commands_from_a_cpp_install_say_what_to_install(tmp_path):
         assert "GRASPD_PYTHON=/path/to/python" in r.stderr
     r = _run_clean(exe, "--version")  # the native commands need no Python
     assert r.returncode == 0 and r.stdout.startswith("graspd ")
+
+
+def test_the_python_commands_are_the_binary_tables():
+    """The binary's table marks the commands the Python package runs; graspd._commands holds
+    exactly those, and `python -m graspd NAME --help` reaches each of them."""
+    from graspd._commands import COMMANDS
+
+    help_text = cli("--help").stdout
+    blocks = re.findall(r"^  (\w+) .*?(?=^  \w|\n\n)", help_text, re.S | re.M)
+    python_side = {m.group(1) for m in re.finditer(r"^  (\w+) (?:(?!^  \w).)*?\(runs in the Python package\)",
+                                                   help_text, re.S | re.M)}
+    assert python_side == set(COMMANDS) and {"hand", "sdf", "synth"} <= set(blocks)
+    for name in COMMANDS:
+        r = cli(name, "--help")
+        assert r.returncode == 0 and r.stdout.startswith(f"usage: graspd_cli {name}"), r.stderr
+    r = subprocess.run([sys.executable, "-m", "graspd._commands", "synth"], capture_output=True, text=True)
+    assert r.returncode == 2 and "not a command of the Python package" in r.stderr

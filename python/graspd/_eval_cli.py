@@ -34,7 +34,7 @@ def eval_main(argv) -> int:
     args = ap.parse_args(argv)
 
     import graspd
-    from graspd.evaluate import summarize, table_csv, table_markdown, top_k
+    from graspd.report import grasps_csv, summarize, table_csv, table_markdown, top_k
 
     metrics = tuple(m.strip() for m in args.metrics.split(",") if m.strip())
     params = {}
@@ -67,10 +67,7 @@ def eval_main(argv) -> int:
     title = "top-%d grasps per object by SD" % args.top_k if args.top_k else "all grasps"
     (out / "results.md").write_text(f"# Grasp evaluation ({title})\n\n{md}\n")
     (out / "results.csv").write_text(table_csv(rows))
-    keys = ["object", "id", "ca_cm2", "iv_cm3", "iv_exact_cm3", "ca_over_iv", "epsilon", "volume", "num_contacts",
-            "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds"]
-    lines = [",".join(keys)] + [",".join("" if r.get(k) is None else str(r.get(k)) for k in keys) for r in records]
-    (out / "grasps.csv").write_text("\n".join(lines) + "\n")
+    (out / "grasps.csv").write_text(grasps_csv(records))
     (out / "records.json").write_text(json.dumps(records, indent=1, default=float) + "\n")
     print(f"wrote {out}/results.md, results.csv, grasps.csv, records.json")
     if args.render or args.export:
