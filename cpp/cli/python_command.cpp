@@ -105,7 +105,9 @@ int run_python_command(const char* name, int argc, char** argv) {
                                 "  and run:              python3 -m graspd " + name + " ...   (or the graspd_cli "
                                 "that pip puts on that environment's PATH)\n"
                                 "  or point this binary at a Python that has graspd:  GRASPD_PYTHON=/path/to/python "
-                                "graspd_cli " + name + " ...");
+                                "graspd_cli " + name + " ...\n"
+                                "  (or record one in the build: cmake -DGRASPD_PYTHON_EXECUTABLE=/path/to/python, "
+                                "then install again)");
   // A package outside site-packages (a source tree, pip --target): make it the one imported.
   if (in_package && !is_site_packages(parent)) {
     const char* old = std::getenv("PYTHONPATH");

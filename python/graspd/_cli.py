@@ -9,6 +9,8 @@ import os
 import sys
 from pathlib import Path
 
+from ._eval_cli import eval_main  # noqa: F401  (examples/ run `graspd_cli eval` in-process with it)
+
 
 def binary_path() -> Path:
     """The graspd_cli binary bundled with the package."""
