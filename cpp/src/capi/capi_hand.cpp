@@ -9,30 +9,13 @@
 #include <vector>
 
 #include "capi/capi_internal.hpp"
+#include "kinematics/resolve_uri.hpp"
 #include "kinematics/urdf.hpp"
 
 using namespace graspd::capi;
 using graspd::fail;
 
 namespace {
-
-// Directories of graspd_hand_options.package_dirs, separated by ':' or ';' (empty entries
-// dropped). Kept alone so the kinematics' shared URI module can replace it.
-std::vector<std::string> split_package_dirs(const char* dirs) {
-  std::vector<std::string> out;
-  if (!dirs) return out;
-  std::string cur;
-  for (const char* c = dirs;; ++c) {
-    if (*c == ':' || *c == ';' || *c == 0) {
-      if (!cur.empty()) out.push_back(cur);
-      cur.clear();
-      if (*c == 0) break;
-    } else {
-      cur += *c;
-    }
-  }
-  return out;
-}
 
 graspd::HandOptions to_options(const graspd_hand_options* o) {
   graspd::HandOptions out;
@@ -45,7 +28,7 @@ graspd::HandOptions to_options(const graspd_hand_options* o) {
     fail(GRASPD_ERR_INVALID_ARGUMENT, "n_points must be in [0, 1000000], got ", o->n_points);
   out.n_points = o->n_points;
   out.seed = o->seed;
-  out.package_dirs = split_package_dirs(o->package_dirs);
+  if (o->package_dirs) out.package_dirs = graspd::split_package_dirs(o->package_dirs);
   if (o->link_sdf_resolution < 0 || o->link_sdf_resolution == 1 || o->link_sdf_resolution > 256)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "link_sdf_resolution must be 0 (default) or in [2, 256], got ",
          o->link_sdf_resolution);
