@@ -47,6 +47,8 @@ set(GRASPD_SOURCES
   cpp/src/contact/grasp_metric.cpp
   cpp/src/contact/contact_block.cpp
   cpp/src/synth/energy.cpp
+  cpp/src/synth/energy_terms.cpp
+  cpp/src/synth/energy_relaxed.cpp
   cpp/src/synth/disturbances.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp

@@ -299,7 +299,7 @@ TEST(contact_block_lanes_match_per_point) {
       const SdfSample smp = H.sample(i, phi[i], Vec3(gx[i], gy[i], gz[i]));
       Vec3 ga = Vec3::Zero(), gv = Vec3::Zero();
       const Vec3 gf = (full ? load3(adj.data() + 3 * i) : Vec3::Zero()) + aF + aT.cross(p);
-      const Vec3 f = contact_force_adj_at(smp, P, v, ga, &gv, gf, &d_ref[i]);
+      const Vec3 f = adj_contact_force_at(smp, P, v, ga, &gv, gf, &d_ref[i]);
       store3(f_ref.data() + 3 * i, f);
       ga += f.cross(aT) + gv.cross(om);
       F += f, M += p.cross(f), gF += ga, gM += p.cross(ga);
@@ -320,11 +320,11 @@ TEST(contact_block_lanes_match_per_point) {
       return (Vec3(a[0], a[1], a[2]) - b).norm() / std::max(b.norm(), 1e-300);
     };
     for (int lanes = 0; lanes < 2; ++lanes) {
-      contact_block_allow_avx2(lanes == 1);
       std::vector<double> forces(3 * n, NAN), phio(n, NAN), forces_adj(3 * n, NAN);
       double Fo[3] = {0, 0, 0}, Mo[3] = {0, 0, 0}, aFo[3] = {0, 0, 0}, aMo[3] = {0, 0, 0};
-      contact_block_forward(cc, pts, full ? forces.data() : nullptr, full ? phio.data() : nullptr, Fo, Mo);
-      contact_block_adjoint(cc, pts, full ? adj.data() : nullptr, full ? forces_adj.data() : nullptr, aFo, aMo);
+      const Simd simd = lanes == 1 ? Simd::kAuto : Simd::kScalar;
+      contact_block(cc, pts, full ? forces.data() : nullptr, full ? phio.data() : nullptr, Fo, Mo, simd);
+      adj_contact_block(cc, pts, full ? adj.data() : nullptr, full ? forces_adj.data() : nullptr, aFo, aMo, simd);
       worst = std::max({worst, rel(Fo, F), rel(Mo, M), rel(aFo, gF), rel(aMo, gM)});
       if (full)
         for (int i = 0; i < n; ++i) {  // every output written, as the reference
@@ -335,7 +335,6 @@ TEST(contact_block_lanes_match_per_point) {
                             std::abs(phio[i] - d_ref[i]) / std::max(std::abs(d_ref[i]), 1e-9)});
         }
     }
-    contact_block_allow_avx2(true);
   }
   std::printf("    contact_block (%s and one lane) vs per point: max relative difference %.2e\n",
               contact_block_uses_avx2() ? "AVX2" : "no AVX2 here", worst);

@@ -2,7 +2,9 @@
 // frame defaults and hand-spec errors, and the optimiser's independence of batch and
 // thread count.
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <thread>
 
 #include "check.hpp"
 #include "common/error.hpp"
@@ -75,7 +77,7 @@ static std::vector<double> random_params(const HandModel& h, const EnergySetup& 
 }
 
 static void check_energy_gradient(bool relaxed, bool lanes) {
-  relaxed_kernel_allow_avx2(lanes);
+  const Simd simd = lanes ? Simd::kAuto : Simd::kScalar;
   auto h = finger(300);
   const SdfGrid& g = object_grid();
   const EnergySetup s = setup(relaxed);
@@ -87,6 +89,7 @@ static void check_energy_gradient(bool relaxed, bool lanes) {
     double w[kNumTerms];
     for (double& v : w) v = 0.2 + rng.uniform();
     EnergyWork work;
+    work.simd = simd;
     double terms[kNumTerms];
     std::vector<double> an(x.size());
     grasp_energy(*h, g, s, x.data(), w, nullptr, terms, an.data(), work);
@@ -95,6 +98,7 @@ static void check_energy_gradient(bool relaxed, bool lanes) {
     ++tried;
     auto L = [&](const std::vector<double>& v) {
       EnergyWork ww;
+      ww.simd = simd;
       double t[kNumTerms];
       grasp_energy(*h, g, s, v.data(), w, nullptr, t, nullptr, ww);
       double sum = 0;
@@ -103,9 +107,8 @@ static void check_energy_gradient(bool relaxed, bool lanes) {
     };
     worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
   }
-  relaxed_kernel_allow_avx2(true);
   std::printf("    grasp_energy (%s, %s point loops): %d configurations, max relative error %.3g\n",
-              relaxed ? "relaxed" : "L_grasp", lanes && relaxed_kernel_uses_avx2() ? "AVX2" : "scalar", tried, worst);
+              relaxed ? "relaxed" : "L_grasp", relaxed_kernel_uses_avx2(simd) ? "AVX2" : "scalar", tried, worst);
   CHECK(tried >= 3);
   CHECK(worst < 1e-5);
 }
@@ -135,12 +138,10 @@ TEST(energy_lanes_match_scalar_and_cache) {
     for (double& v : w) v = 0.2 + rng.uniform();
     std::vector<double> g1(n), g2(n), g3(n);
     EnergyWork a, b;
-    relaxed_kernel_allow_avx2(true);
+    b.simd = Simd::kScalar;
     grasp_energy(*h, g, s, x.data(), w, nullptr, t1, g1.data(), a);
     grasp_energy(*h, g, s, x.data(), w, nullptr, t3, g3.data(), warm);  // cache from the last trial
-    relaxed_kernel_allow_avx2(false);
     grasp_energy(*h, g, s, x.data(), w, nullptr, t2, g2.data(), b);
-    relaxed_kernel_allow_avx2(true);
     double gmax = 0;
     for (int i = 0; i < n; ++i) gmax = std::max(gmax, std::abs(g2[i]));
     for (int k = 0; k < kNumTerms; ++k) {
@@ -251,6 +252,98 @@ TEST(initialisation_faces_the_object) {
   }
 }
 
+// A hand with a continuous joint (infinite limits): the range loss leaves it out (it has no
+// middle; docs/method.md#losses), every term and the gradient stay finite and the gradient
+// matches central differences; the default frame is finite too.
+static const char* kSpinner = R"(<robot name="spinner">
+  <link name="palm"><collision><origin xyz="0 0 -0.01"/><geometry><box size="0.06 0.06 0.02"/></geometry></collision></link>
+  <link name="p1"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.015 0.015 0.04"/></geometry></collision></link>
+  <link name="p2"><collision><origin xyz="0 0 0.015"/><geometry><cylinder radius="0.008" length="0.03"/></geometry></collision></link>
+  <link name="t1"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.015 0.015 0.04"/></geometry></collision></link>
+  <joint name="a" type="revolute"><parent link="palm"/><child link="p1"/><origin xyz="0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-0.2" upper="1.5"/></joint>
+  <joint name="spin" type="continuous"><parent link="p1"/><child link="p2"/><origin xyz="0 0 0.04"/><axis xyz="0 1 0"/></joint>
+  <joint name="t" type="revolute"><parent link="palm"/><child link="t1"/><origin xyz="-0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-1.5" upper="0.2"/></joint>
+</robot>)";
+
+TEST(energy_with_a_continuous_joint) {
+  HandOptions ho;
+  ho.n_points = 200;
+  ho.link_sdf_resolution = 16;
+  auto h = build_hand(parse_urdf(kSpinner, "spinner.urdf"), "", ho);
+  CHECK(h->num_dofs() == 3);
+  CHECK(!std::isfinite(h->dof_lower[1]) && !std::isfinite(h->dof_upper[1]));
+  const SdfGrid& g = object_grid();
+  Rng rng(17);
+  int tried = 0;
+  double worst = 0;
+  for (int relaxed = 0; relaxed < 2; ++relaxed) {
+    const EnergySetup s = setup(relaxed == 1);
+    for (int trial = 0; trial < 4; ++trial) {
+      std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.05 + 0.004 * rng.uniform(),
+                               1.0, 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.05};
+      x.push_back(-0.3 + 2.0 * rng.uniform());  // a: sometimes outside its limits
+      x.push_back(-4.0 + 8.0 * rng.uniform());  // spin: any angle
+      x.push_back(-1.7 + 2.0 * rng.uniform());
+      if (s.relaxed)
+        for (int i = 0; i < h->num_points(); ++i) x.push_back(rng.uniform() < 0.2 ? 0.0 : 0.01 * rng.uniform());
+      double w[kNumTerms];
+      for (double& v : w) v = 0.2 + rng.uniform();
+      EnergyWork work;
+      double terms[kNumTerms];
+      std::vector<double> an(x.size());
+      grasp_energy(*h, g, s, x.data(), w, nullptr, terms, an.data(), work);
+      CHECK(all_finite(terms, kNumTerms));
+      CHECK(all_finite(an.data(), int64_t(an.size())));
+      // range = distance of the bounded joints a, t from their mid-range; the spin adds nothing.
+      const double ra = x[7] - h->dof_mid(0), rt = x[9] - h->dof_mid(2);
+      CHECK_NEAR(terms[kTermRange], std::sqrt(ra * ra + rt * rt), 1e-15);
+      {  // the range term alone: no gradient along the spin
+        const double wr[kNumTerms] = {0, 0, 1, 0, 0, 0};
+        std::vector<double> gr(x.size());
+        EnergyWork wk;
+        double tr[kNumTerms];
+        grasp_energy(*h, g, s, x.data(), wr, nullptr, tr, gr.data(), wk);
+        CHECK_NEAR(gr[8], 0.0, 0.0);
+        CHECK_NEAR(gr[7], ra / terms[kTermRange], 1e-12);
+      }
+      auto L = [&](const std::vector<double>& v) {
+        EnergyWork ww;
+        double t[kNumTerms];
+        grasp_energy(*h, g, s, v.data(), w, nullptr, t, nullptr, ww);
+        double sum = 0;
+        for (int k = 0; k < kNumTerms; ++k) sum += w[k] * t[k];
+        return sum;
+      };
+      worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
+      ++tried;
+    }
+  }
+  std::printf("    continuous joint: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(worst < 1e-5);
+  const HandFrame f = default_hand_frame(*h);
+  CHECK(f.open_q.size() == 3u && all_finite(f.open_q.data(), 3));
+  CHECK(f.normal.allFinite() && f.finger.allFinite() && f.center.allFinite());
+}
+
+// graspd_set_num_threads's default is per calling thread.
+TEST(thread_count_default_is_per_thread) {
+  set_num_threads(3);
+  int seen_there = -1, set_there = -1;
+  std::thread t([&] {
+    seen_there = num_threads(0) == 3 ? 3 : 0;  // a fresh thread: the OpenMP default, not 3
+    set_num_threads(5);
+    set_there = num_threads();
+  });
+  t.join();
+  CHECK(num_threads() == 3);
+  CHECK(set_there == 5);
+  CHECK(num_threads(2) == 2);  // a per-call count wins
+  set_num_threads(0);
+#ifdef _OPENMP
+  CHECK(seen_there == (omp_get_max_threads() == 3 ? 3 : 0));
+#endif
+}
+
 TEST(synthesis_is_independent_of_batch_and_threads) {
   auto h = finger(200);
   const HandFrame f = default_hand_frame(*h);
@@ -260,14 +353,18 @@ TEST(synthesis_is_independent_of_batch_and_threads) {
   o.steps = 120;
   o.history_every = 40;
   const uint64_t seeds[3] = {5, 6, 7};
-  std::vector<SynthResult> a, b, c;
-  set_num_threads(2);
+  std::vector<SynthResult> a, b, c, d;
+  o.threads = 2;
   synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 3, seeds, a, nullptr);
-  set_num_threads(1);
+  o.threads = 1;
   synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 1, seeds + 1, b, nullptr);
+  o.threads = 0;  // the calling thread's default
+  set_num_threads(3);
+  synthesize(*h, object_grid(), sphere_mesh(), f, s, o, 2, seeds, d, nullptr);
   set_num_threads(0);
   CHECK(a[1].params == b[0].params);
   CHECK(a[1].history == b[0].history);
+  CHECK(a[1].params == d[1].params && a[0].params == d[0].params);
   CHECK(a[1].history.size() == 3u * size_t(synth_history_row(*h)));
   // The last history row holds the final hand.
   const double* last = a[1].history.data() + 2 * synth_history_row(*h) + 1 + kNumTerms;

@@ -2,9 +2,11 @@
 hand frames and hand-specs, bad input, repeatability, the CLI, and a small end-to-end run
 with a quality assertion (PyBullet SD)."""
 
+import ctypes
 import json
 import subprocess
 import sys
+import threading
 
 import numpy as np
 import pytest
@@ -160,3 +162,116 @@ def test_cli_synth(tmp_path):
         assert opt in h
     bad = cli("synth", "--hand", "nope.urdf", "--object", mesh, "--out", out)
     assert bad.returncode == 1 and "cannot open URDF file" in bad.stderr
+
+
+def test_terms_and_disturbances_are_the_c_tables(hand1k, ball):
+    from graspd import _capi, synth
+
+    names = []
+    while (n := _capi.lib.graspd_term_name(len(names))) is not None:
+        names.append(n.decode())
+    assert graspd.TERMS == tuple(names) == ("task", "phys", "range", "limit", "inter", "grasp")
+    sets = []
+    while (n := _capi.lib.graspd_disturbance_name(len(sets))) is not None:
+        sets.append(n.decode())
+    assert list(graspd.DISTURBANCES) == sets and {"axes", "axes+spin", "paper", "diagonals"} <= set(sets)
+    for name, value in graspd.DISTURBANCES.items():
+        if name == "axes+spin":
+            assert value is None  # depends on the object (its radius of gyration)
+        else:
+            assert np.array_equal(value, synth.disturbance_set(name))
+    # The table's values (independently of it): rest first, |v| = 0.01 sqrt(3) m/s.
+    v = 0.01 * np.sqrt(3.0)
+    axes = graspd.DISTURBANCES["axes"]
+    assert axes.shape == (7, 6) and not axes[0].any()
+    assert np.allclose(np.abs(axes[1:, :3]).sum(axis=1), v, rtol=0, atol=1e-17) and not axes[:, 3:].any()
+    assert np.array_equal(graspd.DISTURBANCES["paper"], graspd.PAPER_INITIAL_VELOCITIES)
+    # "axes+spin" per object: the spins scale with 1 / length.
+    _, obj = ball
+    e = graspd.GraspEnergy(hand1k, obj, disturbances="axes+spin")
+    spin = synth.disturbance_set("axes+spin", e.sim.length)
+    assert np.array_equal(e.initial, spin) and spin.shape == (13, 6)
+    assert np.array_equal(spin[:7], axes)
+    assert np.allclose(np.abs(spin[7:, 3:]).sum(axis=1) * e.sim.length, v, rtol=1e-15, atol=0)
+    with pytest.raises(graspd.GraspdError, match="axes"):  # the message lists the known sets
+        graspd.GraspEnergy(hand1k, obj, disturbances="nope")
+
+
+def test_hand_frame_output_capacity(hand1k):
+    from graspd import _capi
+
+    c = _capi.HandFrameC()
+    short = np.zeros(hand1k.num_dofs - 1)
+    with pytest.raises(graspd.GraspdError, match="open_q holds 15 values; the hand has 16"):
+        _capi.call(_capi.lib.graspd_hand_frame_default, hand1k._handle, ctypes.byref(c), short, short.size)
+    with pytest.raises(graspd.GraspdError, match="open_q holds 15 values"):
+        _capi.call(_capi.lib.graspd_hand_frame_from_spec, hand1k._handle,
+                   _capi.encode(assets.allegro_right_hand_spec()), ctypes.byref(c), short, short.size)
+    full = np.zeros(hand1k.num_dofs)
+    _capi.call(_capi.lib.graspd_hand_frame_default, hand1k._handle, ctypes.byref(c), full, full.size)
+    assert np.array_equal(full, graspd.HandFrame.default(hand1k).open_q)
+
+
+def test_concurrent_synthesis_with_different_thread_counts(hand1k, ball):
+    _, obj = ball
+    kw = dict(num=3, steps=40, seed=11, progress=False)
+    serial = {t: graspd.synthesize(hand1k, obj, threads=t, **kw) for t in (1, 2)}
+    got, errors = {}, []
+
+    def run(t):
+        try:
+            for _ in range(2):
+                got.setdefault(t, []).append(graspd.synthesize(hand1k, obj, threads=t, **kw))
+        except BaseException as e:  # noqa: BLE001
+            errors.append(e)
+
+    ts = [threading.Thread(target=run, args=(t,)) for t in (1, 2)]
+    for t in ts:
+        t.start()
+    for t in ts:
+        t.join()
+    assert not errors
+    key = [g.to_dict() | {"synthesis": None} for g in serial[1]]
+    assert [g.to_dict() | {"synthesis": None} for g in serial[2]] == key
+    for t in (1, 2):
+        for run_gs in got[t]:
+            assert [g.to_dict() | {"synthesis": None} for g in run_gs] == key
+    assert graspd.get_num_threads() >= 1
+
+
+@pytest.mark.parametrize("exc", [KeyboardInterrupt, ValueError])
+def test_progress_exception_cancels_and_is_reraised(hand1k, ball, monkeypatch, exc):
+    from graspd import synth
+
+    _, obj = ball
+    calls = []
+
+    def show(self, done, total):
+        calls.append(done)
+        if len(calls) == 3:
+            raise exc("stop here")
+
+    monkeypatch.setattr(synth._Progress, "show", show)
+    with pytest.raises(exc, match="stop here"):
+        graspd.synthesize(hand1k, obj, num=2, steps=2000, seed=0, threads=1, progress=False)
+    # Cancelled right after the third report (about 1% each), not run to the end.
+    assert len(calls) == 3 and calls[-1] < 0.1 * 2 * 2000
+
+
+def test_ctrl_c_cancels_synthesis(hand1k, ball):
+    """A real SIGINT during a synthesis: Python raises KeyboardInterrupt in the progress
+    callback (on the calling thread with threads=1), which cancels the run."""
+    import os
+    import signal
+    import time
+
+    _, obj = ball
+    timer = threading.Timer(0.5, os.kill, args=(os.getpid(), signal.SIGINT))
+    t0 = time.time()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            graspd.synthesize(hand1k, obj, num=1, steps=100000, seed=0, threads=1, progress=False)
+    finally:
+        timer.cancel()
+    assert time.time() - t0 < 30  # 100000 steps would take minutes

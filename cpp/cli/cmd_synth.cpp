@@ -187,8 +187,8 @@ int cmd_synth(int argc, char** argv) {
   graspd_hand_get_sizes(hand, &nl, &nd, &nj, &np);
   graspd_hand_frame frame;
   std::vector<double> open_q(nd);
-  const graspd_status fs = spec.empty() ? graspd_hand_frame_default(hand, &frame, open_q.data())
-                                        : graspd_hand_frame_from_spec(hand, spec.c_str(), &frame, open_q.data());
+  const graspd_status fs = spec.empty() ? graspd_hand_frame_default(hand, &frame, open_q.data(), nd)
+                                        : graspd_hand_frame_from_spec(hand, spec.c_str(), &frame, open_q.data(), nd);
   if (fs != GRASPD_OK) {
     graspd_hand_destroy(hand);
     return fail("cannot read the hand-spec");

@@ -62,11 +62,14 @@ __all__ = [
 
 
 def set_num_threads(n: int) -> None:
-    """Threads used by batched and per-point parallel calls (0 = OpenMP default)."""
+    """Default OpenMP threads of the calls made from this Python thread (0 = OpenMP
+    default): kept per calling thread, so other threads keep theirs. synthesize takes its
+    own per call (threads=)."""
     from ._capi import call
 
     call(_lib.graspd_set_num_threads, int(n))
 
 
 def get_num_threads() -> int:
+    """This thread's default thread count (the OpenMP default when none was set)."""
     return int(_lib.graspd_get_num_threads())

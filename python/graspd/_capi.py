@@ -145,7 +145,7 @@ class SynthOptionsC(ctypes.Structure):
                 ("lr_pose", c_double), ("lr_force", c_double), ("lr_multiplier", c_double), ("c_task", c_double),
                 ("c_limit", c_double), ("damping", c_double), ("w_range", c_double), ("w_inter", c_double),
                 ("approach_distance", c_double), ("history_every", c_int64),
-                ("project_limits", c_int)]
+                ("project_limits", c_int), ("threads", c_int)]
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)
@@ -238,8 +238,8 @@ _SIGNATURES = {
         c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int,
                 POINTER(c_int64 * 3), POINTER(c_double * 3), POINTER(c_double), F_OUT_OPT, c_int64]),
     # synthesis
-    "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT]),
-    "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT]),
+    "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT, c_int64]),
+    "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT, c_int64]),
     "graspd_term_name": (c_char_p, [c_int]),
     "graspd_disturbance_name": (c_char_p, [c_int64]),
     "graspd_disturbances": (c_int, [c_char_p, c_double, D_OUT_OPT, POINTER(c_int64)]),

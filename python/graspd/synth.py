@@ -3,8 +3,11 @@
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
+import signal
 import sys
+import threading
 import time
 from dataclasses import asdict, dataclass, fields
 
@@ -13,28 +16,45 @@ import numpy as np
 from . import _capi
 from ._arrays import as_array
 from ._capi import GraspdError, call, lib
-from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams
+from .contact import ContactParams, SimParams
 from .grasps import Grasp
 
-#: Loss terms, in the order of every terms array.
-TERMS = ("task", "phys", "range", "limit", "inter", "grasp")
 
-_V = 0.01 * np.sqrt(3.0)  # the paper's disturbance speed |0.01 (1, 1, 1)| [m/s]
-#: Initial object velocities (v_com [m/s], w [rad/s]) of the simulations.
-DISTURBANCES = {
-    # The paper's: at rest and +-0.01 (1, 1, 1) m/s.
-    "paper": PAPER_INITIAL_VELOCITIES,
-    # At rest and the same speed along +-x, +-y, +-z (the hold test's six directions).
-    "axes": np.array([[0, 0, 0, 0, 0, 0]] + [[s * _V * (k == a) for k in range(3)] + [0, 0, 0]
-                                              for a in range(3) for s in (1, -1)], dtype=np.float64),
-    # "axes" plus spins of the same speed (length x |w| = 0.0173 m/s, length = the object's
-    # radius of gyration) about +-x, +-y, +-z: set per object by GraspEnergy, marked NaN here.
-    "axes+spin": None,
-    # At rest and the same speed along the eight cube diagonals (+-1, +-1, +-1) / sqrt(3).
-    "diagonals": np.array([[0, 0, 0, 0, 0, 0]] + [[0.01 * sx, 0.01 * sy, 0.01 * sz, 0, 0, 0]
-                                                   for sx in (1, -1) for sy in (1, -1) for sz in (1, -1)],
-                          dtype=np.float64),
-}
+def _term_names():
+    names = []
+    while (name := lib.graspd_term_name(len(names))) is not None:
+        names.append(name.decode())
+    return tuple(names)
+
+
+#: Loss terms, in the order of every terms array (the C++ table, graspd_term_name).
+TERMS = _term_names()
+
+
+def disturbance_set(name, length=1.0):
+    """The named set of initial object velocities (M, 6): rows (v_com [m/s], w [rad/s]), at
+    rest first, from the C++ table (graspd_disturbances; docs/method.md#disturbances).
+    length [m], the object's radius of gyration, scales the spins of "axes+spin" only."""
+    n = ctypes.c_int64(0)
+    call(lib.graspd_disturbances, _capi.encode(name), float(length), None, ctypes.byref(n))
+    out = np.empty((n.value, 6))
+    call(lib.graspd_disturbances, _capi.encode(name), float(length), out, ctypes.byref(n))
+    return out
+
+
+def _disturbance_names():
+    names = []
+    while (name := lib.graspd_disturbance_name(len(names))) is not None:
+        names.append(name.decode())
+    return names
+
+
+
+#: Initial object velocities (v_com [m/s], w [rad/s]) of the simulations, by name (the C++
+#: table, graspd_disturbances): "axes" (default), "axes+spin", "paper", "diagonals".
+#: "axes+spin" spins at |w| = 0.0173 m/s / length, length = the object's radius of gyration:
+#: set per object by GraspEnergy, None here (disturbance_set("axes+spin", length) gives it).
+DISTURBANCES = {name: None if name == "axes+spin" else disturbance_set(name) for name in _disturbance_names()}
 
 
 @dataclass
@@ -67,9 +87,9 @@ class HandFrame:
         c = _capi.HandFrameC()
         q = np.zeros(hand.num_dofs)
         if path is None:
-            call(lib.graspd_hand_frame_default, hand._handle, ctypes.byref(c), q)
+            call(lib.graspd_hand_frame_default, hand._handle, ctypes.byref(c), q, q.size)
         else:
-            call(lib.graspd_hand_frame_from_spec, hand._handle, _capi.encode(path), ctypes.byref(c), q)
+            call(lib.graspd_hand_frame_from_spec, hand._handle, _capi.encode(path), ctypes.byref(c), q, q.size)
         return cls(hand.link_names[c.palm_link], np.array(c.center[:]), np.array(c.normal[:]),
                    np.array(c.finger[:]), q)
 
@@ -102,12 +122,14 @@ class SynthOptions:
     approach_distance: float = 0.1  # [m]
     history_every: int = 0
     project_limits: bool = True  # clamp joints into their limits after every step
+    threads: int = 0  # OpenMP threads of the call (0: the calling thread's default, set_num_threads)
 
     def _c(self):
         c = _capi.SynthOptionsC()
+        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads")
         for f in fields(self):
             v = getattr(self, f.name)
-            setattr(c, f.name, int(v) if f.name in ("steps", "coarse_to_fine", "history_every", "project_limits") else float(v))
+            setattr(c, f.name, int(v) if f.name in ints else float(v))
         return c
 
 
@@ -129,13 +151,7 @@ def object_sim_params(obj, mass=0.1, **kw):
 
 def _disturbances(d, length):
     if isinstance(d, str):
-        if d not in DISTURBANCES:
-            raise GraspdError(f"unknown disturbance set {d!r}; choose from {sorted(DISTURBANCES)}")
-        if d == "axes+spin":
-            w = _V / length
-            spins = [[0, 0, 0] + [s * w * (k == a) for k in range(3)] for a in range(3) for s in (1, -1)]
-            return np.concatenate([DISTURBANCES["axes"], np.array(spins, dtype=np.float64)])
-        return DISTURBANCES[d]
+        return disturbance_set(d, length)  # an unknown name: GraspdError listing the known ones
     return as_array(d, (None, 6), "disturbances")
 
 
@@ -232,13 +248,48 @@ class GraspEnergy:
 
 
 class _Progress:
-    """A one-line progress display on a terminal (stderr), silent otherwise."""
+    """A one-line progress display on a terminal (stderr), silent otherwise; the synthesis's
+    progress callback. An exception raised while it runs is kept in ``error`` and cancels the
+    synthesis, which then re-raises it. Ctrl-C: while a synthesis runs on the main thread,
+    SIGINT (with Python's default handler in place) only records a KeyboardInterrupt in
+    ``error`` (see ``cancel_on_sigint``): raised asynchronously it could land in ctypes' own
+    code around the callback, which would print and swallow it."""
 
     def __init__(self, label, enabled):
         self.label, self.t0, self.last = label, time.time(), 0.0
         self.enabled = enabled is True or (enabled is None and sys.stderr.isatty())
+        self.error = None
 
     def __call__(self, done, total, _user=None):
+        """The C callback: nonzero cancels (ctypes would print and swallow an exception)."""
+        if self.error is not None:
+            return 1
+        try:
+            self.show(done, total)
+        except BaseException as e:  # noqa: BLE001 - re-raised by synthesize
+            self.error = e
+            return 1
+        return 0
+
+    @contextlib.contextmanager
+    def cancel_on_sigint(self):
+        """Turns SIGINT into a cancellation while the block runs (main thread, default handler)."""
+        if threading.current_thread() is not threading.main_thread() or \
+                signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+            yield
+            return
+
+        def on_sigint(_signum, _frame):
+            if self.error is None:
+                self.error = KeyboardInterrupt()
+
+        old = signal.signal(signal.SIGINT, on_sigint)
+        try:
+            yield
+        finally:
+            signal.signal(signal.SIGINT, old)
+
+    def show(self, done, total):
         if self.enabled:
             now = time.time()
             if now - self.last > 0.2 or done >= total:
@@ -252,7 +303,6 @@ class _Progress:
                 if done >= total:
                     sys.stderr.write("\n")
                 sys.stderr.flush()
-        return 0
 
 
 #: Object mass [kg] the synthesis simulations assume (docs/method.md#object-mass).
@@ -272,12 +322,15 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     disturbances: "axes" (default), "paper" or an (M, 6) array of initial object velocities.
     mass [kg]: object mass the simulations assume (SYNTH_MASS = 2 by default).
     options: SynthOptions fields (lr_pose, ...).
-    progress: True/False, or None for a display only on a terminal. threads: OpenMP threads.
+    progress: True/False, or None for a display only on a terminal; an exception raised in
+    it (Ctrl-C's KeyboardInterrupt) stops the synthesis and is re-raised. threads: OpenMP
+    threads of this call (None: the calling thread's default, graspd.set_num_threads).
 
     Returns a list of graspd.Grasp (base pose, joint positions by name; extra holds the seed,
     the final loss terms, and the history every `history_every` steps), which graspd.evaluate
     accepts."""
-    o = SynthOptions(steps=int(steps), coarse_to_fine=bool(coarse_to_fine), history_every=int(history_every))
+    o = SynthOptions(steps=int(steps), coarse_to_fine=bool(coarse_to_fine), history_every=int(history_every),
+                     threads=0 if threads is None else int(threads))
     for k, v in options.items():
         if not hasattr(o, k):
             raise GraspdError(f"unknown synthesis option {k!r}; known: {[f.name for f in fields(o)]}")
@@ -300,18 +353,17 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     history = np.empty((N, H, 1 + 6 + 7 + hand.num_dofs)) if H else None
     prog = _Progress(f"synthesising {N} grasps", progress)
     cb = _capi.PROGRESS_FN(prog)
-    from . import get_num_threads, set_num_threads
-
-    old = get_num_threads()
-    if threads is not None:
-        set_num_threads(threads)
     t0 = time.time()
     try:
-        call(lib.graspd_synthesize, hand._handle, obj._handle, ctypes.byref(fc), q, ctypes.byref(energy._setup()),
-             ctypes.byref(o._c()), N, seeds, params, terms, r0, history, cb, None)
-    finally:
-        if threads is not None:
-            set_num_threads(old)
+        with prog.cancel_on_sigint():
+            call(lib.graspd_synthesize, hand._handle, obj._handle, ctypes.byref(fc), q,
+                 ctypes.byref(energy._setup()), ctypes.byref(o._c()), N, seeds, params, terms, r0, history, cb, None)
+    except GraspdError:
+        if prog.error is not None:  # the callback's own exception cancelled it
+            raise prog.error from None
+        raise
+    if prog.error is not None:  # raised in the final report
+        raise prog.error
     wall = time.time() - t0
     out = []
     obj_spec = None

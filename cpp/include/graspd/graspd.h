@@ -63,7 +63,9 @@ GRASPD_API const char* graspd_last_error(void);
 /* Runtime version as GRASPD_VERSION_NUMBER; compare with the header's. */
 GRASPD_API int graspd_version(void);
 GRASPD_API const char* graspd_version_string(void);
-/* Number of OpenMP threads used by batched calls (0 = OpenMP default). */
+/* Default number of OpenMP threads of the calls made from the calling thread (0 = OpenMP
+ * default), kept per calling thread (thread-local): setting it on one thread never changes
+ * another's. graspd_synthesize takes its own count (graspd_synth_options.threads). */
 GRASPD_API graspd_status graspd_set_num_threads(int n);
 GRASPD_API int graspd_get_num_threads(void);
 
@@ -458,12 +460,13 @@ typedef struct graspd_hand_frame {
   double finger[3];   /* unit, orthogonal to normal, toward the fingertips */
 } graspd_hand_frame;
 
-/* Defaults derived from the kinematics alone; open_q (num_dofs) [rad or m] gets the open pose. */
+/* Defaults derived from the kinematics alone; open_q (capacity open_q_n >= num_dofs) [rad or
+ * m] gets the open pose (INVALID_ARGUMENT when it holds fewer). */
 GRASPD_API graspd_status graspd_hand_frame_default(const graspd_hand* hand, graspd_hand_frame* out,
-                                                   double* open_q);
-/* The defaults overridden by a hand-spec XML file (docs/method.md#hand-spec). */
+                                                   double* open_q, int64_t open_q_n);
+/* The defaults overridden by a hand-spec XML file (docs/method.md#hand-spec); open_q as above. */
 GRASPD_API graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* spec_path,
-                                                     graspd_hand_frame* out, double* open_q);
+                                                     graspd_hand_frame* out, double* open_q, int64_t open_q_n);
 
 /* The simulation set-up shared by the energy and the synthesis. */
 typedef struct graspd_energy_setup {
@@ -510,13 +513,18 @@ typedef struct graspd_synth_options {
   double approach_distance; /* [m] initial palm centre distance along the approach (0.1) */
   int64_t history_every;    /* record the terms and the hand every k steps (0: never) */
   int project_limits;       /* 1: clamp joints into their limits after every step (1) */
+  int threads;              /* OpenMP threads of this call (0: the calling thread's default,
+                               graspd_set_num_threads) */
 } graspd_synth_options;
 
 GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);
 
 /* Progress callback: steps done over all grasps, and the total; return nonzero to cancel
- * (the call then fails with GRASPD_ERR_CANCELLED). Called from one thread at a time,
- * not always the caller's. */
+ * (the call then fails with GRASPD_ERR_CANCELLED soon after). Called about every 1% from
+ * whichever worker thread passes the mark (one of graspd_synthesize's OpenMP threads, the
+ * calling thread among them: not always the caller's), never two calls at once; then once
+ * from the calling thread when all grasps are done (done == total; its answer is ignored).
+ * A callback that meets an error of its own (a Python exception, Ctrl-C) returns nonzero. */
 typedef int (*graspd_progress_fn)(int64_t done, int64_t total, void* user);
 
 /* Initial hand parameters (N x (7 + nd)) for seeds (N): appendix A.2 initialisation. */

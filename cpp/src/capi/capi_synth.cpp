@@ -13,9 +13,13 @@ using graspd::fail;
 
 namespace {
 
-void frame_out(const graspd::HandModel& h, const graspd::HandFrame& f, graspd_hand_frame* out, double* open_q) {
+void frame_out(const graspd::HandModel& h, const graspd::HandFrame& f, graspd_hand_frame* out, double* open_q,
+               int64_t open_q_n) {
   need(out, "out");
   if (h.num_dofs() > 0) need(open_q, "open_q");
+  if (open_q_n < h.num_dofs())
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "open_q holds ", open_q_n, " values; the hand has ", h.num_dofs(),
+         " degrees of freedom");
   out->palm_link = f.palm_link;
   for (int k = 0; k < 3; ++k) {
     out->center[k] = f.center[k];
@@ -95,6 +99,7 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
     if (v < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "synth options: rates, weights, damping and margin must be >= 0");
   if (!(o->approach_distance > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.approach_distance must be > 0");
   if (o->history_every < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.history_every must be >= 0");
+  if (o->threads < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.threads must be >= 0 (0: the default)");
   r.steps = o->steps;
   r.c2f_fraction = o->c2f_fraction;
   r.c2f_margin = o->c2f_margin;
@@ -110,6 +115,7 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   r.approach_distance = o->approach_distance;
   r.history_every = o->history_every;
   r.project_limits = o->project_limits != 0;
+  r.threads = o->threads;
   return r;
 }
 
@@ -117,25 +123,29 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
 
 extern "C" {
 
-graspd_status graspd_hand_frame_default(const graspd_hand* hand, graspd_hand_frame* out, double* open_q) {
+graspd_status graspd_hand_frame_default(const graspd_hand* hand, graspd_hand_frame* out, double* open_q,
+                                        int64_t open_q_n) {
   return guard([&] {
     const graspd::HandModel& h = model_of(hand);
-    frame_out(h, graspd::default_hand_frame(h), out, open_q);
+    frame_out(h, graspd::default_hand_frame(h), out, open_q, open_q_n);
   });
 }
 
 graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* spec_path, graspd_hand_frame* out,
-                                          double* open_q) {
+                                          double* open_q, int64_t open_q_n) {
   return guard([&] {
     const graspd::HandModel& h = model_of(hand);
     need(spec_path, "spec_path");
+    if (open_q_n < h.num_dofs())  // before reading the file
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "open_q holds ", open_q_n, " values; the hand has ", h.num_dofs(),
+           " degrees of freedom");
     std::ifstream in(spec_path, std::ios::binary);
     if (!in) fail(GRASPD_ERR_IO, "cannot open hand-spec file '", spec_path, "'");
     std::ostringstream ss;
     ss << in.rdbuf();
     graspd::HandFrame f = graspd::default_hand_frame(h);
     graspd::apply_hand_spec(h, ss.str(), spec_path, f);
-    frame_out(h, f, out, open_q);
+    frame_out(h, f, out, open_q, open_q_n);
   });
 }
 
@@ -224,6 +234,7 @@ void graspd_synth_options_default(graspd_synth_options* o) {
   o->approach_distance = d.approach_distance;
   o->history_every = d.history_every;
   o->project_limits = d.project_limits ? 1 : 0;
+  o->threads = d.threads;
 }
 
 graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_hand_frame* frame,

@@ -1,4 +1,6 @@
-// Thread count used by every OpenMP region of the library (graspd_set_num_threads).
+// Thread counts of the library's OpenMP regions: a per-call count where a call takes one
+// (synthesis options), else the calling thread's default (graspd_set_num_threads: one per
+// calling thread, no state shared between threads).
 #pragma once
 #include <exception>
 #ifdef _OPENMP
@@ -7,8 +9,8 @@
 
 namespace graspd {
 
-void set_num_threads(int n);  // 0 = OpenMP default
-int num_threads();            // effective count (>= 1)
+void set_num_threads(int n);       // this thread's default; 0 = OpenMP default
+int num_threads(int requested = 0);  // effective count (>= 1): requested if > 0, else the default
 
 // Collects the first exception thrown inside an OpenMP region (exceptions must not
 // leave one); rethrow() after the region.

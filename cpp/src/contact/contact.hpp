@@ -24,7 +24,7 @@ inline Vec3 contact_force_at(const ContactParams& P, double d, const Vec3& grad,
   const double cap = -P.mu * P.k_n * d;
   Vec3 ft;
   if (P.k_f * st <= cap) ft = -P.k_f * vt;
-  else ft = -cap * Vec3(vt / st);  // same rounding as contact_force_adj
+  else ft = -cap * Vec3(vt / st);  // same rounding as adj_contact_force_at
   return fn + ft;
 }
 
@@ -38,10 +38,11 @@ inline Vec3 contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& 
   return contact_force_at(P, d, s.grad, v);
 }
 
-// Forward and adjoint in one pass, from one SDF sample s (with its Hessian fields): returns f as contact_force
-// does and accumulates adj_x, adj_v: (may be null) += given adj_f. The normal-force
+// Adjoint of contact_force_at, from one SDF sample s (with its Hessian fields): forward and
+// adjoint in one pass, returns f as contact_force_at does and accumulates adj_x, adj_v (may
+// be null) += given adj_f. The normal-force
 // path uses the leaky derivative of min(d, 0): 1 if d < 0, alpha otherwise.
-inline Vec3 contact_force_adj_at(const SdfSample& s, const ContactParams& P, const Vec3& v, Vec3& adj_x,
+inline Vec3 adj_contact_force_at(const SdfSample& s, const ContactParams& P, const Vec3& v, Vec3& adj_x,
                                  Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
   const Vec3& gr = s.grad;
   const double d = s.phi - P.r;
@@ -86,16 +87,11 @@ inline Vec3 contact_force_adj_at(const SdfSample& s, const ContactParams& P, con
   return fn + ft;
 }
 
-// The same, sampling the grid at x (with the Hessian).
-inline Vec3 contact_force_adj(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
-                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
-  return contact_force_adj_at(sdf_sample(g, x), P, v, adj_x, adj_v, adj_f, d_out);
-}
-
-// Adjoint of contact_force alone.
-inline void adj_contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v,
-                              Vec3& adj_x, Vec3* adj_v, const Vec3& adj_f) {
-  contact_force_adj(g, P, x, v, adj_x, adj_v, adj_f);
+// Adjoint of contact_force: samples the grid at x (with the Hessian), returns f and d as
+// contact_force does and accumulates adj_x, adj_v (may be null) += given adj_f.
+inline Vec3 adj_contact_force(const SdfGrid& g, const ContactParams& P, const Vec3& x, const Vec3& v, Vec3& adj_x,
+                              Vec3* adj_v, const Vec3& adj_f, double* d_out = nullptr) {
+  return adj_contact_force_at(sdf_sample(g, x), P, v, adj_x, adj_v, adj_f, d_out);
 }
 
 }  // namespace graspd

@@ -3,7 +3,7 @@
 // namespace in namespace graspd, by contact_block.cpp (one lane) and contact_block_avx2.cpp
 // (four), after the traits and common/lanes_vec3.hpp; it includes nothing itself.
 // Forward and adjoint side by side; the math is that of contact.hpp (contact_force_at,
-// contact_force_adj_at, sdf_hessian), per lane, with branches as selections.
+// adj_contact_force_at, sdf_hessian), per lane, with branches as selections.
 
 // What both directions need at a lane group: position, gradient, d = phi - r, the unit
 // normal n (0 where |grad| <= 1e-12), and the masks of points touching (d < 0 with a
@@ -24,7 +24,7 @@ struct LaneSample {
     const typename L::M ok = L::gt(ng, L::set1(1e-12));  // as contact_force_at
     touch = L::both(ok, L::nge(d, zero));                // !(d >= 0): a NaN d touches, as there
     leaking = L::both(ok, L::ge(d, zero));
-    if (c.leak == 0) leaking = L::lt(zero, zero);         // none (as contact_force_adj_at skips it)
+    if (c.leak == 0) leaking = L::lt(zero, zero);         // none (as adj_contact_force_at skips it)
     inv_ng = L::sel(ok, L::set1(1.0) / ng, zero);
     n = scale(inv_ng, g);
   }
@@ -53,8 +53,8 @@ struct LaneFriction {
 };
 
 template <class L>
-void forward_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, double* forces,
-                   double* phi_out, double* Fo, double* Mo) {
+void contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, double* forces,
+                         double* phi_out, double* Fo, double* Mo) {
   using V = typename L::V;
   using W3 = V3<V>;
   const V zero = L::set1(0.0), kn = L::set1(c.k_n);
@@ -82,8 +82,8 @@ void forward_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
 
 // gf = adj_f + aF + aT x x at a lane group.
 template <class L>
-V3<typename L::V> wrench_and_force_adjoint(const ContactConsts& c, const V3<typename L::V>& x, const double* adj_f,
-                                           int i) {
+V3<typename L::V> adj_point_force(const ContactConsts& c, const V3<typename L::V>& x, const double* adj_f,
+                                  int i) {
   V3<typename L::V> gf = add_cross(bcast3<L>(c.aF), bcast3<L>(c.aT), x);
   if (adj_f) {
     V3<typename L::V> a;
@@ -95,12 +95,12 @@ V3<typename L::V> wrench_and_force_adjoint(const ContactConsts& c, const V3<type
 
 // Adjoint, per lane: gf = adj_f + aF + aT x x (the force's adjoint, the wrench's included),
 //   leaking:  dL/dx = alpha k_n (gf . n) grad
-//   touching: as contact_force_adj_at, then + f x aT (the torque x x f) + gv x om (v = v0 + om x x).
+//   touching: as adj_contact_force_at, then + f x aT (the torque x x f) + gv x om (v = v0 + om x x).
 // Lane groups with no point touching (most) take a short loop of their own; those with one
 // are queued and done after it, chunk by chunk, so the long path stays out of the short loop.
 template <class L>
-void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, const double* adj_f,
-                   double* forces_out, double* Fo, double* Mo) {
+void adj_contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, const double* adj_f,
+                             double* forces_out, double* Fo, double* Mo) {
   using V = typename L::V;
   using W3 = V3<V>;
   const V zero = L::set1(0.0), leak = L::set1(c.leak);
@@ -119,7 +119,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
         queue[nq++] = i;
         continue;
       }
-      const W3 gf = wrench_and_force_adjoint<L>(c, s.x, adj_f, i);
+      const W3 gf = adj_point_force<L>(c, s.x, adj_f, i);
       const W3 g_leak = sel3<L>(s.leaking, scale(leak * dot(gf, s.n), s.g), z3);
       if (forces_out) L::zero_rows3(forces_out + 3 * i);
       F = F + g_leak;
@@ -131,7 +131,7 @@ void adjoint_lanes(const ContactConsts& c, const ContactPoints& p, int begin, in
     for (int k = 0; k < nq; ++k) {
       const int i = queue[k];
       const LaneSample<L> s(c, p, i);
-      const W3 gf = wrench_and_force_adjoint<L>(c, s.x, adj_f, i);
+      const W3 gf = adj_point_force<L>(c, s.x, adj_f, i);
       const V gfn = dot(gf, s.n);
       const LaneFriction<L> fr(c, s);
       const W3 f = sel3<L>(s.touch, scale(kn * s.d, s.n) + fr.ft, z3);

@@ -13,18 +13,18 @@ namespace {
 #include "contact/contact_block.inl"
 }  // namespace
 
-void contact_block_forward_avx2(const ContactConsts& c, const ContactPoints& p, double* forces, double* phi_out,
-                                double F[3], double M[3]) {
+void contact_block_avx2(const ContactConsts& c, const ContactPoints& p, double* forces, double* phi_out,
+                        double F[3], double M[3]) {
   const int n4 = p.n & ~3;
-  forward_lanes<Avx2Lanes>(c, p, 0, n4, forces, phi_out, F, M);
-  forward_lanes<ScalarLanes>(c, p, n4, p.n, forces, phi_out, F, M);
+  contact_block_lanes<Avx2Lanes>(c, p, 0, n4, forces, phi_out, F, M);
+  contact_block_lanes<ScalarLanes>(c, p, n4, p.n, forces, phi_out, F, M);
 }
 
-void contact_block_adjoint_avx2(const ContactConsts& c, const ContactPoints& p, const double* adj_forces,
-                                double* forces_out, double F[3], double M[3]) {
+void adj_contact_block_avx2(const ContactConsts& c, const ContactPoints& p, const double* adj_forces,
+                            double* forces_out, double F[3], double M[3]) {
   const int n4 = p.n & ~3;
-  adjoint_lanes<Avx2Lanes>(c, p, 0, n4, adj_forces, forces_out, F, M);
-  adjoint_lanes<ScalarLanes>(c, p, n4, p.n, adj_forces, forces_out, F, M);
+  adj_contact_block_lanes<Avx2Lanes>(c, p, 0, n4, adj_forces, forces_out, F, M);
+  adj_contact_block_lanes<ScalarLanes>(c, p, n4, p.n, adj_forces, forces_out, F, M);
 }
 
 }  // namespace graspd

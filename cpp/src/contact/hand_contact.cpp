@@ -32,7 +32,7 @@ void hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams& P, 
   const ContactConsts c = contact_consts(P, twist, nullptr);
   double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
   for_each_point_block(h, g, w.poses.data(), false, [&](int, int i0, const PointBlock& b) {
-    contact_block_forward(c, b.points(), forces ? forces + 3 * i0 : nullptr, phi ? phi + i0 : nullptr, F, M);
+    contact_block(c, b.points(), forces ? forces + 3 * i0 : nullptr, phi ? phi + i0 : nullptr, F, M);
   });
   if (wrench) {
     for (int k = 0; k < 3; ++k) wrench[k] = F[k], wrench[3 + k] = M[k];
@@ -49,7 +49,7 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
   for (int l = 0; l < h.num_links(); ++l) w.F[l] = w.M[l] = Vec3::Zero();
   for_each_point_block(h, g, w.poses.data(), true, [&](int l, int i0, PointBlock& b) {
     double F[3] = {0, 0, 0}, M[3] = {0, 0, 0};
-    contact_block_adjoint(c, b.points(), adj_forces ? adj_forces + 3 * i0 : nullptr,
+    adj_contact_block(c, b.points(), adj_forces ? adj_forces + 3 * i0 : nullptr,
                           forces_out ? forces_out + 3 * i0 : nullptr, F, M);
     w.F[l] += Vec3(F[0], F[1], F[2]);
     w.M[l] += Vec3(M[0], M[1], M[2]);

@@ -4,6 +4,7 @@
 #pragma once
 #include <vector>
 
+#include "common/simd.hpp"
 #include "contact/grasp_metric.hpp"
 
 namespace graspd {
@@ -58,6 +59,7 @@ struct EnergyWork {
   HandWork hand;
   std::vector<SelfContact> self;  // self-collision contacts of the forward pass
   EnergyPoints pts;               // the points, their samples, for the adjoint
+  Simd simd = Simd::kAuto;        // the relaxed kernel's lanes (kScalar: one lane; tests compare both)
 };
 
 // terms (kNumTerms): the loss values; only those with need[k] are computed (need may be
@@ -65,12 +67,13 @@ struct EnergyWork {
 // receives (overwritten, n_params) the gradient of sum_k weights[k] * terms[k].
 //   task  = mean_m |final object velocity of simulation m| / v_ref, forces = prescribed
 //   phys  = || |f_n(q)| - lambda ||_2 / F_ref over the points (leaky |f_n|)
-//   range = || q - (lower + upper) / 2 ||_2                [rad]
+//   range = || q - (lower + upper) / 2 ||_2 over the bounded joints [rad] (unbounded: none)
 //   limit = sum max(q - upper, 0) + max(lower - q, 0)      [rad]
 //   inter = || self-collision forces ||_2 / F_ref
 //   grasp = L_grasp / v_ref (paper sec. 3.4, real contact forces)
 // weigh(terms, weights), when given, is called once every needed term is known and before
-// any gradient is taken: it may set the weights from the values (MDMM does).
+// any gradient is taken: it may set the weights from the values (MDMM does). Each term is a
+// forward + adjoint pair of synth/energy_terms.hpp; grasp_energy composes them.
 using EnergyWeigh = void (*)(const double* terms, double* weights, void* user);
 void grasp_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, const double* params,
                   const double* weights, const bool* need, double* terms, double* grad, EnergyWork& w,

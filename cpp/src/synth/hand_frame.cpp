@@ -3,6 +3,7 @@
 #include <tinyxml2.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
@@ -97,6 +98,7 @@ HandFrame default_hand_frame(const HandModel& h) {
   for (int j = 0; j < nd; ++j) {
     std::vector<double> q = f.open_q;
     const double lo = h.dof_lower[j], up = h.dof_upper[j];
+    if (!std::isfinite(lo) || !std::isfinite(up)) continue;  // unbounded (continuous): no closing direction
     const double target = (up - q[j] >= q[j] - lo) ? up : lo;
     q[j] += 0.1 * (target - q[j]);
     link_centres(h, q, c_move);

@@ -21,9 +21,10 @@ struct HandFrame {
 // Defaults: palm link = the deepest link whose subtree holds every leaf link with contact
 // points; open pose = 0 clamped into each joint's limits; finger = palm centre -> mean
 // fingertip; normal = mean fingertip motion when every joint closes (toward the limit
-// farther from open), made orthogonal to finger; when those motions cancel (a gripper whose
-// fingers close toward each other) normal = the finger direction and finger = the line
-// between two fingertips; centre = palm-link geometry centre moved onto its face along normal.
+// farther from open; joints with an unbounded side are left out), made orthogonal to
+// finger; when those motions cancel (a gripper whose fingers close toward each other)
+// normal = the finger direction and finger = the line between two fingertips; centre =
+// palm-link geometry centre moved onto its face along normal.
 HandFrame default_hand_frame(const HandModel& h);
 
 // Overrides from a hand-spec XML text (docs/method.md#hand-spec):

@@ -4,6 +4,7 @@
 // (chosen at run time), one at a time otherwise; the same template serves both
 // (synth/relaxed_kernel.inl). Plain data only: the AVX2 unit includes nothing else.
 #pragma once
+#include "common/simd.hpp"
 
 namespace graspd {
 
@@ -57,17 +58,16 @@ struct RelaxedAdjoint {
 };
 
 // Outputs (n each, overwritten): adj_lam = dL/dlam_i, ax, ay, az = dL/dx_i.
-void relaxed_forward(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out);
-void relaxed_adjoint(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
-                     double* ax, double* ay, double* az);
+void relaxed_sums(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out, Simd simd = Simd::kAuto);
+void adj_relaxed_sums(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                      double* ax, double* ay, double* az, Simd simd = Simd::kAuto);
 
-// Which path runs: AVX2 when the CPU has it and FMA, unless turned off (tests compare both).
-bool relaxed_kernel_uses_avx2();
-void relaxed_kernel_allow_avx2(bool allow);
+// Whether simd runs the AVX2 path here (kAuto: when the build and the CPU have AVX2 + FMA).
+bool relaxed_kernel_uses_avx2(Simd simd = Simd::kAuto);
 
 // The four-lane versions (relaxed_kernel_avx2.cpp): n a multiple of 4.
-void relaxed_forward_avx2(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out);
-void relaxed_adjoint_avx2(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
-                          double* ax, double* ay, double* az);
+void relaxed_sums_avx2(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out);
+void adj_relaxed_sums_avx2(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                           double* ax, double* ay, double* az);
 
 }  // namespace graspd

@@ -11,7 +11,7 @@
 //   ft = -min(k_f |vt|, mu lam) vt / |vt|,  vt = vel - (vel . n) n
 // Points with lam = 0 (or no gradient) add nothing but e^2.
 template <class L>
-void forward_lanes(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out) {
+void relaxed_sums_lanes(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out) {
   using V = typename L::V;
   using M = typename L::M;
   using W3 = V3<V>;
@@ -67,8 +67,8 @@ void forward_lanes(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& 
 
 // Adjoint: per point, dL/dlam and dL/dx (through phi, grad phi and its Hessian, and r).
 template <class L>
-void adjoint_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
-                   double* ax, double* ay, double* az) {
+void adj_relaxed_sums_lanes(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                            double* ax, double* ay, double* az) {
   using V = typename L::V;
   using M = typename L::M;
   using W3 = V3<V>;

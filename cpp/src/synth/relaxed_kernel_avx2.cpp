@@ -11,13 +11,13 @@ namespace {
 #include "synth/relaxed_kernel.inl"
 }  // namespace
 
-void relaxed_forward_avx2(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out) {
-  forward_lanes<Avx2Lanes>(c, p, out);
+void relaxed_sums_avx2(const RelaxedConsts& c, const RelaxedPoints& p, RelaxedSums& out) {
+  relaxed_sums_lanes<Avx2Lanes>(c, p, out);
 }
 
-void relaxed_adjoint_avx2(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
-                          double* ax, double* ay, double* az) {
-  adjoint_lanes<Avx2Lanes>(c, p, a, adj_lam, ax, ay, az);
+void adj_relaxed_sums_avx2(const RelaxedConsts& c, const RelaxedPoints& p, const RelaxedAdjoint& a, double* adj_lam,
+                           double* ax, double* ay, double* az) {
+  adj_relaxed_sums_lanes<Avx2Lanes>(c, p, a, adj_lam, ax, ay, az);
 }
 
 }  // namespace graspd

@@ -168,11 +168,12 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
   RegionErrors errors;
   const int64_t hist_n = o.history_every > 0 ? o.steps / o.history_every : 0;
 
-  std::mutex report_mutex;
-  int64_t next_report = 0;
   // Grasps are independent: each runs all its steps on one thread. Whichever thread
-  // passes the next 1% mark reports (one at a time).
-  const int nt = num_threads();
+  // passes the next 1% mark reports, one at a time (the mutex; a thread that finds it held
+  // skips the report); next_report is read by every thread, so it is atomic.
+  std::mutex report_mutex;
+  std::atomic<int64_t> next_report{0};
+  const int nt = num_threads(o.threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
   for (int64_t k = 0; k < N; ++k) {
     errors.run([&] {
@@ -221,9 +222,9 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
           std::copy(x, x + 7 + nd, hrow + 1 + kNumTerms);  // the hand after this step
         }
         const int64_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
-        if (progress && d >= next_report && report_mutex.try_lock()) {
-          if (d >= next_report) {
-            next_report = d + report_every;
+        if (progress && d >= next_report.load(std::memory_order_relaxed) && report_mutex.try_lock()) {
+          if (d >= next_report.load(std::memory_order_relaxed)) {
+            next_report.store(d + report_every, std::memory_order_relaxed);
             if (!progress(d, o.steps * N)) cancelled = true;
           }
           report_mutex.unlock();

@@ -27,6 +27,7 @@ struct SynthOptions {
   double approach_distance = 0.1;    // [m] palm centre out along the approach vector
   bool project_limits = true;        // clamp joints into their limits after every step
   int64_t history_every = 0;         // record the terms every k steps (0: never)
+  int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
 };
 
 // One history row: step, the terms (kNumTerms) at that step, then base (7) and joints (nd).
@@ -45,8 +46,10 @@ struct SynthResult {
 void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
                          double approach_distance, uint64_t seed, double* params);
 
-// progress(steps_done, steps_total) is called from the calling thread about every 1%;
-// returning false cancels (throws GRASPD_ERR_CANCELLED).
+// progress(steps_done, steps_total) is called about every 1% by whichever worker thread
+// (the calling thread is one of them) passes the mark, one call at a time, and once more at
+// the end (done == total) from the calling thread; returning false cancels (throws
+// GRASPD_ERR_CANCELLED; the final call's answer is ignored).
 using SynthProgress = std::function<bool(int64_t, int64_t)>;
 
 // N grasps from seeds[0..N): each grasp is optimised on one thread by itself, so its result
