@@ -1,15 +1,11 @@
 #include "contact/grasp_metric.hpp"
 
-#include <Eigen/Cholesky>
 #include <cmath>
+
+#include "contact/euler_step.hpp"
 
 namespace graspd {
 namespace {
-
-struct Step {
-  Vec3 v1, w1;   // final linear (at com) and angular velocity
-  double speed;  // sqrt(|v1|^2 + length^2 |w1|^2)
-};
 
 // Twist about the object origin for hand_contact: v(x) = v_com + w x (x - com).
 void origin_twist(const SimParams& S, int m, double tw[6]) {
@@ -22,15 +18,12 @@ void origin_twist(const SimParams& S, int m, double tw[6]) {
   }
 }
 
-Step step(const SimParams& S, int m, const double wrench[6]) {
+// The step of simulation m from the wrench about the origin (F, tau_o) [N, N m].
+EulerStep step(const SimParams& S, const InertiaSolver& I, int m, const double wrench[6]) {
   const double* u = S.initial.data() + 6 * m;
   const Vec3 F(wrench[0], wrench[1], wrench[2]), tau_o(wrench[3], wrench[4], wrench[5]);
   const Vec3 tau = tau_o - S.com.cross(F);  // torque about the centre of mass
-  Step s;
-  s.v1 = Vec3(u[0], u[1], u[2]) + S.dt * (F / S.mass + S.gravity);
-  s.w1 = Vec3(u[3], u[4], u[5]) + S.dt * S.inertia.ldlt().solve(tau);
-  s.speed = std::sqrt(s.v1.squaredNorm() + S.length * S.length * s.w1.squaredNorm());
-  return s;
+  return euler_step(S.dt, S.mass, S.gravity, I, Vec3(u[0], u[1], u[2]), Vec3(u[3], u[4], u[5]), F, tau);
 }
 
 }  // namespace
@@ -38,12 +31,13 @@ Step step(const SimParams& S, int m, const double wrench[6]) {
 double grasp_metric(const HandModel& h, const SdfGrid& g, const ContactParams& P, const SimParams& S,
                     const double* base, const double* q, double* per_sim, HandWork& w) {
   const int M = S.num_sims();
+  const InertiaSolver I(S.inertia);
   double sum = 0;
   for (int m = 0; m < M; ++m) {
     double tw[6], wrench[6];
     origin_twist(S, m, tw);
     hand_contact(h, g, P, base, q, tw, nullptr, wrench, nullptr, w);
-    const double L = step(S, m, wrench).speed;
+    const double L = object_speed(S.length, step(S, I, m, wrench));
     if (per_sim) per_sim[m] = L;
     sum += L;
   }
@@ -54,17 +48,18 @@ void adj_grasp_metric(const HandModel& h, const SdfGrid& g, const ContactParams&
                       const double* base, const double* q, double* adj_base, double* adj_q, double adj_L,
                       HandWork& w) {
   const int M = S.num_sims();
+  const InertiaSolver I(S.inertia);
   for (int m = 0; m < M; ++m) {
     double tw[6], wrench[6];
     origin_twist(S, m, tw);
     hand_contact(h, g, P, base, q, tw, nullptr, wrench, nullptr, w);
-    const Step s = step(S, m, wrench);
-    if (!(s.speed > 0)) continue;  // at rest: the norm has no gradient
-    const double gL = adj_L / M;
-    const Vec3 gv1 = gL * s.v1 / s.speed;
-    const Vec3 gw1 = gL * S.length * S.length * s.w1 / s.speed;
-    const Vec3 gtau = S.dt * S.inertia.ldlt().solve(gw1);  // inertia is symmetric
-    const Vec3 gF = S.dt / S.mass * gv1 + S.com.cross(gtau);  // tau = tau_o - com x F
+    const EulerStep s = step(S, I, m, wrench);
+    const double speed = object_speed(S.length, s);
+    if (!(speed > 0)) continue;  // at rest: the norm has no gradient
+    Vec3 gv1 = Vec3::Zero(), gw1 = Vec3::Zero(), gF = Vec3::Zero(), gtau = Vec3::Zero();
+    adj_object_speed(S.length, s, speed, adj_L / M, gv1, gw1);
+    adj_euler_step(S.dt, S.mass, I, gv1, gw1, gF, gtau);
+    gF += S.com.cross(gtau);  // tau = tau_o - com x F
     const double adj_wrench[6] = {gF.x(), gF.y(), gF.z(), gtau.x(), gtau.y(), gtau.z()};
     adj_hand_contact(h, g, P, base, q, tw, adj_base, adj_q, nullptr, adj_wrench, nullptr, w);
   }

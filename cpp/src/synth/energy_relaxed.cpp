@@ -114,15 +114,13 @@ double task_loss(const EnergySetup& s, RelaxedState& st) {
     st.F[m] += Fn;
     st.T[m] += Tn;
   }
-  const Mat3 Iinv = S.inertia.inverse();
-  st.v1.resize(M);
-  st.w1.resize(M);
+  st.inertia.compute(S.inertia);
+  st.step.resize(M);
   st.speed.resize(M);
   double task = 0;
   for (int m = 0; m < M; ++m) {
-    st.v1[m] = st.sims[m].v + S.dt * (st.F[m] / S.mass + S.gravity);
-    st.w1[m] = st.sims[m].w + S.dt * (Iinv * st.T[m]);
-    st.speed[m] = std::sqrt(st.v1[m].squaredNorm() + S.length * S.length * st.w1[m].squaredNorm());
+    st.step[m] = euler_step(S.dt, S.mass, S.gravity, st.inertia, st.sims[m].v, st.sims[m].w, st.F[m], st.T[m]);
+    st.speed[m] = object_speed(S.length, st.step[m]);
     task += st.speed[m];
   }
   return M ? task / (M * s.v_ref) : 0.0;
@@ -131,15 +129,11 @@ double task_loss(const EnergySetup& s, RelaxedState& st) {
 void adj_task_loss(const EnergySetup& s, const RelaxedState& st, double adj_task, RelaxedAdjoint& a) {
   const SimParams& S = s.sim;
   const int M = S.num_sims();
-  const Mat3 Iinv = S.inertia.inverse();
   std::vector<Vec3> A(M, Vec3::Zero()), B(M, Vec3::Zero());  // adjoints of F[m], T[m]
   for (int m = 0; m < M; ++m) {
-    const double Lm = st.speed[m];
-    if (Lm > 0) {
-      const double gL = adj_task / (M * s.v_ref);
-      A[m] = (S.dt / S.mass) * (gL * st.v1[m] / Lm);
-      B[m] = S.dt * (Iinv.transpose() * (gL * S.length * S.length * st.w1[m] / Lm));
-    }
+    Vec3 gv1 = Vec3::Zero(), gw1 = Vec3::Zero();
+    adj_object_speed(S.length, st.step[m], st.speed[m], adj_task / (M * s.v_ref), gv1, gw1);
+    adj_euler_step(S.dt, S.mass, st.inertia, gv1, gw1, A[m], B[m]);
   }
   // F[m] = Fn + (+-) the friction of its group: the sums over simulations, and per group.
   for (int m = 0; m < M; ++m)

@@ -4,6 +4,7 @@
 #pragma once
 #include <vector>
 
+#include "contact/euler_step.hpp"
 #include "synth/energy.hpp"
 #include "synth/relaxed_kernel.hpp"
 
@@ -55,9 +56,10 @@ struct RelaxedState {
   RelaxedConsts kc;
   RelaxedPoints kp;
   RelaxedSums sums;
-  std::vector<Vec3> F, T;     // (M) net force [N] and torque about com [N m] per simulation
-  std::vector<Vec3> v1, w1;   // (M) final velocities [m/s], [rad/s]
-  std::vector<double> speed;  // (M) sqrt(|v1|^2 + length^2 |w1|^2) [m/s]
+  std::vector<Vec3> F, T;       // (M) net force [N] and torque about com [N m] per simulation
+  InertiaSolver inertia;        // the object's inertia, factored
+  std::vector<EulerStep> step;  // (M) final velocities [m/s], [rad/s]
+  std::vector<double> speed;    // (M) sqrt(|v1|^2 + length^2 |w1|^2) [m/s]
 };
 
 std::vector<RelaxedState::Sim> relaxed_sims(const SimParams& S);
@@ -72,7 +74,8 @@ void adj_relaxed_contact(const HandModel& h, const RelaxedState& st, const Relax
                          EnergyPoints& pts, double* adj_lam, Vec3* F, Vec3* M);
 
 // task = mean_m |final object velocity of simulation m| / v_ref, one semi-implicit Euler step
-// each under the prescribed forces and friction (fills st.F, T, v1, w1, speed).
+// each under the prescribed forces and friction (contact/euler_step.hpp; fills st.F, T,
+// inertia, step, speed).
 double task_loss(const EnergySetup& s, RelaxedState& st);
 // a.SA, SB, gA, gB += the adjoints of the net forces, torques and group frictions.
 void adj_task_loss(const EnergySetup& s, const RelaxedState& st, double adj_task, RelaxedAdjoint& a);
