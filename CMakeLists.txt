@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(graspd VERSION 0.1.0 LANGUAGES C CXX)
+project(graspd VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -54,6 +54,8 @@ set(GRASPD_SOURCES
   cpp/src/contact/contact_block.cpp
   cpp/src/contact/wrench.cpp
   cpp/src/synth/energy.cpp
+  cpp/src/synth/energy_terms.cpp
+  cpp/src/synth/energy_relaxed.cpp
   cpp/src/synth/disturbances.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp

@@ -46,8 +46,8 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   graspd_hand_frame frame;
   std::vector<double> open_q(nd);
   const graspd_status fs = a.hand_spec.empty()
-                               ? graspd_hand_frame_default(hand.get(), &frame, open_q.data())
-                               : graspd_hand_frame_from_spec(hand.get(), a.hand_spec.c_str(), &frame, open_q.data());
+                               ? graspd_hand_frame_default(hand.get(), &frame, open_q.data(), nd)
+                               : graspd_hand_frame_from_spec(hand.get(), a.hand_spec.c_str(), &frame, open_q.data(), nd);
   if (fs != GRASPD_OK) return fail("synth", "cannot read the hand-spec");
   graspd_sdf* sdf_raw = nullptr;
   if (graspd_sdf_create_from_file(a.mesh.c_str(), a.scale, a.resolution, 0.01, &sdf_raw) != GRASPD_OK)
@@ -77,7 +77,7 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   so.steps = a.steps;
   so.coarse_to_fine = a.coarse_to_fine ? 1 : 0;
   so.history_every = a.history_every;
-  if (a.threads > 0) graspd_set_num_threads(int(a.threads));
+  so.threads = int(a.threads);  // 0: the library default (all cores)
 
   SynthRun& r = *run;
   for (int64_t j = 0; j < nd; ++j) r.dof_names.push_back(graspd_hand_dof_name(hand.get(), j));

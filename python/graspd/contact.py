@@ -32,9 +32,20 @@ class ContactParams:
         return _capi.ContactParamsC(float(self.k_n), float(self.k_f), float(self.mu), float(self.alpha), float(self.r))
 
 
-#: The paper's initial object velocities (v_com [m/s], w [rad/s]) for the simulation metric.
-PAPER_INITIAL_VELOCITIES = np.array([[0, 0, 0, 0, 0, 0], [0.01, 0.01, 0.01, 0, 0, 0], [-0.01, -0.01, -0.01, 0, 0, 0]],
-                                    dtype=np.float64)
+def disturbance_set(name, length=1.0):
+    """The named set of initial object velocities (M, 6): rows (v_com [m/s], w [rad/s]), at
+    rest first, from the C++ table (graspd_disturbances; docs/method.md#disturbances).
+    length [m], the object's radius of gyration, scales the spins of "axes+spin" only."""
+    n = ctypes.c_int64(0)
+    call(lib.graspd_disturbances, _capi.encode(name), float(length), None, ctypes.byref(n))
+    out = np.empty((n.value, 6))
+    call(lib.graspd_disturbances, _capi.encode(name), float(length), out, ctypes.byref(n))
+    return out
+
+
+#: The paper's initial object velocities (v_com [m/s], w [rad/s]) for the simulation metric:
+#: at rest and +-0.01 (1, 1, 1) m/s (the "paper" set of the C++ table).
+PAPER_INITIAL_VELOCITIES = disturbance_set("paper")
 
 
 @dataclass
