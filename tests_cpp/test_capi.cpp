@@ -207,6 +207,109 @@ TEST(short_outputs_are_refused) {
   graspd_hand_destroy(h);
 }
 
+// The synthesis outputs carry their capacity too, checked before any step (the progress
+// callback never runs), nothing written; the two-call mesh getters read *nv, *nf as
+// capacities in rows. Exactly sized heap buffers, so ASan sees any write past the capacity.
+static int count_calls(int64_t, int64_t, void* user) {
+  ++*static_cast<int*>(user);
+  return 0;
+}
+
+TEST(short_synthesis_and_mesh_outputs_are_refused) {
+  const char* xml = R"(<robot name="h"><link name="a"><collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision></link>
+    <link name="b"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>
+    <joint name="bend" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 0.01"/><axis xyz="1 0 0"/>
+    <limit lower="-0.5" upper="1.3"/></joint></robot>)";
+  graspd_hand_options o;
+  graspd_hand_options_default(&o);
+  o.n_points = 40;
+  graspd_hand* h = nullptr;
+  CHECK(graspd_hand_create_from_urdf_string(xml, nullptr, &o, &h) == GRASPD_OK);
+  graspd_sdf* s = nullptr;
+  std::vector<double> v(kCube, kCube + 24);
+  for (auto& x : v) x *= 0.05;
+  CHECK(graspd_sdf_create_from_arrays(v.data(), 8, kCubeFaces, 12, 16, 0.01, &s) == GRASPD_OK);
+  graspd_hand_frame fr;
+  std::vector<double> open_q(1);
+  CHECK(graspd_hand_frame_default(h, &fr, open_q.data(), 1) == GRASPD_OK);
+  const uint64_t seeds[2] = {3, 4};
+  // graspd_synth_initial: out (N x (7 + num_dofs)) = 16 elements.
+  std::vector<double> init(15, 7.0);
+  CHECK(graspd_synth_initial(h, s, &fr, open_q.data(), 0.1, 2, seeds, init.data(), 15) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("out holds 15 elements (out_capacity), 16 needed (N = 2 x (7 + num_dofs))"));
+  CHECK(init[0] == 7.0 && init[14] == 7.0);
+  init.assign(16, 7.0);
+  CHECK(graspd_synth_initial(h, s, &fr, open_q.data(), 0.1, 2, seeds, init.data(), 16) == GRASPD_OK);
+  CHECK(init[15] != 7.0 && std::isfinite(init[15]));
+  // graspd_synthesize: params (N x n), history (N x H x (14 + num_dofs)).
+  graspd_energy_setup st{};
+  graspd_contact_params_default(&st.contact);
+  graspd_sim_params_default(&st.sim);
+  const double rest[6] = {0, 0, 0, 0, 0, 0};
+  st.num_sims = 1;
+  st.initial = rest;
+  st.relaxed = 0;
+  int64_t n = 0;
+  CHECK(graspd_energy_num_params(h, &st, &n) == GRASPD_OK && n == 8);
+  graspd_synth_options so;
+  graspd_synth_options_default(&so);
+  so.steps = 4;
+  so.history_every = 2;  // H = 2 rows of 14 + 1
+  so.threads = 1;
+  std::vector<double> params(n - 1, 7.0), terms(GRASPD_NUM_TERMS), r0(1), hist(2 * 15);
+  int calls = 0;
+  CHECK(graspd_synthesize(h, s, &fr, open_q.data(), &st, &so, 1, seeds, params.data(), n - 1, terms.data(), r0.data(),
+                          hist.data(), 30, count_calls, &calls) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("params holds 7 elements (params_capacity), 8 needed (N = 1 x 8 parameters)"));
+  CHECK(params[0] == 7.0 && params[6] == 7.0 && calls == 0);
+  params.assign(n, 7.0);
+  std::vector<double> short_hist(29, 7.0);
+  CHECK(graspd_synthesize(h, s, &fr, open_q.data(), &st, &so, 1, seeds, params.data(), n, terms.data(), r0.data(),
+                          short_hist.data(), 29, count_calls, &calls) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("history holds 29 elements (history_capacity), 30 needed (N = 1 x H = 2 x (14 + num_dofs))"));
+  CHECK(params[0] == 7.0 && short_hist[0] == 7.0 && short_hist[28] == 7.0 && calls == 0);
+  CHECK(graspd_synthesize(h, s, &fr, open_q.data(), &st, &so, 1, seeds, params.data(), n, terms.data(), r0.data(),
+                          hist.data(), 30, count_calls, &calls) == GRASPD_OK);
+  CHECK(calls > 0 && params[0] != 7.0 && hist[0] == 2 && hist[15] == 4);  // the step of each row
+  CHECK(graspd_synthesize(h, s, &fr, open_q.data(), &st, &so, 1, seeds, params.data(), n, terms.data(), r0.data(),
+                          nullptr, 0, nullptr, nullptr) == GRASPD_OK);  // no history: no capacity needed
+  // Two-call mesh getters: *nv, *nf are capacities in rows; a short one writes nothing.
+  int64_t nv = 0, nf = 0;
+  CHECK(graspd_sdf_get_mesh(s, nullptr, &nv, nullptr, &nf) == GRASPD_OK && nv == 8 && nf == 12);
+  std::vector<double> verts(3 * 8, 7.0);
+  std::vector<int32_t> faces(3 * 11, -1);
+  nf = 11;
+  CHECK(graspd_sdf_get_mesh(s, verts.data(), &nv, faces.data(), &nf) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("faces holds 11 rows (*nf, rows of 3 int32s), 12 needed"));
+  CHECK(nv == 8 && nf == 11 && verts[0] == 7.0 && faces[0] == -1);  // vertices not written either
+  nv = 7;
+  CHECK(graspd_sdf_get_mesh(s, verts.data(), &nv, nullptr, &nf) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("vertices holds 7 rows (*nv, rows of 3 doubles), 8 needed"));
+  nv = 8;
+  CHECK(graspd_sdf_get_mesh(s, verts.data(), &nv, nullptr, &nf) == GRASPD_OK && verts[23] == v[23]);
+  int64_t lv = 0, lf = 0;
+  CHECK(graspd_hand_link_mesh(h, 1, nullptr, &lv, nullptr, &lf) == GRASPD_OK && lv > 0 && lf > 0);
+  std::vector<double> lverts(3 * (lv - 1));
+  --lv;
+  CHECK(graspd_hand_link_mesh(h, 1, lverts.data(), &lv, nullptr, &lf) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("vertices holds"));
+  // The per-point validator: required arrays, then finiteness, in Warp's order.
+  double pt[3] = {0, 0, 0}, ph = 0, ap[3] = {0, 0, 0};
+  CHECK(graspd_sdf_query_adj(s, pt, 1, 0.0, nullptr, nullptr, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("adj_points must not be NULL"));
+  CHECK(graspd_sdf_query_adj(s, pt, 1, 0.0, ap, nullptr, nullptr) == GRASPD_ERR_INVALID_ARGUMENT);
+  CHECK(msg_has("adj_phi must not be NULL"));
+  CHECK(graspd_sdf_query(s, pt, 1, NAN, &ph, nullptr) == GRASPD_ERR_NON_FINITE);
+  CHECK(msg_has("r[0] is not finite"));
+  const double badv[3] = {0, INFINITY, 0};
+  double f[3];
+  CHECK(graspd_contact_forces(s, nullptr, pt, badv, 1, f, nullptr) == GRASPD_ERR_NON_FINITE);
+  CHECK(msg_has("velocities[1] is not finite"));
+  CHECK(graspd_contact_forces(s, nullptr, pt, nullptr, 0, nullptr, nullptr) == GRASPD_OK);  // n = 0: nothing asked
+  graspd_sdf_destroy(s);
+  graspd_hand_destroy(h);
+}
+
 TEST(link_shapes_through_abi) {
   const char* xml = R"(<robot name="h"><link name="a">
     <collision><origin xyz="0.1 0 0"/><geometry><box size="0.01 0.02 0.03"/></geometry></collision>

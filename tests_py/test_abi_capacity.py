@@ -99,3 +99,59 @@ def test_sim_params_from_object_calls_the_library(sphere_obj, tmp_path):
     with pytest.raises(graspd.GraspdError, match="no mesh for mass properties"):
         graspd.SimParams.from_object(loaded, density=500.0)  # density needs a mesh
     assert _capi.capacity(None) == 0 and _capi.capacity(np.empty((3, 4))) == 12
+
+
+def test_short_synthesis_outputs_are_refused(hand):
+    """graspd_synth_initial's out and graspd_synthesize's params and history carry their
+    capacity: refused before any step (the progress callback never runs), nothing written."""
+    box = graspd.Object.from_mesh(trimesh.creation.box(extents=[0.05] * 3), resolution=24)
+    nd = hand.num_dofs
+    fc, q = graspd.HandFrame.default(hand)._c(hand)
+    seeds = np.array([3, 4], dtype=np.uint64)
+    out = np.full(2 * (7 + nd) - 1, 7.0)
+    refused(lib.graspd_synth_initial, hand._handle, box._handle, ctypes.byref(fc), q, 0.1, 2, seeds, out, out.size,
+            match=rf"out holds {out.size} elements \(out_capacity\), {2 * (7 + nd)} needed \(N = 2 x \(7 \+ num_dofs\)\)")
+    assert np.all(out == 7.0)
+    energy = graspd.GraspEnergy(hand, box, relaxed=False, disturbances="paper")
+    n = energy.num_params
+    opts = graspd.SynthOptions(steps=4, history_every=2, threads=1)._c()
+    calls = []
+    cb = _capi.PROGRESS_FN(lambda done, total, user: calls.append(done) or 0)
+    setup = energy._setup()
+    params, terms, r0 = np.full(n - 1, 7.0), np.empty(6), np.empty(1)
+    hist = np.full(2 * (14 + nd), 7.0)
+    refused(lib.graspd_synthesize, hand._handle, box._handle, ctypes.byref(fc), q, ctypes.byref(setup),
+            ctypes.byref(opts), 1, seeds[:1], params, params.size, terms, r0, hist, hist.size, cb, None,
+            match=rf"params holds {n - 1} elements \(params_capacity\), {n} needed \(N = 1 x {n} parameters\)")
+    params = np.full(n, 7.0)
+    short = np.full(2 * (14 + nd) - 1, 7.0)
+    refused(lib.graspd_synthesize, hand._handle, box._handle, ctypes.byref(fc), q, ctypes.byref(setup),
+            ctypes.byref(opts), 1, seeds[:1], params, params.size, terms, r0, short, short.size, cb, None,
+            match=rf"history holds {short.size} elements \(history_capacity\), {hist.size} needed "
+                  rf"\(N = 1 x H = 2 x \(14 \+ num_dofs\)\)")
+    assert np.all(params == 7.0) and np.all(short == 7.0) and calls == []
+    call(lib.graspd_synthesize, hand._handle, box._handle, ctypes.byref(fc), q, ctypes.byref(setup),
+         ctypes.byref(opts), 1, seeds[:1], params, params.size, terms, r0, hist, hist.size, cb, None)
+    assert calls and np.all(np.isfinite(params)) and hist[0] == 2 and hist[14 + nd] == 4  # the step of each row
+    # The wrappers pass the capacities.
+    g = graspd.synthesize(hand, box, seeds=[3], steps=4, relaxed=False, disturbances="paper", history_every=2,
+                          threads=1)
+    assert [row[0] for row in g[0].extra["history"]["values"]] == [2, 4]
+    assert energy.initial_params([3, 4]).shape == (2, n)
+
+
+def test_two_call_mesh_getters_read_capacities_in_rows(hand):
+    box = graspd.Object.from_mesh(trimesh.creation.box(extents=[0.05] * 3), resolution=24)
+    nv, nf = ctypes.c_int64(), ctypes.c_int64()
+    call(lib.graspd_sdf_get_mesh, box._handle, None, ctypes.byref(nv), None, ctypes.byref(nf))
+    nverts, nfaces = nv.value, nf.value
+    v, f = np.full((nverts, 3), 7.0), np.full((nfaces - 1, 3), -1, dtype=np.int32)
+    nf.value = nfaces - 1
+    refused(lib.graspd_sdf_get_mesh, box._handle, v, ctypes.byref(nv), f, ctypes.byref(nf),
+            match=rf"faces holds {nfaces - 1} rows \(\*nf, rows of 3 int32s\), {nfaces} needed")
+    assert nv.value == nverts and nf.value == nfaces - 1 and np.all(v == 7.0) and np.all(f == -1)
+    lv, lf = ctypes.c_int64(), ctypes.c_int64()
+    call(lib.graspd_hand_link_mesh, hand._handle, 1, None, ctypes.byref(lv), None, ctypes.byref(lf))
+    lv.value -= 1
+    refused(lib.graspd_hand_link_mesh, hand._handle, 1, np.empty((lv.value, 3)), ctypes.byref(lv), None,
+            ctypes.byref(lf), match=rf"vertices holds {lv.value} rows \(\*nv, rows of 3 doubles\)")

@@ -97,8 +97,9 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
                  a.steps, (long long)np, a.disturbances.c_str());
   const auto t0 = std::chrono::steady_clock::now();
   const graspd_status st = graspd_synthesize(hand.get(), sdf.get(), &frame, open_q.data(), &setup, &so, num,
-                                             r.seeds.data(), r.params.data(), r.terms.data(), r.r0.data(),
-                                             r.history_rows ? r.history.data() : nullptr, progress_cb, &prog);
+                                             r.seeds.data(), r.params.data(), int64_t(r.params.size()),
+                                             r.terms.data(), r.r0.data(), r.history_rows ? r.history.data() : nullptr,
+                                             int64_t(r.history.size()), progress_cb, &prog);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (st != GRASPD_OK) return fail("synth", "synthesis failed");
   return 0;

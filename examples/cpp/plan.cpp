@@ -22,7 +22,7 @@ int main(int argc, char** argv) {
   graspd_hand_get_sizes(hand, &nl, &nd, &nj, &np);
   std::vector<double> base = {0, 0, 0, 0, 0, 0, 1}, q(nd), poses(nl * 16);
   graspd_hand_neutral(hand, q.data(), nd);  // the middle of each joint's range
-  // Every output carries its capacity in elements; a short buffer is refused with a message.
+  // Outputs sized by the hand carry their capacity in elements; a short one is refused, unwritten.
   if (graspd_hand_link_poses(hand, 1, base.data(), q.data(), poses.data(), int64_t(poses.size())) != GRASPD_OK) {
     std::fprintf(stderr, "%s\n", graspd_last_error());
     return 1;

@@ -62,9 +62,10 @@ __all__ = [
 
 
 def set_num_threads(n: int) -> None:
-    """Default OpenMP threads of the calls made from this Python thread (0 = OpenMP
-    default): kept per calling thread, so other threads keep theirs. synthesize takes its
-    own per call (threads=)."""
+    """Default OpenMP threads of the library calls made from the calling Python thread only
+    (0 = OpenMP default): kept per calling thread, so other threads keep theirs, and a new
+    thread (a threading.Thread, a pool worker) starts from the OpenMP default, not from
+    this value. synthesize takes its own per call (threads=)."""
     from ._capi import call
 
     call(_lib.graspd_set_num_threads, int(n))

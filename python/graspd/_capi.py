@@ -254,10 +254,11 @@ _SIGNATURES = {
     "graspd_energy_scales": (c_int, [POINTER(EnergySetupC), POINTER(c_double), POINTER(c_double)]),
     "graspd_energy": (c_int, [_P, _P, POINTER(EnergySetupC), c_int64, D_IN, D_IN_OPT, c_int, D_OUT, D_OUT_OPT]),
     "graspd_synth_options_default": (None, [POINTER(SynthOptionsC)]),
-    "graspd_synth_initial": (c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, c_double, c_int64, U64_IN, D_OUT]),
+    "graspd_synth_initial": (c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, c_double, c_int64, U64_IN, D_OUT,
+                                     c_int64]),
     "graspd_synthesize": (
         c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, POINTER(EnergySetupC), POINTER(SynthOptionsC), c_int64, U64_IN,
-                D_OUT, D_OUT, D_OUT_OPT, D_OUT_OPT, PROGRESS_FN, c_void_p]),
+                D_OUT, c_int64, D_OUT, D_OUT_OPT, D_OUT_OPT, c_int64, PROGRESS_FN, c_void_p]),
 }
 
 

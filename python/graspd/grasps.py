@@ -22,7 +22,7 @@ class Grasp:
 
     base_position (3) [m] and base_quaternion_xyzw (4): pose of the hand's root link;
     joint_positions: {joint name: value [rad or m]} (missing joints take the middle of
-    their range).
+    their range, or 0 for a joint with an unbounded side: Hand.neutral).
     """
 
     base_position: list

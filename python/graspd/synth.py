@@ -189,7 +189,7 @@ class GraspEnergy:
         nh = 7 + self.hand.num_dofs
         hp = np.empty((len(seeds), nh))
         call(lib.graspd_synth_initial, self.hand._handle, self.obj._handle, ctypes.byref(fc), q,
-             float(approach_distance), len(seeds), seeds, hp)
+             float(approach_distance), len(seeds), seeds, hp, hp.size)
         out = np.zeros((len(seeds), self.num_params))
         out[:, :nh] = hp
         return out
@@ -337,7 +337,8 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     try:
         with prog.cancel_on_sigint():
             call(lib.graspd_synthesize, hand._handle, obj._handle, ctypes.byref(fc), q,
-                 ctypes.byref(energy._setup()), ctypes.byref(o._c()), N, seeds, params, terms, r0, history, cb, None)
+                 ctypes.byref(energy._setup()), ctypes.byref(o._c()), N, seeds, params, params.size, terms, r0, history,
+                 0 if history is None else history.size, cb, None)
     except GraspdError:
         if prog.error is not None:  # the callback's own exception cancelled it
             raise prog.error from None

@@ -13,9 +13,13 @@
  *  - A base pose is 7 doubles: position (x, y, z) [m] then quaternion (x, y, z, w).
  *    The quaternion need not be unit: it is normalised inside, and its adjoint is
  *    the gradient with respect to the unnormalised value (see docs/kinematics.md).
- *  - Adjoint functions (suffix _adj) follow Warp's order: primal inputs, then one
- *    adj_ output per differentiable input (accumulated with +=, so zero them first),
- *    then the incoming adjoints of the outputs.
+ *  - Adjoint functions follow Warp's order: primal inputs, then one adj_ output per
+ *    differentiable input (accumulated with +=, so zero them first), then the incoming
+ *    adjoints of the outputs. Naming: the C ABI names an adjoint graspd_<object>_<verb>_adj
+ *    (C naming, the object first, then the verb, then _adj: graspd_sdf_query_adj is the
+ *    adjoint of graspd_sdf_query, so a function and its adjoint sort side by side), while the
+ *    C++ internals name it adj_<forward> after Warp (graspd::adj_contact_force is the adjoint
+ *    of graspd::contact_force). The arrays they take are adj_<array> in both.
  *  - Outputs carry their capacity (zstd style): an output whose size depends on the hand
  *    (num_dofs, num_links, num_points) or on the model is followed by `<name>_capacity`, the
  *    number of ELEMENTS (doubles or int32s, numpy's .size; not bytes, not rows) the buffer
@@ -23,7 +27,12 @@
  *    written, and a message naming the output, its capacity and the size needed. Outputs
  *    shaped like an input of the same call (adj_base like base, adj_q like q, energy and L
  *    (B)) carry none: they are sized as that input is. Two-call queries (mesh arrays, link
- *    shapes, disturbance sets) pass a count in and out instead, as documented there.
+ *    shapes, disturbance sets) pass a count in and out instead, in ROWS
+ *    (vertices, faces, shapes, velocity sets), as documented there.
+ *  - Threads: calls that loop over points or configurations use OpenMP with the calling
+ *    thread's default count (graspd_set_num_threads). That default is per calling thread:
+ *    a thread that never set it, a new one included, uses the OpenMP default (all cores, or
+ *    OMP_NUM_THREADS); graspd_synthesize takes its own (graspd_synth_options.threads).
  */
 #ifndef GRASPD_GRASPD_H
 #define GRASPD_GRASPD_H
@@ -73,7 +82,10 @@ GRASPD_API int graspd_version(void);
 GRASPD_API const char* graspd_version_string(void);
 /* Default number of OpenMP threads of the calls made from the calling thread (0 = OpenMP
  * default), kept per calling thread (thread-local): setting it on one thread never changes
- * another's. graspd_synthesize takes its own count (graspd_synth_options.threads). */
+ * another's, and a thread that has not set it (every new thread) starts from the OpenMP
+ * default. graspd_synthesize takes its own count (graspd_synth_options.threads; 0 there
+ * means this default). n < 0 fails with INVALID_ARGUMENT. graspd_get_num_threads returns
+ * the count the calling thread's calls use (>= 1: the OpenMP default when unset or 0). */
 GRASPD_API graspd_status graspd_set_num_threads(int n);
 GRASPD_API int graspd_get_num_threads(void);
 
@@ -115,8 +127,12 @@ GRASPD_API graspd_status graspd_sdf_load(const char* path, graspd_sdf** out);
 GRASPD_API graspd_status graspd_sdf_save(const graspd_sdf* sdf, const char* path);
 GRASPD_API void graspd_sdf_destroy(graspd_sdf* sdf);
 GRASPD_API graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_info* out);
-/* The mesh the grid was built from (after scaling) [m]: call with vertices = faces =
- * NULL to get the counts nv, nf; grids read with graspd_sdf_load have none (0, 0). */
+/* The mesh the grid was built from (after scaling): vertices (nv x 3) [m], faces (nf x 3)
+ * int32. Two calls: first vertices = faces = NULL, and *nv, *nf (out) get the counts; then
+ * with the buffers, *nv and *nf are in and out: in, each buffer's capacity in ROWS (vertices
+ * holds *nv x 3 doubles, faces *nf x 3 int32s); out, the counts. A capacity below its count
+ * fails with INVALID_ARGUMENT, nothing written (*nv, *nf included). Either buffer may be
+ * NULL alone. Grids read with graspd_sdf_load have no mesh (0, 0). */
 GRASPD_API graspd_status graspd_sdf_get_mesh(const graspd_sdf* sdf, double* vertices, int64_t* nv,
                                              int32_t* faces, int64_t* nf);
 /* Copy grid values (dims[2] x dims[1] x dims[0], x fastest) [m] into out. */
@@ -215,7 +231,9 @@ GRASPD_API graspd_status graspd_hand_contact_points(const graspd_hand* hand, dou
                                                     int64_t normals_capacity, int32_t* links,
                                                     int64_t links_capacity);
 /* Link geometry mesh in the link frame (collision or visual as chosen at creation):
- * first call with vertices = faces = NULL to get the counts. */
+ * vertices (nv x 3) [m], faces (nf x 3) int32. *nv and *nf as in graspd_sdf_get_mesh: first
+ * call with vertices = faces = NULL to get the counts; with buffers, in = each buffer's
+ * capacity in ROWS (refused below the count, nothing written), out = the counts. */
 GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t link,
                                                double* vertices, int64_t* nv,
                                                int32_t* faces, int64_t* nf);
@@ -371,7 +389,10 @@ GRASPD_API graspd_status graspd_mesh_create(const double* vertices, int64_t nv, 
 /* Read with assimp (OBJ, STL, PLY, DAE, ...), vertices times `scale`. */
 GRASPD_API graspd_status graspd_mesh_create_from_file(const char* path, double scale, graspd_mesh** out);
 GRASPD_API void graspd_mesh_destroy(graspd_mesh* mesh);
-/* The mesh's arrays: call with vertices = faces = NULL to get nv, nf. */
+/* The mesh's arrays, vertices (nv x 3) [m] and faces (nf x 3) int32; *nv and *nf as in
+ * graspd_sdf_get_mesh: first call with vertices = faces = NULL to get the counts; with
+ * buffers, in = each buffer's capacity in ROWS (refused below the count, nothing written),
+ * out = the counts. */
 GRASPD_API graspd_status graspd_mesh_get(const graspd_mesh* mesh, double* vertices, int64_t* nv,
                                          int32_t* faces, int64_t* nf);
 /*
@@ -452,7 +473,7 @@ GRASPD_API graspd_status graspd_grasp_metric_adj(const graspd_hand* hand, const 
 /* Loss terms, in this order in every terms array (GRASPD_NUM_TERMS). */
 #define GRASPD_TERM_TASK 0  /* relaxed task loss: mean final speed / v_ref, prescribed forces */
 #define GRASPD_TERM_PHYS 1  /* physics violation || |f_n(q)| - lambda || / F_ref */
-#define GRASPD_TERM_RANGE 2 /* || q - mid-range || [rad] */
+#define GRASPD_TERM_RANGE 2 /* || q - mid-range || over bounded joints [rad] */
 #define GRASPD_TERM_LIMIT 3 /* sum of joint-limit violations [rad] */
 #define GRASPD_TERM_INTER 4 /* || self-collision forces || / F_ref */
 #define GRASPD_TERM_GRASP 5 /* L_grasp / v_ref with the real contact forces */
@@ -552,25 +573,29 @@ GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);
  * A callback that meets an error of its own (a Python exception, Ctrl-C) returns nonzero. */
 typedef int (*graspd_progress_fn)(int64_t done, int64_t total, void* user);
 
-/* Initial hand parameters (N x (7 + nd)) for seeds (N): appendix A.2 initialisation. */
+/* Initial hand parameters out (N x (7 + num_dofs)): base pose and joints, for seeds (N):
+ * appendix A.2 initialisation; out_capacity >= N (7 + num_dofs) elements. */
 GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf,
                                               const graspd_hand_frame* frame, const double* open_q,
                                               double approach_distance, int64_t N, const uint64_t* seeds,
-                                              double* out);
+                                              double* out, int64_t out_capacity);
 
 /*
  * N grasps from seeds (N), in parallel; each depends only on its seed. Outputs: params
- * (N x n, n from graspd_energy_num_params), terms (N x GRASPD_NUM_TERMS) at r = 0 (GRASP
- * always computed), r0 (N) [m] initial radius or NULL, history (N x H x (1 + NUM_TERMS + 7 +
- * num_dofs), H = steps / history_every: the step, the terms during that step, then the base
- * pose and joints after it) or NULL. progress may be NULL.
+ * (N x n, n from graspd_energy_num_params; params_capacity >= N n elements), terms (N x
+ * GRASPD_NUM_TERMS) at r = 0 (GRASP always computed), r0 (N) [m] initial radius or NULL,
+ * history (N x H x (1 + GRASPD_NUM_TERMS + 7 + num_dofs) = N x H x (14 + num_dofs), H =
+ * steps / history_every (0 when history_every is 0): the step, the terms during that step,
+ * then the base pose and joints after it; history_capacity >= N H (14 + num_dofs)
+ * elements) or NULL. The capacities are checked before any step is taken. progress may be
+ * NULL.
  */
 GRASPD_API graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf,
                                            const graspd_hand_frame* frame, const double* open_q,
                                            const graspd_energy_setup* setup, const graspd_synth_options* options,
-                                           int64_t N, const uint64_t* seeds, double* params, double* terms,
-                                           double* r0, double* history, graspd_progress_fn progress,
-                                           void* user);
+                                           int64_t N, const uint64_t* seeds, double* params,
+                                           int64_t params_capacity, double* terms, double* r0, double* history,
+                                           int64_t history_capacity, graspd_progress_fn progress, void* user);
 
 /* ======================================================================== */
 /* Objects from depth images and point clouds (docs/depth.md)                */
@@ -596,12 +621,12 @@ GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, int64_
 /* The fused field alone (the TSDF with carving, before meshing), same inputs: dims (3) nodes,
  * origin (3) [m] and spacing [m] of the node grid, values (dims[2] x dims[1] x dims[0], x
  * fastest) [m], negative inside, |value| <= trunc; values may be NULL to get the sizes first;
- * capacity: floats values holds. */
+ * values_capacity: floats values holds (refused, nothing written, below the field's size). */
 GRASPD_API graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W,
                                                  const double* intrinsics, const double* poses, const double* bounds,
                                                  int64_t resolution, double trunc, const double* plane,
                                                  int missing_is_free, int64_t* dims, double* origin, double* spacing,
-                                                 float* values, int64_t capacity);
+                                                 float* values, int64_t values_capacity);
 /* The same from oriented points (n x 3) [m] and outward normals (n x 3); the inside is found
  * by a flood fill from the bounds that the fused surface stops (points closer than ~trunc). */
 GRASPD_API graspd_status graspd_sdf_create_from_points(const double* points, const double* normals, int64_t n,

@@ -82,21 +82,41 @@ HandBatch hand_batch(const graspd_hand* hand, int64_t B, const double* base, con
   return HandBatch{h, B, base, h.num_dofs() > 0 ? q : nullptr};
 }
 
+PointBatch point_batch(int64_t n, std::initializer_list<PointIn> inputs, std::initializer_list<PointOut> outputs,
+                       PointLoop loop) {
+  need_count(n, "n");
+  if (n > 0) {
+    for (const PointIn& a : inputs)
+      if (a.check == PointIn::kFinite) need(a.p, a.name);
+    for (const PointOut& o : outputs)
+      if (o.required) need(o.p, o.name);
+    for (const PointIn& a : inputs)
+      if (a.check == PointIn::kRequired) need(a.p, a.name);
+    for (const PointIn& a : inputs)
+      if (a.check != PointIn::kRequired && a.p) need_finite(a.p, a.per > 0 ? a.per * n : 1, a.name);
+  }
+  return PointBatch{n, loop};
+}
+
 void export_mesh(const graspd::TriMesh& m, double* vertices, int64_t* nv, int32_t* faces, int64_t* nf) {
   need(nv, "nv");
   need(nf, "nf");
-  if (vertices) {
-    if (*nv < int64_t(m.vertices.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "vertex buffer too small");
+  const int64_t nverts = int64_t(m.vertices.size()), nfaces = int64_t(m.faces.size());
+  // Both capacities first: a short one leaves every output (*nv, *nf included) untouched.
+  if (vertices && *nv < nverts)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "vertices holds ", *nv, " rows (*nv, rows of 3 doubles), ", nverts,
+         " needed (vertex buffer too small)");
+  if (faces && *nf < nfaces)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "faces holds ", *nf, " rows (*nf, rows of 3 int32s), ", nfaces,
+         " needed (face buffer too small)");
+  if (vertices)
     for (size_t i = 0; i < m.vertices.size(); ++i)
       for (int k = 0; k < 3; ++k) vertices[3 * i + k] = m.vertices[i][k];
-  }
-  if (faces) {
-    if (*nf < int64_t(m.faces.size())) fail(GRASPD_ERR_INVALID_ARGUMENT, "face buffer too small");
+  if (faces)
     for (size_t i = 0; i < m.faces.size(); ++i)
       for (int k = 0; k < 3; ++k) faces[3 * i + k] = m.faces[i][k];
-  }
-  *nv = int64_t(m.vertices.size());
-  *nf = int64_t(m.faces.size());
+  *nv = nverts;
+  *nf = nfaces;
 }
 
 graspd::SimParams to_sim(const graspd_sim_params* p, int64_t M, const double* initial) {

@@ -26,6 +26,9 @@ graspd::ContactParams graspd::to_params(const graspd_contact_params* p) {
 
 namespace {
 
+// Per-point forces are cheap and even: static schedule, in parallel above 4096 points.
+constexpr PointLoop kContactLoop{0, 4096};
+
 // Checks of graspd_wrench(_adj) after n >= 0: points and forces (n x 3) when n > 0; the
 // centre (3, NULL = origin).
 graspd::Vec3 wrench_inputs(const double* points, const double* forces, int64_t n, const double* center) {
@@ -55,22 +58,18 @@ graspd_status graspd_contact_forces(const graspd_sdf* sdf, const graspd_contact_
   return guard([&] {
     const graspd::SdfGrid& g = grid_of(sdf);
     const graspd::ContactParams P = graspd::to_params(params);
-    need_count(n, "n");
+    const PointBatch call = point_batch(
+        n, {{points, "points", 3, PointIn::kFinite}, {velocities, "velocities", 3, PointIn::kFiniteOrNull}},
+        {{forces, "forces", true}, {phi, "phi", false}}, kContactLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(forces, "forces");
-    need_finite(points, 3 * n, "points");
-    if (velocities) need_finite(velocities, 3 * n, "velocities");
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(static) if (n > 4096)
-    for (int64_t i = 0; i < n; ++i) {
+    call.run([&](int64_t i) {
       const graspd::Vec3 x(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
       const graspd::Vec3 v = velocities ? graspd::Vec3(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2])
                                         : graspd::Vec3::Zero();
       double d;
       graspd::store3(forces + 3 * i, graspd::contact_force(g, P, x, v, &d));
       if (phi) phi[i] = d;
-    }
+    });
   });
 }
 
@@ -80,15 +79,14 @@ graspd_status graspd_contact_forces_adj(const graspd_sdf* sdf, const graspd_cont
   return guard([&] {
     const graspd::SdfGrid& g = grid_of(sdf);
     const graspd::ContactParams P = graspd::to_params(params);
-    need_count(n, "n");
+    const PointBatch call = point_batch(n,
+                                        {{points, "points", 3, PointIn::kFinite},
+                                         {velocities, "velocities", 3, PointIn::kFiniteOrNull},
+                                         {adj_forces, "adj_forces", 3, PointIn::kRequired}},
+                                        {{adj_points, "adj_points", false}, {adj_velocities, "adj_velocities", false}},
+                                        kContactLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(adj_forces, "adj_forces");
-    need_finite(points, 3 * n, "points");
-    if (velocities) need_finite(velocities, 3 * n, "velocities");
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(static) if (n > 4096)
-    for (int64_t i = 0; i < n; ++i) {
+    call.run([&](int64_t i) {
       const graspd::Vec3 x(points[3 * i], points[3 * i + 1], points[3 * i + 2]);
       const graspd::Vec3 v = velocities ? graspd::Vec3(velocities[3 * i], velocities[3 * i + 1], velocities[3 * i + 2])
                                         : graspd::Vec3::Zero();
@@ -98,7 +96,7 @@ graspd_status graspd_contact_forces_adj(const graspd_sdf* sdf, const graspd_cont
         for (int k = 0; k < 3; ++k) adj_points[3 * i + k] += ax[k];
       if (adj_velocities)
         for (int k = 0; k < 3; ++k) adj_velocities[3 * i + k] += av[k];
-    }
+    });
   });
 }
 

@@ -81,7 +81,7 @@ std::vector<graspd::DepthView> depth_views(const float* depth, int64_t N, int64_
 graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W, const double* intrinsics,
                                       const double* poses, const double* bounds, int64_t resolution, double trunc,
                                       const double* plane, int missing_is_free, int64_t* dims, double* origin,
-                                      double* spacing, float* values, int64_t capacity) {
+                                      double* spacing, float* values, int64_t values_capacity) {
   return guard([&] {
     need(dims, "dims");
     graspd::FusionOptions o = fusion_options(bounds, resolution, trunc, plane);
@@ -90,15 +90,15 @@ graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, 
     graspd::FusedField F;
     double tr;
     graspd::field_layout(o, F, tr);
+    const int64_t size = F.dims[0] * F.dims[1] * F.dims[2];
+    if (values && values_capacity < size)  // before fusing, and before writing anything
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "values holds ", values_capacity, " floats, the field needs ", size,
+           " (values_capacity)");
     if (values) F = graspd::fuse_depth(views, o);  // else the sizes only
     for (int k = 0; k < 3; ++k) dims[k] = F.dims[k];
     if (origin) graspd::store3(origin, F.origin);
     if (spacing) *spacing = F.h;
-    if (values) {
-      if (capacity < int64_t(F.f.size()))
-        fail(GRASPD_ERR_INVALID_ARGUMENT, "values holds ", capacity, " floats, the field needs ", F.f.size());
-      std::copy(F.f.begin(), F.f.end(), values);
-    }
+    if (values) std::copy(F.f.begin(), F.f.end(), values);
   });
 }
 

@@ -79,6 +79,62 @@ void batch_work(int64_t B, Init init, Fn fn) {
   errors.rethrow();
 }
 
+// An array of a call over n points: `per` doubles per point (0: one value whatever n, a
+// scalar argument such as r). kFinite: required and checked finite; kFiniteOrNull: may be
+// NULL, checked finite when given; kRequired: required, not checked (incoming adjoints).
+struct PointIn {
+  enum Check { kFinite, kFiniteOrNull, kRequired };
+  const double* p;
+  const char* name;
+  int64_t per;
+  Check check;
+};
+// An output of a call over n points, sized as the points are (n or n x 3): no capacity.
+struct PointOut {
+  const void* p;
+  const char* name;
+  bool required;  // NULL refused
+};
+// How the per-point loop is spread over OpenMP threads: schedule(static) or
+// schedule(dynamic, chunk) (chunk > 0), in parallel only when n > min_parallel.
+struct PointLoop {
+  int64_t chunk = 0;         // 0: static
+  int64_t min_parallel = 0;  // serial up to this many points
+};
+
+// The validated call over n points, and its OpenMP loop.
+struct PointBatch {
+  int64_t n;
+  PointLoop loop;
+  // fn(i) for every point i in [0, n); an exception inside is kept and rethrown after the
+  // region (see batch_work).
+  template <typename Fn>
+  void run(Fn fn) const;
+};
+
+// The one validator of per-point calls: n >= 0; when n > 0 also the required arrays not NULL
+// in Warp's order (the kFinite / kFiniteOrNull inputs, then the outputs, then the kRequired
+// incoming adjoints, each in list order), then the inputs' finiteness in list order. Callers
+// return early when n == 0.
+PointBatch point_batch(int64_t n, std::initializer_list<PointIn> inputs, std::initializer_list<PointOut> outputs,
+                       PointLoop loop);
+
+template <typename Fn>
+void PointBatch::run(Fn fn) const {
+  const int nt = graspd::num_threads();
+  const bool par = n > loop.min_parallel;
+  graspd::RegionErrors errors;
+  if (loop.chunk > 0) {
+    const int64_t chunk = loop.chunk;
+#pragma omp parallel for num_threads(nt) schedule(dynamic, chunk) if (par)
+    for (int64_t i = 0; i < n; ++i) errors.run([&] { fn(i); });
+  } else {
+#pragma omp parallel for num_threads(nt) schedule(static) if (par)
+    for (int64_t i = 0; i < n; ++i) errors.run([&] { fn(i); });
+  }
+  errors.rethrow();
+}
+
 // A caller's buffer of `capacity` elements (doubles, int32s: numpy's .size) must hold
 // `needed`; `shape` says how needed is counted (e.g. "num_links x 16"). A NULL buffer is not
 // checked (the callers that require it say so first).

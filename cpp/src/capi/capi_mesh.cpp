@@ -10,19 +10,18 @@ using namespace graspd::capi;
 using graspd::fail;
 
 namespace {
+// Tree queries vary in cost from point to point: dynamic chunks of 256, always in parallel.
+constexpr PointLoop kMeshLoop{256, 0};
+
 graspd_status mesh_query(const graspd_mesh* mesh, const double* points, int64_t n, double* phi, double* closest,
                          double* normal, int32_t* face, bool signed_) {
   return guard([&] {
     need(mesh, "mesh");
-    need_count(n, "n");
+    const PointBatch call = point_batch(n, {{points, "points", 3, PointIn::kFinite}},
+                                        {{phi, signed_ ? "phi" : "dist", true}}, kMeshLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(phi, signed_ ? "phi" : "dist");
-    need_finite(points, 3 * n, "points");
     const graspd::MeshQuery& Q = *mesh->query;
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(dynamic, 256)
-    for (int64_t i = 0; i < n; ++i) {
+    call.run([&](int64_t i) {
       graspd::MeshQuery::Closest c;
       const graspd::Vec3 p = graspd::load3(points + 3 * i);
       if (signed_) {
@@ -34,7 +33,7 @@ graspd_status mesh_query(const graspd_mesh* mesh, const double* points, int64_t 
       if (closest) graspd::store3(closest + 3 * i, c.point);
       if (normal) graspd::store3(normal + 3 * i, Q.face_normal(c.face));
       if (face) face[i] = c.face;
-    }
+    });
   });
 }
 }  // namespace
@@ -93,15 +92,10 @@ graspd_status graspd_mesh_closest(const graspd_mesh* mesh, const double* points,
 graspd_status graspd_mesh_winding_number(const graspd_mesh* mesh, const double* points, int64_t n, double* w) {
   return guard([&] {
     need(mesh, "mesh");
-    need_count(n, "n");
+    const PointBatch call = point_batch(n, {{points, "points", 3, PointIn::kFinite}}, {{w, "w", true}}, kMeshLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(w, "w");
-    need_finite(points, 3 * n, "points");
     const graspd::MeshQuery& Q = *mesh->query;
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(dynamic, 256)
-    for (int64_t i = 0; i < n; ++i) w[i] = Q.winding_number(graspd::load3(points + 3 * i));
+    call.run([&](int64_t i) { w[i] = Q.winding_number(graspd::load3(points + 3 * i)); });
   });
 }
 

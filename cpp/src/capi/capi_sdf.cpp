@@ -10,6 +10,11 @@
 using namespace graspd::capi;
 using graspd::fail;
 
+namespace {
+// Grid lookups are cheap and even: static schedule, in parallel above 4096 points.
+constexpr PointLoop kSdfLoop{0, 4096};
+}  // namespace
+
 extern "C" {
 
 graspd_status graspd_sdf_create_from_arrays(const double* vertices, int64_t nv, const int32_t* faces,
@@ -114,20 +119,15 @@ graspd_status graspd_sdf_query(const graspd_sdf* sdf, const double* points, int6
                                double* phi, double* grad) {
   return guard([&] {
     const graspd::SdfGrid& g = grid_of(sdf);
-    need_count(n, "n");
+    const PointBatch call = point_batch(n, {{points, "points", 3, PointIn::kFinite}, {&r, "r", 0, PointIn::kFinite}},
+                                        {{phi, "phi", true}, {grad, "grad", false}}, kSdfLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(phi, "phi");
-    need_finite(points, 3 * n, "points");
-    need_finite(&r, 1, "r");
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(static) if (n > 4096)
-    for (int64_t i = 0; i < n; ++i) {
+    call.run([&](int64_t i) {
       graspd::Vec3 gr;
       phi[i] = graspd::sdf_eval(g, graspd::Vec3(points[3 * i], points[3 * i + 1], points[3 * i + 2]), gr, nullptr) - r;
       if (grad)
         for (int k = 0; k < 3; ++k) grad[3 * i + k] = gr[k];
-    }
+    });
   });
 }
 
@@ -135,23 +135,20 @@ graspd_status graspd_sdf_query_adj(const graspd_sdf* sdf, const double* points, 
                                    double* adj_points, const double* adj_phi, const double* adj_grad) {
   return guard([&] {
     const graspd::SdfGrid& g = grid_of(sdf);
-    need_count(n, "n");
+    const PointBatch call = point_batch(n,
+                                        {{points, "points", 3, PointIn::kFinite},
+                                         {&r, "r", 0, PointIn::kFinite},
+                                         {adj_phi, "adj_phi", 1, PointIn::kRequired}},
+                                        {{adj_points, "adj_points", true}}, kSdfLoop);
     if (n == 0) return;
-    need(points, "points");
-    need(adj_points, "adj_points");
-    need(adj_phi, "adj_phi");
-    need_finite(points, 3 * n, "points");
-    need_finite(&r, 1, "r");
-    const int nt = graspd::num_threads();
-#pragma omp parallel for num_threads(nt) schedule(static) if (n > 4096)
-    for (int64_t i = 0; i < n; ++i) {
+    call.run([&](int64_t i) {
       graspd::Vec3 gr;
       graspd::Mat3 H;
       graspd::sdf_eval(g, graspd::Vec3(points[3 * i], points[3 * i + 1], points[3 * i + 2]), gr, adj_grad ? &H : nullptr);
       graspd::Vec3 a = adj_phi[i] * gr;
       if (adj_grad) a += H * graspd::Vec3(adj_grad[3 * i], adj_grad[3 * i + 1], adj_grad[3 * i + 2]);
       for (int k = 0; k < 3; ++k) adj_points[3 * i + k] += a[k];
-    }
+    });
   });
 }
 

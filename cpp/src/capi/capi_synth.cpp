@@ -1,5 +1,6 @@
 // C ABI of grasp synthesis: hand frames, the objective and the optimiser.
 #include <fstream>
+#include <string>
 #include <sstream>
 
 #include "capi/capi_internal.hpp"
@@ -239,7 +240,7 @@ void graspd_synth_options_default(graspd_synth_options* o) {
 
 graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_hand_frame* frame,
                                    const double* open_q, double approach_distance, int64_t N, const uint64_t* seeds,
-                                   double* out) {
+                                   double* out, int64_t out_capacity) {
   return guard([&] {
     const graspd::HandModel& h = model_of(hand);
     need(sdf, "sdf");
@@ -251,6 +252,8 @@ graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sd
     need(seeds, "seeds");
     need(out, "out");
     const int n = 7 + h.num_dofs();
+    const std::string shape = "N = " + std::to_string(N) + " x (7 + num_dofs)";
+    need_capacity(out, out_capacity, N * n, "out", shape.c_str());
     for (int64_t k = 0; k < N; ++k)
       graspd::initial_hand_params(h, sdf->grid, sdf->mesh, f, approach_distance, seeds[k], out + n * k);
   });
@@ -259,7 +262,8 @@ graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sd
 graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf, const graspd_hand_frame* frame,
                                 const double* open_q, const graspd_energy_setup* setup,
                                 const graspd_synth_options* options, int64_t N, const uint64_t* seeds, double* params,
-                                double* terms, double* r0, double* history, graspd_progress_fn progress, void* user) {
+                                int64_t params_capacity, double* terms, double* r0, double* history,
+                                int64_t history_capacity, graspd_progress_fn progress, void* user) {
   return guard([&] {
     const graspd::HandModel& h = model_of(hand);
     need(sdf, "sdf");
@@ -271,11 +275,16 @@ graspd_status graspd_synthesize(const graspd_hand* hand, const graspd_sdf* sdf, 
     need(seeds, "seeds");
     need(params, "params");
     need(terms, "terms");
+    const int n = graspd::energy_num_params(h, s);
+    const std::string per_grasp = "N = " + std::to_string(N) + " x " + std::to_string(n) + " parameters";
+    need_capacity(params, params_capacity, N * n, "params", per_grasp.c_str());
+    const int64_t H = o.history_every > 0 ? o.steps / o.history_every : 0, row = graspd::synth_history_row(h);
+    const std::string per_row = "N = " + std::to_string(N) + " x H = " + std::to_string(H) + " x (14 + num_dofs)";
+    need_capacity(history, history_capacity, N * H * row, "history", per_row.c_str());
     std::vector<graspd::SynthResult> res;
     graspd::SynthProgress cb;
     if (progress) cb = [&](int64_t d, int64_t t) { return progress(d, t, user) == 0; };
     graspd::synthesize(h, sdf->grid, sdf->mesh, f, s, o, N, seeds, res, cb);
-    const int n = graspd::energy_num_params(h, s);
     for (int64_t k = 0; k < N; ++k) {
       std::copy(res[k].params.begin(), res[k].params.end(), params + n * k);
       std::copy(res[k].terms, res[k].terms + graspd::kNumTerms, terms + graspd::kNumTerms * k);
