@@ -57,6 +57,7 @@ set(GRASPD_SOURCES
   cpp/src/synth/energy_terms.cpp
   cpp/src/synth/energy_relaxed.cpp
   cpp/src/synth/disturbances.cpp
+  cpp/src/synth/terms.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
   cpp/src/synth/synthesize.cpp
@@ -171,7 +172,7 @@ endif()
 
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
-  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_capi test_synth test_fusion test_wrench test_object_dynamics
+  foreach(t test_sdf test_mesh_query test_kinematics test_contact test_contact_block test_hand_contact test_grasp_metric test_capi test_synth test_fusion test_wrench test_object_dynamics
             test_hand_build test_sample_surface)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)

@@ -111,6 +111,22 @@ TEST(fk_prismatic_and_base_subtree) {
   }
 }
 
+// adj_rotate_world: gradient of <G, rotate_world(w, R)> with respect to w, at w = 0.
+TEST(adj_rotate_world) {
+  Rng rng(8);
+  double worst = 0;
+  for (int trial = 0; trial < 50; ++trial) {
+    std::vector<double> q = {2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1, 2 * rng.uniform() - 1};
+    const Mat3 R = quat_to_matrix(q.data()), G = Mat3::Random();
+    const Vec3 m = adj_rotate_world(R, G);
+    auto L = [&](const std::vector<double>& w) { return G.cwiseProduct(rotate_world(Vec3(w[0], w[1], w[2]), R)).sum(); };
+    worst = std::max(worst, check::fd_relative_error(L, {0, 0, 0}, {m.x(), m.y(), m.z()}, 1e-6));
+  }
+  CHECK((rotate_world(Vec3::Zero(), Mat3::Identity()) - Mat3::Identity()).norm() == 0);
+  std::printf("    adj_rotate_world: max relative error %.3g\n", worst);
+  CHECK(worst < 1e-7);
+}
+
 // adj_quat_to_matrix: gradient of <G, R(q / |q|)> with respect to the unnormalised q.
 TEST(adj_quat_to_matrix) {
   Rng rng(9);
@@ -120,7 +136,7 @@ TEST(adj_quat_to_matrix) {
     const Mat3 G = Mat3::Random();
     const Mat3 R = quat_to_matrix(q.data());
     std::vector<double> an(4, 0.0);
-    adj_quat_to_matrix(q.data(), an.data(), rotation_adjoint_axial(R, G));
+    adj_quat_to_matrix(q.data(), an.data(), adj_rotate_world(R, G));
     auto L = [&](const std::vector<double>& x) { return G.cwiseProduct(quat_to_matrix(x.data())).sum(); };
     worst = std::max(worst, check::fd_relative_error(L, q, an, 1e-7));
     // No radial component: scaling q does not change R.
@@ -157,7 +173,7 @@ TEST(adj_fk_link_poses) {
     std::vector<Vec3> F(nl), M(nl);
     for (int l = 0; l < nl; ++l) {
       F[l] = Gp[l];
-      M[l] = rotation_adjoint_axial(P[l].R, GR[l]) + P[l].p.cross(Gp[l]);
+      M[l] = adj_rotate_world(P[l].R, GR[l]) + P[l].p.cross(Gp[l]);
     }
     std::vector<double> an(7 + nd, 0.0);
     adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), an.data(), an.data() + 7);
@@ -167,7 +183,7 @@ TEST(adj_fk_link_poses) {
   CHECK(worst < 1e-6);
 }
 
-// Points and normals (accumulate_point_adjoint / accumulate_direction_adjoint).
+// Points and normals (link_point / link_direction and their adjoints).
 TEST(adj_fk_points_and_normals) {
   auto h = load(kHand, "", 200);
   const int nl = h->num_links(), nd = h->num_dofs(), np = h->num_points();
@@ -187,7 +203,7 @@ TEST(adj_fk_points_and_normals) {
       double s = 0;
       for (int i = 0; i < np; ++i) {
         const Pose& T = P[h->point_link[i]];
-        s += gx[i].dot(T.apply(h->point_local[i])) + gn[i].dot(T.R * h->point_normal[i]);
+        s += gx[i].dot(link_point(T, h->point_local[i])) + gn[i].dot(link_direction(T, h->point_normal[i]));
       }
       return s;
     };
@@ -196,8 +212,8 @@ TEST(adj_fk_points_and_normals) {
     std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
     for (int i = 0; i < np; ++i) {
       const Pose& T = P[h->point_link[i]];
-      accumulate_point_adjoint(T.apply(h->point_local[i]), gx[i], F[h->point_link[i]], M[h->point_link[i]]);
-      accumulate_direction_adjoint(T.R * h->point_normal[i], gn[i], M[h->point_link[i]]);
+      adj_link_point(link_point(T, h->point_local[i]), gx[i], F[h->point_link[i]], M[h->point_link[i]]);
+      adj_link_direction(link_direction(T, h->point_normal[i]), gn[i], M[h->point_link[i]]);
     }
     std::vector<double> an(7 + nd, 0.0);
     adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), an.data(), an.data() + 7);

@@ -10,14 +10,31 @@
 
 namespace graspd_cli {
 
-// The command line of `graspd_cli synth` (defaults as in its --help).
+// The library's defaults (graspd_synth_options_default, graspd_contact_params_default).
+inline graspd_synth_options synth_options_default() {
+  graspd_synth_options o;
+  graspd_synth_options_default(&o);
+  return o;
+}
+inline graspd_contact_params contact_params_default() {
+  graspd_contact_params p;
+  graspd_contact_params_default(&p);
+  return p;
+}
+
+// Object mass [kg] the synthesis simulations assume (docs/method.md#object-mass): the CLI's
+// one copy (Python's is graspd.synth.SYNTH_MASS; the C ABI holds none).
+constexpr double kSynthMass = 2.0;
+
+// The command line of `graspd_cli synth` (defaults as in its --help, which prints these).
 struct SynthArgs {
   std::string urdf, base_link, hand_spec, package_dirs, mesh, out;
-  std::string disturbances = "axes";
-  double scale = 1, mass = 2.0, alpha = 0.1;
-  long long num = 10, steps = 7000, seed = 0, threads = 0, resolution = 256, points = 3000, history_every = 0;
-  bool relaxed = true, coarse_to_fine = false, quiet = false;
-  double lr_pose = 0, lr_force = 0;  // from graspd_synth_options_default
+  std::string disturbances = graspd_disturbance_name(0);  // the library's first set: its default
+  double scale = 1, mass = kSynthMass, alpha = contact_params_default().alpha;
+  long long num = 10, steps = synth_options_default().steps, seed = 0, threads = 0, resolution = 256, points = 3000,
+            history_every = synth_options_default().history_every;
+  bool relaxed = true, coarse_to_fine = synth_options_default().coarse_to_fine != 0, quiet = false;
+  double lr_pose = synth_options_default().lr_pose, lr_force = synth_options_default().lr_force;
 };
 
 // Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with

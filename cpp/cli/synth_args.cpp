@@ -1,5 +1,6 @@
 // graspd_cli synth: the options and their help.
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "cli_common.hpp"
@@ -19,9 +20,19 @@ bool known_disturbances(const std::string& name) {
     if (name == n) return true;
   return false;
 }
+
+// A default value as the help prints it: the shortest form that reads back exactly (%.17g
+// trimmed to %g where that is the same double).
+std::string shortest(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", v);
+  if (std::strtod(b, nullptr) != v) std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
 }  // namespace
 
 std::string synth_usage() {
+  const SynthArgs d;  // the defaults: the library's (synth_options_default, contact_params_default)
   std::string u =
       "usage: graspd_cli synth --hand HAND.urdf --object MESH --out grasps.json [options]\n"
       "\n"
@@ -36,20 +47,21 @@ std::string synth_usage() {
       "  --object MESH          object mesh file: OBJ, STL, PLY, ... (required)\n"
       "  --scale s              mesh vertices times s (1)\n"
       "  --resolution R         SDF grid cells along the longest axis (256)\n"
-      "  --mass M               object mass [kg] the simulations assume (2)\n"
+      "  --mass M               object mass [kg] the simulations assume (" + shortest(d.mass) + ")\n"
       "  --num N                grasps (10)\n"
-      "  --steps K              optimiser steps per grasp (7000)\n"
+      "  --steps K              optimiser steps per grasp (" + std::to_string(d.steps) + ")\n"
       "  --seed S               grasp k starts from seed S + k (0)\n"
       "  --threads T            OpenMP threads (default: all cores)\n";
-  u += "  --disturbances D       " + disturbance_names(" | ") + ": initial object velocities (axes)\n";
+  u += "  --disturbances D       " + disturbance_names(" | ") + ": initial object velocities (" + d.disturbances +
+       ")\n";
   u +=
       "  --no-relaxation        optimise L_grasp directly (ablation)\n"
       "  --coarse-to-fine       the paper's coarse-to-fine schedule (off by default)\n"
       "  --no-coarse-to-fine    r = 0 throughout (the default)\n"
       "  --no-leaky             alpha = 0 (ablation)\n"
-      "  --alpha A              leaky-gradient factor (0.1)\n"
-      "  --lr-pose X            Adamax learning rate of pose and joints (0.003)\n"
-      "  --lr-force X           Adamax learning rate of the prescribed forces [N] (0.01)\n"
+      "  --alpha A              leaky-gradient factor (" + shortest(d.alpha) + ")\n"
+      "  --lr-pose X            Adamax learning rate of pose and joints (" + shortest(d.lr_pose) + ")\n"
+      "  --lr-force X           Adamax learning rate of the prescribed forces [N] (" + shortest(d.lr_force) + ")\n"
       "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
       "  --out FILE             output grasp file (required)\n"
       "  --quiet                no progress display\n";
@@ -58,10 +70,6 @@ std::string synth_usage() {
 
 int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
   SynthArgs& s = *out;
-  graspd_synth_options so;
-  graspd_synth_options_default(&so);
-  s.lr_pose = so.lr_pose;
-  s.lr_force = so.lr_force;
   *help = false;
   ArgCursor args(argc, argv);
   while (!args.done()) {

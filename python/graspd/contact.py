@@ -12,9 +12,21 @@ from ._arrays import as_array
 from ._capi import call, lib
 
 
+def _c_default(struct, fill):
+    c = struct()
+    fill(ctypes.byref(c))
+    return c
+
+
+# The defaults, from the library (graspd_contact_params_default, graspd_sim_params_default).
+_CP = _c_default(_capi.ContactParamsC, lib.graspd_contact_params_default)
+_SP = _c_default(_capi.SimParamsC, lib.graspd_sim_params_default)
+
+
 @dataclass
 class ContactParams:
-    """Contact model parameters (defaults from the paper, appendix A.4).
+    """Contact model parameters (the library's defaults, graspd_contact_params_default: the
+    paper's, appendix A.4).
 
     k_n: normal stiffness [N/m]; k_f: friction stiffness [N s/m]; mu: Coulomb
     friction coefficient; alpha: leaky-gradient factor in [0, 1] (share of the
@@ -22,11 +34,11 @@ class ContactParams:
     offset of the coarse-to-fine smoothing [m] (the surface is phi = r).
     """
 
-    k_n: float = 1e6
-    k_f: float = 1e8
-    mu: float = 0.8
-    alpha: float = 0.1
-    r: float = 0.0
+    k_n: float = _CP.k_n
+    k_f: float = _CP.k_f
+    mu: float = _CP.mu
+    alpha: float = _CP.alpha
+    r: float = _CP.r
 
     def _c(self):
         return _capi.ContactParamsC(float(self.k_n), float(self.k_f), float(self.mu), float(self.alpha), float(self.r))
@@ -54,17 +66,18 @@ class SimParams:
     object of `mass` [kg], centre of mass `com` (3) [m] and `inertia` (3, 3) [kg m^2] about it,
     under the contact forces and the external acceleration `gravity` (3) [m/s^2]. The final
     speed is sqrt(|v|^2 + length^2 |w|^2) (`length` [m]). SimParams.from_object fills the
-    mass properties from the object's mesh."""
+    mass properties from the object's mesh. The defaults are the library's
+    (graspd_sim_params_default)."""
 
-    dt: float = 1e-5
-    mass: float = 0.1
-    com: tuple = (0.0, 0.0, 0.0)
-    inertia: tuple = ((1e-4, 0, 0), (0, 1e-4, 0), (0, 0, 1e-4))
-    gravity: tuple = (0.0, 0.0, 0.0)
-    length: float = 0.05
+    dt: float = _SP.dt
+    mass: float = _SP.mass
+    com: tuple = tuple(_SP.com)
+    inertia: tuple = tuple(tuple(_SP.inertia[3 * i:3 * i + 3]) for i in range(3))
+    gravity: tuple = tuple(_SP.gravity)
+    length: float = _SP.length
 
     @classmethod
-    def from_object(cls, obj, density=None, mass=0.1, **kw):
+    def from_object(cls, obj, density=None, mass=_SP.mass, **kw):
         """The dynamics of obj as a uniform solid of total `mass` [kg] (or, with `density`
         [kg/m^3], of the mass its mesh encloses at that density): the mesh's mass properties
         scaled to the mass, or a solid box of its bounds (com at the box centre) where the

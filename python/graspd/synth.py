@@ -30,6 +30,10 @@ def _term_names():
 #: Loss terms, in the order of every terms array (the C++ table, graspd_term_name).
 TERMS = _term_names()
 
+#: Object mass [kg] the synthesis simulations assume (docs/method.md#object-mass); held here
+#: once for Python (GraspEnergy, synthesize), as SynthArgs holds it for the CLI.
+SYNTH_MASS = 2.0
+
 
 def _disturbance_names():
     names = []
@@ -92,26 +96,36 @@ class HandFrame:
         return c, as_array(self.open_q, (hand.num_dofs,), "open_q")
 
 
+def _synth_options_default():
+    c = _capi.SynthOptionsC()
+    lib.graspd_synth_options_default(ctypes.byref(c))
+    return c
+
+
+_SO = _synth_options_default()  # the defaults, from the library (graspd_synth_options_default)
+
+
 @dataclass
 class SynthOptions:
-    """Optimiser settings (paper appendix A.2 and A.7; docs/method.md)."""
+    """Optimiser settings (paper appendix A.2 and A.7; docs/method.md); the defaults are the
+    library's (graspd_synth_options_default)."""
 
-    steps: int = 7000
-    c2f_fraction: float = 5.0 / 7.0  # share of the steps over which r falls to 0
-    c2f_margin: float = 0.01  # [m] r0 = initial hand-object distance - margin
-    coarse_to_fine: bool = False  # the paper's schedule; off by default (docs/method.md)
-    lr_pose: float = 3e-3
-    lr_force: float = 1e-2
-    lr_multiplier: float = 1e-2
-    c_task: float = 1e-4  # [m/s]
-    c_limit: float = 1e-4  # [rad]
-    damping: float = 1.0
-    w_range: float = 1e-2
-    w_inter: float = 1.0
-    approach_distance: float = 0.1  # [m]
-    history_every: int = 0
-    project_limits: bool = True  # clamp joints into their limits after every step
-    threads: int = 0  # OpenMP threads of the call (0: the calling thread's default, set_num_threads)
+    steps: int = _SO.steps
+    c2f_fraction: float = _SO.c2f_fraction  # share of the steps over which r falls to 0
+    c2f_margin: float = _SO.c2f_margin  # [m] r0 = initial hand-object distance - margin
+    coarse_to_fine: bool = bool(_SO.coarse_to_fine)  # the paper's schedule; off by default (docs/method.md)
+    lr_pose: float = _SO.lr_pose  # Adamax learning rate of base pose and joints
+    lr_force: float = _SO.lr_force  # Adamax learning rate of the prescribed forces [N]
+    lr_multiplier: float = _SO.lr_multiplier  # MDMM multiplier ascent rate
+    c_task: float = _SO.c_task  # [m/s]
+    c_limit: float = _SO.c_limit  # [rad]
+    damping: float = _SO.damping
+    w_range: float = _SO.w_range
+    w_inter: float = _SO.w_inter
+    approach_distance: float = _SO.approach_distance  # [m]
+    history_every: int = _SO.history_every
+    project_limits: bool = bool(_SO.project_limits)  # clamp joints into their limits after every step
+    threads: int = _SO.threads  # OpenMP threads of the call (0: the calling thread's default, set_num_threads)
 
     def _c(self):
         c = _capi.SynthOptionsC()
@@ -122,7 +136,7 @@ class SynthOptions:
         return c
 
 
-def object_sim_params(obj, mass=0.1, **kw):
+def object_sim_params(obj, mass=SimParams.mass, **kw):
     """SimParams of `obj` at total `mass` [kg] (SimParams.from_object: the library's
     graspd_sim_params_of_object, as graspd_cli synth uses it); keyword arguments (dt,
     gravity, length) override."""
@@ -152,7 +166,7 @@ class GraspEnergy:
     """
 
     def __init__(self, hand, obj, *, relaxed=True, disturbances="axes", contact: ContactParams | None = None,
-                 sim: SimParams | None = None, mass=2.0):
+                 sim: SimParams | None = None, mass=SYNTH_MASS):
         self.hand, self.obj = hand, obj
         self.relaxed = bool(relaxed)
         self.contact = contact or ContactParams()
@@ -180,7 +194,7 @@ class GraspEnergy:
         s.relaxed = int(self.relaxed)
         return s
 
-    def initial_params(self, seeds, frame: HandFrame | None = None, approach_distance=0.1):
+    def initial_params(self, seeds, frame: HandFrame | None = None, approach_distance=_SO.approach_distance):
         """Parameter vectors (len(seeds), num_params) of the paper's initialisation: joints
         open, palm against a uniformly sampled surface point, random roll; lambda = 0."""
         frame = frame or HandFrame.default(self.hand)
@@ -195,19 +209,21 @@ class GraspEnergy:
         return out
 
     def value_and_grad(self, params, weights=None, r=0.0, grasp=False):
-        """params (B, num_params) or (num_params,) -> (terms (B, 6), total (B), grad (B, num_params)).
+        """params (B, num_params) or (num_params,) -> (terms (B, len(TERMS)), total (B), grad (B, num_params)).
 
-        weights (6) multiply the terms in the total (default: task 1, phys 1, range 1e-2, limit 1,
+        weights (len(TERMS), in the order of TERMS) multiply the terms in the total (default: task 1, phys 1, range 1e-2, limit 1,
         inter 1, grasp 0 when relaxed; grasp 1 instead of task and phys otherwise); r [m] is the
         coarse-to-fine radius; grasp=True computes the grasp term even at weight 0."""
         x = np.asarray(params, dtype=np.float64)
         single = x.ndim == 1
         x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
         if weights is None:
-            weights = [1, 1, 1e-2, 1, 1, 0] if self.relaxed else [0, 0, 1e-2, 1, 1, 1]
-        w = as_array(weights, (6,), "weights")
+            w0 = (dict(task=1, phys=1, range=1e-2, limit=1, inter=1, grasp=0) if self.relaxed
+                  else dict(task=0, phys=0, range=1e-2, limit=1, inter=1, grasp=1))
+            weights = [w0[t] for t in TERMS]
+        w = as_array(weights, (len(TERMS),), "weights")
         B = x.shape[0]
-        terms = np.empty((B, 6))
+        terms = np.empty((B, len(TERMS)))
         grad = np.empty((B, self.num_params))
         s = self._setup(r)
         call(lib.graspd_energy, self.hand._handle, self.obj._handle, ctypes.byref(s), B, x, w, int(bool(grasp)),
@@ -216,11 +232,11 @@ class GraspEnergy:
         return (terms[0], total[0], grad[0]) if single else (terms, total, grad)
 
     def terms(self, params, r=0.0):
-        """The terms alone (B, 6) (grasp included)."""
+        """The terms alone (B, len(TERMS)) (grasp included)."""
         x = np.asarray(params, dtype=np.float64)
         single = x.ndim == 1
         x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
-        terms = np.empty((x.shape[0], 6))
+        terms = np.empty((x.shape[0], len(TERMS)))
         s = self._setup(r)
         call(lib.graspd_energy, self.hand._handle, self.obj._handle, ctypes.byref(s), x.shape[0], x, None, 1, terms,
              None)
@@ -285,10 +301,6 @@ class _Progress:
                 sys.stderr.flush()
 
 
-#: Object mass [kg] the synthesis simulations assume (docs/method.md#object-mass).
-SYNTH_MASS = 2.0
-
-
 def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=True, coarse_to_fine=False, leaky=True,
                hand_frame: HandFrame | None = None, hand_spec=None, disturbances="axes", mass=SYNTH_MASS,
                contact: ContactParams | None = None, threads=None, progress=None, history_every=0, **options):
@@ -299,7 +311,9 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     leaky=False sets alpha = 0: the ablations; coarse_to_fine=True runs the paper's schedule
     (off by default: measured worse with the Allegro hand, docs/method.md#coarse-to-fine).
     hand_spec: a hand-spec XML file (or hand_frame: a HandFrame) for the palm and open pose.
-    disturbances: "axes" (default), "paper" or an (M, 6) array of initial object velocities.
+    disturbances: the name of a set of initial object velocities, one of graspd.DISTURBANCES
+    ("axes" (default), "axes+spin", "paper", "diagonals"; docs/method.md#disturbances), or an
+    (M, 6) array of them (v_com [m/s], w [rad/s]).
     mass [kg]: object mass the simulations assume (SYNTH_MASS = 2 by default).
     options: SynthOptions fields (lr_pose, ...).
     progress: True/False, or None for a display only on a terminal; an exception raised in
@@ -327,10 +341,11 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
     seeds = np.ascontiguousarray(seeds, dtype=np.uint64)
     N = len(seeds)
     params = np.empty((N, energy.num_params))
-    terms = np.empty((N, 6))
+    terms = np.empty((N, len(TERMS)))
     r0 = np.empty(N)
     H = o.steps // o.history_every if o.history_every > 0 else 0
-    history = np.empty((N, H, 1 + 6 + 7 + hand.num_dofs)) if H else None
+    nt = len(TERMS)
+    history = np.empty((N, H, 1 + nt + 7 + hand.num_dofs)) if H else None
     prog = _Progress(f"synthesising {N} grasps", progress)
     cb = _capi.PROGRESS_FN(prog)
     t0 = time.time()
@@ -356,8 +371,9 @@ def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=Tru
                                     else "custom", r0=float(r0[k]), wall_s_batch=wall))
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),
-                                    values=history[k, :, :7].tolist(), base_pose=history[k, :, 7:14].tolist(),
-                                    joint_positions=history[k, :, 14:].tolist())
+                                    values=history[k, :, :1 + nt].tolist(),
+                                    base_pose=history[k, :, 1 + nt:8 + nt].tolist(),
+                                    joint_positions=history[k, :, 8 + nt:].tolist())
         out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
                                      object=obj_spec, extra=extra))
     return out

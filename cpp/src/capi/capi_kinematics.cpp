@@ -49,7 +49,7 @@ graspd_status graspd_hand_link_poses_adj(const graspd_hand* hand, int64_t B, con
           Gp[r] = G[4 * r + 3];
         }
         w.F[l] = Gp;
-        w.M[l] = graspd::rotation_adjoint_axial(w.poses[l].R, GR) + w.poses[l].p.cross(Gp);
+        w.M[l] = graspd::adj_rotate_world(w.poses[l].R, GR) + w.poses[l].p.cross(Gp);
       }
       graspd::adj_fk_link_poses(h, call.base_of(b), call.q_of(b), w.poses.data(), w.F.data(), w.M.data(),
                                 adj_base + 7 * b, adj_q ? adj_q + nd * b : nullptr);
@@ -95,10 +95,9 @@ graspd_status graspd_hand_points_world_adj(const graspd_hand* hand, int64_t B, c
         const int l = h.point_link[i];
         const graspd::Pose& T = w.poses[l];
         const graspd::Vec3 x = T.apply(h.point_local[i]);
-        graspd::accumulate_point_adjoint(x, graspd::load3(adj_points + 3 * (b * np + i)), w.F[l], w.M[l]);
+        graspd::adj_link_point(x, graspd::load3(adj_points + 3 * (b * np + i)), w.F[l], w.M[l]);
         if (adj_normals)
-          graspd::accumulate_direction_adjoint(T.R * h.point_normal[i], graspd::load3(adj_normals + 3 * (b * np + i)),
-                                               w.M[l]);
+          graspd::adj_link_direction(T.R * h.point_normal[i], graspd::load3(adj_normals + 3 * (b * np + i)), w.M[l]);
       }
       graspd::adj_fk_link_poses(h, call.base_of(b), call.q_of(b), w.poses.data(), w.F.data(), w.M.data(),
                                 adj_base + 7 * b, adj_q ? adj_q + nd * b : nullptr);

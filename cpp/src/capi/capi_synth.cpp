@@ -7,6 +7,7 @@
 #include "synth/disturbances.hpp"
 #include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
+#include "synth/terms.hpp"
 
 using namespace graspd::capi;
 using graspd::fail;

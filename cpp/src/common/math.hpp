@@ -58,9 +58,15 @@ inline void adj_quat_to_matrix(const double q[4], double adj_q[4], const Vec3& g
   adj_q[3] += (gw - dot * w) / n;
 }
 
-// Axial vector m with <G, [w]_x R> = w . m (Frobenius product), used to turn a
-// matrix adjoint G = dL/dR into a world-frame angular adjoint.
-inline Vec3 rotation_adjoint_axial(const Mat3& R, const Mat3& G) {
+// R turned by the rotation vector w about the object (world) axes: exp([w]_x) R. The
+// angular form in which the adjoints of rotations flow (dR = [w]_x R at w = 0).
+inline Mat3 rotate_world(const Vec3& w, const Mat3& R) {
+  const double t = w.norm();
+  return t > 0 ? Mat3(axis_angle_matrix(w / t, t) * R) : R;
+}
+// Adjoint of rotate_world at w = 0: the world-frame angular adjoint m = dL/dw of a matrix
+// adjoint G = dL/dR, the axial vector with <G, [w]_x R> = w . m (Frobenius product).
+inline Vec3 adj_rotate_world(const Mat3& R, const Mat3& G) {
   const Mat3 A = R * G.transpose();
   return Vec3(A(1, 2) - A(2, 1), A(2, 0) - A(0, 2), A(0, 1) - A(1, 0));
 }

@@ -52,6 +52,30 @@ struct LaneFriction {
   }
 };
 
+// The force f on the object at points x of a lane group: stored at forces (np x 3, or
+// null) rows i.., and summed into the wrench: F += f, M += x x f (about the origin).
+template <class L>
+void scatter_point_force(const V3<typename L::V>& x, const V3<typename L::V>& f, double* forces, int i,
+                         V3<typename L::V>& F, V3<typename L::V>& M) {
+  if (forces) L::store_rows3(forces + 3 * i, f.x, f.y, f.z);
+  F = F + f;
+  M = add_cross(M, x, f);
+}
+
+// Adjoint of scatter_point_force: the force's adjoint gf = adj_f + aF + aT x x at a lane
+// group, from the adjoints adj_f (np x 3, or null) of forces and (aF, aT) of the wrench.
+template <class L>
+V3<typename L::V> adj_scatter_point_force(const ContactConsts& c, const V3<typename L::V>& x, const double* adj_f,
+                                          int i) {
+  V3<typename L::V> gf = add_cross(bcast3<L>(c.aF), bcast3<L>(c.aT), x);
+  if (adj_f) {
+    V3<typename L::V> a;
+    L::load_rows3(adj_f + 3 * i, a.x, a.y, a.z);
+    gf = gf + a;
+  }
+  return gf;
+}
+
 template <class L>
 void contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int begin, int end, double* forces,
                          double* phi_out, double* Fo, double* Mo) {
@@ -69,9 +93,7 @@ void contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int beg
     }
     const LaneFriction<L> fr(c, s);
     const W3 f = sel3<L>(s.touch, scale(kn * s.d, s.n) + fr.ft, z3);  // f_n = k_n d n, plus friction
-    if (forces) L::store_rows3(forces + 3 * i, f.x, f.y, f.z);
-    F = F + f;
-    M = add_cross(M, s.x, f);
+    scatter_point_force<L>(s.x, f, forces, i, F, M);
   }
   double t[3];
   sum3<L>(F, t);
@@ -80,20 +102,8 @@ void contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int beg
   for (int k = 0; k < 3; ++k) Mo[k] += t[k];
 }
 
-// gf = adj_f + aF + aT x x at a lane group.
-template <class L>
-V3<typename L::V> adj_point_force(const ContactConsts& c, const V3<typename L::V>& x, const double* adj_f,
-                                  int i) {
-  V3<typename L::V> gf = add_cross(bcast3<L>(c.aF), bcast3<L>(c.aT), x);
-  if (adj_f) {
-    V3<typename L::V> a;
-    L::load_rows3(adj_f + 3 * i, a.x, a.y, a.z);
-    gf = gf + a;
-  }
-  return gf;
-}
-
-// Adjoint, per lane: gf = adj_f + aF + aT x x (the force's adjoint, the wrench's included),
+// Adjoint, per lane: gf = adj_f + aF + aT x x (adj_scatter_point_force: the force's adjoint,
+// the wrench's included),
 //   leaking:  dL/dx = alpha k_n (gf . n) grad
 //   touching: as adj_contact_force_at, then + f x aT (the torque x x f) + gv x om (v = v0 + om x x).
 // Lane groups with no point touching (most) take a short loop of their own; those with one
@@ -119,7 +129,7 @@ void adj_contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int
         queue[nq++] = i;
         continue;
       }
-      const W3 gf = adj_point_force<L>(c, s.x, adj_f, i);
+      const W3 gf = adj_scatter_point_force<L>(c, s.x, adj_f, i);
       const W3 g_leak = sel3<L>(s.leaking, scale(leak * dot(gf, s.n), s.g), z3);
       if (forces_out) L::zero_rows3(forces_out + 3 * i);
       F = F + g_leak;
@@ -131,7 +141,7 @@ void adj_contact_block_lanes(const ContactConsts& c, const ContactPoints& p, int
     for (int k = 0; k < nq; ++k) {
       const int i = queue[k];
       const LaneSample<L> s(c, p, i);
-      const W3 gf = adj_point_force<L>(c, s.x, adj_f, i);
+      const W3 gf = adj_scatter_point_force<L>(c, s.x, adj_f, i);
       const V gfn = dot(gf, s.n);
       const LaneFriction<L> fr(c, s);
       const W3 f = sel3<L>(s.touch, scale(kn * s.d, s.n) + fr.ft, z3);

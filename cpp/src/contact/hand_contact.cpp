@@ -119,8 +119,8 @@ double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* 
   return e;
 }
 
-void adj_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy, Vec3* F,
-                                 Vec3* M) {
+void adj_hand_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy,
+                                      Vec3* F, Vec3* M) {
   // dE/dx (world) = adj_energy k_n^2 d R_b grad_b(y); moving link b by (dp, dw) moves y
   // as if x moved by -(dp + dw x (x - p_b)).
   for (const SelfContact& c : contacts) {
@@ -144,7 +144,7 @@ void adj_hand_self_collision(const HandModel& h, double k_n, const double* base,
   fk_link_poses(h, base, q, w.poses.data());
   std::vector<SelfContact> contacts;
   hand_self_collision_contacts(h, k_n, w.poses.data(), &contacts);
-  adj_self_collision_contacts(contacts, k_n, adj_energy, w.F.data(), w.M.data());
+  adj_hand_self_collision_contacts(contacts, k_n, adj_energy, w.F.data(), w.M.data());
   adj_fk_link_poses(h, base, q, w.poses.data(), w.F.data(), w.M.data(), adj_base, adj_q);
 }
 

@@ -44,9 +44,10 @@ struct SelfContact {
 // as poses[point_link[i]].apply(point_local[i]) gives them.
 double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* poses,
                                     std::vector<SelfContact>* contacts, const double* const* world = nullptr);
-// Spatial adjoints F, M (nl) += those of adj_energy * energy.
-void adj_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy, Vec3* F,
-                                 Vec3* M);
+// Adjoint of hand_self_collision_contacts: the spatial adjoints F, M (nl) += those of
+// adj_energy * energy, from the contacts it kept.
+void adj_hand_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy,
+                                      Vec3* F, Vec3* M);
 
 // Self-collision energy sum (k_n min(phi_b, 0))^2 / 2 over the model's pairs.
 double hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q, HandWork& w);

@@ -25,12 +25,17 @@ std::vector<Pose> rest_link_poses(const HandModel& h);
 void adj_fk_link_poses(const HandModel& h, const double* base, const double* q, const Pose* poses,
                        Vec3* F, Vec3* M, double* adj_base, double* adj_q);
 
-// Spatial adjoint contributions of a point attached to a link at world position x
-// with world adjoint g, and of a direction n with adjoint gn.
-inline void accumulate_point_adjoint(const Vec3& x, const Vec3& g, Vec3& F, Vec3& M) {
+// A point attached to a link of pose T, at local position x_local: its position in the
+// object frame, and its adjoint: the spatial adjoint contributions F += g, M += x x g of
+// the point's world adjoint g at its world position x (= link_point(T, x_local)).
+inline Vec3 link_point(const Pose& T, const Vec3& x_local) { return T.apply(x_local); }
+inline void adj_link_point(const Vec3& x, const Vec3& g, Vec3& F, Vec3& M) {
   F += g;
   M += x.cross(g);
 }
-inline void accumulate_direction_adjoint(const Vec3& n, const Vec3& gn, Vec3& M) { M += n.cross(gn); }
+// A direction attached to a link (a normal): n = T.R n_local, and its adjoint M += n x gn
+// for the world adjoint gn of n (= link_direction(T, n_local)).
+inline Vec3 link_direction(const Pose& T, const Vec3& n_local) { return T.R * n_local; }
+inline void adj_link_direction(const Vec3& n, const Vec3& gn, Vec3& M) { M += n.cross(gn); }
 
 }  // namespace graspd

@@ -3,7 +3,6 @@
 #include <cmath>
 
 #include "common/error.hpp"
-#include "synth/energy.hpp"
 
 namespace graspd {
 
@@ -55,11 +54,6 @@ std::vector<double> disturbances(const std::string& name, double length) {
     fail(GRASPD_ERR_INVALID_ARGUMENT, "unknown disturbances '", name, "' (known: ", known, ")");
   }
   return v;
-}
-
-const char* term_name(int k) {
-  static const char* const names[kNumTerms] = {"task", "phys", "range", "limit", "inter", "grasp"};
-  return k >= 0 && k < kNumTerms ? names[k] : nullptr;
 }
 
 }  // namespace graspd

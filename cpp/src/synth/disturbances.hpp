@@ -1,6 +1,6 @@
-// The named sets of initial object velocities the synthesis simulates (docs/method.md),
-// and the names of the loss terms: the one table of each, read by the C ABI
-// (graspd_disturbances, graspd_term_name), the CLI and Python.
+// The named sets of initial object velocities the synthesis simulates (docs/method.md):
+// the one table, read by the C ABI (graspd_disturbances, graspd_disturbance_name), the CLI
+// and Python.
 #pragma once
 #include <string>
 #include <vector>
@@ -15,8 +15,5 @@ const std::vector<std::string>& disturbance_names();
 // ("axes+spin": |w| = |v| / length); must be finite and > 0 there. Throws
 // GRASPD_ERR_INVALID_ARGUMENT for an unknown name (listing the known ones) or a bad length.
 std::vector<double> disturbances(const std::string& name, double length);
-
-// Loss-term name of index k in [0, kNumTerms) ("task", "phys", ...), nullptr outside.
-const char* term_name(int k);
 
 }  // namespace graspd

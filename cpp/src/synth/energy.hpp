@@ -6,11 +6,9 @@
 
 #include "common/simd.hpp"
 #include "contact/grasp_metric.hpp"
+#include "synth/terms.hpp"
 
 namespace graspd {
-
-// Loss terms, in this order everywhere (C ABI included).
-enum EnergyTerm { kTermTask = 0, kTermPhys, kTermRange, kTermLimit, kTermInter, kTermGrasp, kNumTerms };
 
 struct EnergySetup {
   ContactParams contact;  // k_n, k_f, mu, alpha; r is the coarse-to-fine radius [m]

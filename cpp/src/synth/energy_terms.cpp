@@ -53,7 +53,7 @@ double inter_loss(const HandModel& h, const EnergySetup& s, const double* const 
 void adj_inter_loss(const EnergySetup& s, const EnergyWork& work, double energy, double adj_inter, Vec3* F, Vec3* M) {
   const double f = std::sqrt(2 * energy);  // d sqrt(2 E)/dE = 1 / f
   if (f > 0 && adj_inter != 0)
-    adj_self_collision_contacts(work.self, s.contact.k_n, adj_inter / (s.F_ref * f), F, M);
+    adj_hand_self_collision_contacts(work.self, s.contact.k_n, adj_inter / (s.F_ref * f), F, M);
 }
 
 double grasp_loss(const HandModel& h, const SdfGrid& g, const EnergySetup& s, const double* base, const double* q,

@@ -1,0 +1,188 @@
+// The fused hand pipeline (adj_hand_contact) and self-collision (adj_hand_self_collision,
+// adj_hand_self_collision_contacts) against central finite differences.
+#include <algorithm>
+#include <cstdio>
+
+#include "check.hpp"
+#include "common/error.hpp"
+#include "common/rng.hpp"
+#include "contact/contact_block.hpp"
+#include "contact/euler_step.hpp"
+#include "contact/grasp_metric.hpp"
+#include "contact/hand_contact.hpp"
+#include "mesh/mass_properties.hpp"
+#include "kinematics/transform_points.hpp"
+#include "sdf/grid_sample_block.hpp"
+#include "contact_fixtures.hpp"
+
+using namespace graspd;
+
+// Composition points -> forces -> wrench through FK: L = w_f . forces + w_w . wrench.
+TEST(adj_hand_contact) {
+  auto h = finger(400);
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0;
+  P.r = 0.004;
+  const int nd = h->num_dofs(), np = h->num_points();
+  Rng rng(31);
+  double worst = 0;
+  int tried = 0;
+  HandWork w;
+  for (int trial = 0; trial < 12; ++trial) {
+    // Palm above the sphere, fingers curled over it: many points penetrate.
+    std::vector<double> x = {0.005 * (rng.uniform() - 0.5), 0.005 * (rng.uniform() - 0.5), 0.052 + 0.004 * rng.uniform(),
+                             0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 0.1 * (rng.uniform() - 0.5), 1.0};
+    x[3] += 1.0;  // flip: fingers point down towards the object
+    x[6] = 0.05;
+    for (int d = 0; d < nd; ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
+    const double twist[6] = {0.02 * (rng.uniform() - 0.5), 0.02 * (rng.uniform() - 0.5), -0.01, 0.1, -0.2, 0.05};
+    std::vector<double> wf(3 * np), ww(6);
+    for (auto& v : wf) v = 2 * rng.uniform() - 1;
+    for (auto& v : ww) v = 2 * rng.uniform() - 1;
+    if (!touches_away_from_kink(*h, g, P, x, twist)) continue;
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<double> f(3 * np), wr(6);
+      HandWork ww_;
+      hand_contact(*h, g, P, v.data(), v.data() + 7, twist, f.data(), wr.data(), nullptr, ww_);
+      double s = 0;
+      for (int i = 0; i < 3 * np; ++i) s += wf[i] * f[i];
+      for (int i = 0; i < 6; ++i) s += ww[i] * wr[i];
+      return s;
+    };
+    std::vector<double> an(7 + nd, 0.0);
+    adj_hand_contact(*h, g, P, x.data(), x.data() + 7, twist, an.data(), an.data() + 7, wf.data(), ww.data(), nullptr, w);
+    const double err = check::fd_relative_error(L, x, an, 1e-9);
+    worst = std::max(worst, err);
+  }
+  std::printf("    adj_hand_contact: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 4);
+  CHECK(worst < 1e-6);
+}
+
+// The blocked pipeline's short path for points that do not touch gives exactly what the
+// per-point adjoint (adj_contact_force, leak included) gives, accumulated through FK.
+TEST(adj_hand_contact_matches_per_point_adjoints) {
+  auto h = finger(400);
+  const SdfGrid& g = object_grid();
+  ContactParams P;
+  P.alpha = 0.3;
+  P.r = 0.004;
+  Rng rng(61);
+  HandWork w;
+  double worst = 0;
+  for (int trial = 0; trial < 5; ++trial) {
+    std::vector<double> x = {0.002, -0.001, 0.055 + 0.003 * rng.uniform(), 1.0, 0.05, -0.03, 0.05};
+    for (int d = 0; d < h->num_dofs(); ++d) x.push_back(0.5 * (rng.uniform() - 0.5));
+    const double twist[6] = {0.01, -0.02, -0.01, 0.1, -0.2, 0.05};
+    std::vector<double> wf(3 * h->num_points());
+    for (auto& v : wf) v = 2 * rng.uniform() - 1;
+    std::vector<double> phi(h->num_points());
+    hand_contact(*h, g, P, x.data(), x.data() + 7, twist, nullptr, nullptr, phi.data(), w);
+    const int touching = int(std::count_if(phi.begin(), phi.end(), [](double p) { return p < 0; }));
+    CHECK(touching > 0 && touching < h->num_points());  // both paths are exercised
+    std::vector<double> fast(7 + h->num_dofs(), 0.0), ref(7 + h->num_dofs(), 0.0);
+    adj_hand_contact(*h, g, P, x.data(), x.data() + 7, twist, fast.data(), fast.data() + 7, wf.data(), nullptr, nullptr, w);
+    std::vector<Pose> poses(h->num_links());
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    std::vector<Vec3> F(h->num_links(), Vec3::Zero()), M(h->num_links(), Vec3::Zero());
+    const Vec3 v0(twist[0], twist[1], twist[2]), om(twist[3], twist[4], twist[5]);
+    for (int i = 0; i < h->num_points(); ++i) {
+      const int l = h->point_link[i];
+      const Vec3 p = poses[l].apply(h->point_local[i]);
+      Vec3 gx = Vec3::Zero(), gv = Vec3::Zero();
+      adj_contact_force(g, P, p, v0 + om.cross(p), gx, &gv, load3(wf.data() + 3 * i));
+      gx += gv.cross(om);
+      adj_link_point(p, gx, F[l], M[l]);
+    }
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), ref.data(), ref.data() + 7);
+    double scale = 1e-12, diff = 0;
+    for (size_t k = 0; k < ref.size(); ++k) {
+      scale = std::max(scale, std::abs(ref[k]));
+      diff = std::max(diff, std::abs(ref[k] - fast[k]));
+    }
+    worst = std::max(worst, diff / scale);
+  }
+  std::printf("    blocked vs per-point adjoint (leaky): max relative difference %.2e\n", worst);
+  CHECK(worst < 1e-12);
+}
+
+TEST(adj_hand_self_collision) {
+  auto h = finger(600);
+  CHECK(!h->collision_pairs.empty());
+  const int nd = h->num_dofs();
+  const double k_n = 1e3;
+  Rng rng(41);
+  double worst = 0;
+  int tried = 0;
+  HandWork w;
+  for (int trial = 0; trial < 40 && tried < 6; ++trial) {
+    std::vector<double> x = {0.1, -0.2, 0.3, 0.2, 0.1, -0.3, 0.9};
+    // Fold the finger back onto the palm and the slider so links interpenetrate.
+    x.push_back(-1.2 - 0.8 * rng.uniform());
+    x.push_back(-1.0 - rng.uniform());
+    x.push_back(0.02 * rng.uniform());
+    const double e = hand_self_collision(*h, k_n, x.data(), x.data() + 7, w);
+    if (e <= 0) continue;
+    ++tried;
+    auto L = [&](const std::vector<double>& v) {
+      HandWork ww;
+      return hand_self_collision(*h, k_n, v.data(), v.data() + 7, ww);
+    };
+    std::vector<double> an(7 + nd, 0.0);
+    adj_hand_self_collision(*h, k_n, x.data(), x.data() + 7, an.data(), an.data() + 7, 1.0, w);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+  }
+  std::printf("    adj_hand_self_collision: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+  // The rest pose (straight finger) does not collide.
+  std::vector<double> rest = {0, 0, 0, 0, 0, 0, 1, 0, 0, 0};
+  CHECK(hand_self_collision(*h, k_n, rest.data(), rest.data() + 7, w) == 0);
+}
+
+// The contact-list form used by synthesis: adj_hand_self_collision_contacts, scaled by an
+// arbitrary adj_energy and swept through FK, against central differences of the energy
+// from hand_self_collision_contacts; the list holds exactly the penetrating points.
+TEST(adj_hand_self_collision_contacts) {
+  auto h = finger(600);
+  const int nd = h->num_dofs(), nl = h->num_links();
+  const double k_n = 1e3, adj_energy = 0.37;
+  Rng rng(43);
+  double worst = 0;
+  int tried = 0;
+  for (int trial = 0; trial < 40 && tried < 6; ++trial) {
+    std::vector<double> x = {-0.1, 0.2, 0.05, -0.1, 0.3, 0.2, 0.8};
+    x.push_back(-1.2 - 0.8 * rng.uniform());
+    x.push_back(-1.0 - rng.uniform());
+    x.push_back(0.02 * rng.uniform());
+    std::vector<Pose> poses(nl);
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    std::vector<SelfContact> contacts;
+    const double e = hand_self_collision_contacts(*h, k_n, poses.data(), &contacts);
+    if (e <= 0) continue;
+    ++tried;
+    double e_list = 0;
+    for (const SelfContact& c : contacts) {
+      CHECK(c.d < 0);
+      e_list += 0.5 * (k_n * c.d) * (k_n * c.d);
+    }
+    CHECK_NEAR(e_list, e, 1e-12 * e);
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<Pose> P(nl);
+      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
+      return adj_energy * hand_self_collision_contacts(*h, k_n, P.data(), nullptr);
+    };
+    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
+    adj_hand_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
+    std::vector<double> an(7 + nd, 0.0);
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+  }
+  std::printf("    adj_hand_self_collision_contacts: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+}
+
+TEST_MAIN("hand_contact")
