@@ -60,3 +60,18 @@ def test_synth_mass_is_one_fact():
     assert inspect.signature(graspd.GraspEnergy).parameters["mass"].default is mass
     assert inspect.signature(graspd.synthesize).parameters["mass"].default is mass
     assert mass == 2.0
+
+
+def test_cli_synth_help_prints_the_libraries_defaults():
+    import subprocess
+    import sys
+
+    out = subprocess.run([sys.executable, "-m", "graspd", "synth", "--help"], capture_output=True, text=True,
+                         check=True).stdout
+    o, c = graspd.SynthOptions(), graspd.ContactParams()
+    for flag, v in (("--steps K", o.steps), ("--alpha A", c.alpha), ("--lr-pose X", o.lr_pose),
+                    ("--lr-force X", o.lr_force), ("--mass M", graspd.synth.SYNTH_MASS)):
+        line = next(s for s in out.splitlines() if s.lstrip().startswith(flag))
+        assert line.endswith(f"({v:g})"), line
+    line = next(s for s in out.splitlines() if s.lstrip().startswith("--disturbances D"))
+    assert line.endswith(f"({next(iter(graspd.DISTURBANCES))})"), line
