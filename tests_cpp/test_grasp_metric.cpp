@@ -6,13 +6,10 @@
 #include "check.hpp"
 #include "common/error.hpp"
 #include "common/rng.hpp"
-#include "contact/contact_block.hpp"
 #include "contact/euler_step.hpp"
 #include "contact/grasp_metric.hpp"
 #include "contact/hand_contact.hpp"
 #include "mesh/mass_properties.hpp"
-#include "kinematics/transform_points.hpp"
-#include "sdf/grid_sample_block.hpp"
 #include "contact_fixtures.hpp"
 
 using namespace graspd;
