@@ -209,11 +209,13 @@ class GraspEnergy:
         return out
 
     def value_and_grad(self, params, weights=None, r=0.0, grasp=False):
-        """params (B, num_params) or (num_params,) -> (terms (B, len(TERMS)), total (B), grad (B, num_params)).
+        """params (B, num_params) or (num_params,) -> (terms (B, len(TERMS)), total (B),
+        grad (B, num_params)).
 
-        weights (len(TERMS), in the order of TERMS) multiply the terms in the total (default: task 1, phys 1, range 1e-2, limit 1,
-        inter 1, grasp 0 when relaxed; grasp 1 instead of task and phys otherwise); r [m] is the
-        coarse-to-fine radius; grasp=True computes the grasp term even at weight 0."""
+        weights (len(TERMS), in the order of TERMS) multiply the terms in the total (default:
+        task 1, phys 1, range 1e-2, limit 1, inter 1, grasp 0 when relaxed; grasp 1 instead of
+        task and phys otherwise); r [m] is the coarse-to-fine radius; grasp=True computes the
+        grasp term even at weight 0."""
         x = np.asarray(params, dtype=np.float64)
         single = x.ndim == 1
         x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
@@ -301,9 +303,10 @@ class _Progress:
                 sys.stderr.flush()
 
 
-def synthesize(hand, obj, num=10, steps=7000, seed=0, *, seeds=None, relaxed=True, coarse_to_fine=False, leaky=True,
-               hand_frame: HandFrame | None = None, hand_spec=None, disturbances="axes", mass=SYNTH_MASS,
-               contact: ContactParams | None = None, threads=None, progress=None, history_every=0, **options):
+def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=None, relaxed=True,
+               coarse_to_fine=SynthOptions.coarse_to_fine, leaky=True, hand_frame: HandFrame | None = None,
+               hand_spec=None, disturbances="axes", mass=SYNTH_MASS, contact: ContactParams | None = None,
+               threads=None, progress=None, history_every=SynthOptions.history_every, **options):
     """Synthesise `num` grasps of `hand` on `obj` (graspd.Object) in parallel.
 
     Grasp k starts from seed ``seed + k`` (or ``seeds[k]``); its result depends only on that
