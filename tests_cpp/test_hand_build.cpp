@@ -274,6 +274,18 @@ TEST(mimic_resolution) {
   // Through the chain, j3 -> j2 -> (missing): the message names the joint of the chain that breaks.
   const std::string ghost3 = mimic_error(std::string(kMimic).replace(std::string(kMimic).find("joint='j1' multiplier"), 10, "joint='zz'"), 2);
   CHECK(ghost3 == invalid + "joint 'j2' mimics joint 'zz', which does not exist");
+  // A prefix slip (xacro: 'index_q1' for 'Right_index_q1') and a typo name the joint probably meant.
+  const char* slip = R"(<robot name='m'><link name='a'/><link name='b'/><link name='c'/><link name='d'/>
+    <joint name='Right_index_q1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/></joint>
+    <joint name='Right_index_q2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/>
+      <mimic joint='index_q1'/></joint>
+    <joint name='Right_index_q3' type='revolute'><parent link='c'/><child link='d'/><limit lower='-1' upper='1'/>
+      <mimic joint='Rigth_index_q2'/></joint>
+    </robot>)";
+  CHECK(mimic_error(slip, 1) ==
+        invalid + "joint 'Right_index_q2' mimics joint 'index_q1', which does not exist (did you mean 'Right_index_q1'?)");
+  CHECK(mimic_error(slip, 2) == invalid +
+        "joint 'Right_index_q3' mimics joint 'Rigth_index_q2', which does not exist (did you mean 'Right_index_q2'?)");
   const char* cycle = R"(<robot name='m'><link name='a'/><link name='b'/><link name='c'/>
     <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/><mimic joint='j2'/></joint>
     <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/><mimic joint='j1'/></joint>

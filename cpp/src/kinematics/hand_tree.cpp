@@ -1,5 +1,9 @@
 #include "kinematics/hand_tree.hpp"
 
+#include <algorithm>
+#include <string>
+#include <vector>
+
 #include "common/error.hpp"
 
 namespace graspd {
@@ -44,6 +48,43 @@ int hand_root(const UrdfModel& urdf, const UrdfIndex& index, const std::string& 
   return roots[0];
 }
 
+// The existing joint a misspelt name most likely meant, or "" when none is close: a name that
+// ends with it or that it ends with (a prefix slip of xacro: 'index_q1' for 'Right_index_q1'),
+// else the nearest by edit distance within a third of its length; ties go to URDF order.
+std::string closest_joint(const UrdfModel& urdf, const std::string& name) {
+  auto ends_with = [](const std::string& s, const std::string& t) {
+    return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
+  };
+  std::string best;
+  size_t best_extra = std::string::npos;  // prefix slips: the shortest added or dropped prefix
+  for (const UrdfJoint& J : urdf.joints) {
+    if (J.name.empty() || name.empty()) continue;
+    if (ends_with(J.name, name) || ends_with(name, J.name)) {
+      const size_t extra = J.name.size() > name.size() ? J.name.size() - name.size() : name.size() - J.name.size();
+      if (extra < best_extra) best = J.name, best_extra = extra;
+    }
+  }
+  if (!best.empty()) return best;
+  const size_t limit = name.size() / 3;
+  size_t best_d = limit + 1;
+  for (const UrdfJoint& J : urdf.joints) {
+    // Levenshtein distance, one row at a time.
+    std::vector<size_t> row(J.name.size() + 1);
+    for (size_t k = 0; k <= J.name.size(); ++k) row[k] = k;
+    for (size_t i = 1; i <= name.size(); ++i) {
+      size_t diag = row[0];
+      row[0] = i;
+      for (size_t k = 1; k <= J.name.size(); ++k) {
+        const size_t up = row[k];
+        row[k] = std::min({row[k] + 1, row[k - 1] + 1, diag + (name[i - 1] == J.name[k - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    if (row.back() < best_d) best = J.name, best_d = row.back();
+  }
+  return best;
+}
+
 }  // namespace
 
 UrdfIndex::UrdfIndex(const UrdfModel& urdf) {
@@ -67,8 +108,11 @@ MimicDriver resolve_mimic(const UrdfModel& urdf, const UrdfIndex& index, int j) 
   for (size_t steps = 0; !urdf.joints[size_t(cur)].mimic_joint.empty(); ++steps) {
     const UrdfJoint& C = urdf.joints[size_t(cur)];
     auto it = index.joint.find(C.mimic_joint);
-    if (it == index.joint.end())
-      fail(GRASPD_ERR_INVALID_MODEL, "joint '", C.name, "' mimics joint '", C.mimic_joint, "', which does not exist");
+    if (it == index.joint.end()) {
+      const std::string guess = closest_joint(urdf, C.mimic_joint);
+      fail(GRASPD_ERR_INVALID_MODEL, "joint '", C.name, "' mimics joint '", C.mimic_joint, "', which does not exist",
+           guess.empty() ? std::string() : " (did you mean '" + guess + "'?)");
+    }
     if (steps > urdf.joints.size()) fail(GRASPD_ERR_INVALID_MODEL, "mimic joints form a cycle at joint '", J.name, "'");
     out.offset = out.multiplier * C.mimic_offset + out.offset;
     out.multiplier = out.multiplier * C.mimic_multiplier;
