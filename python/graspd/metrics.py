@@ -52,6 +52,7 @@ class _Context:
     grid: object = None  # graspd.Object of the same mesh: decides where exact queries are needed
     band: float = 0.0    # [m] points with |grid phi| below this get exact queries
     link_shapes: dict = None  # link index -> hand.link_shapes(link) (the hold test's bodies)
+    link_names: list = None  # (num_links) the hand's link names, for messages
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -77,11 +78,13 @@ def _make_context(hand, obj_mesh, obj_name, params):
                                     resolution=params["grid_resolution"], padding=0.01)
     except GraspdError:
         # A mesh the grid refuses (thinner than a cell, mostly open): exact queries everywhere.
-        return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf, shapes)
+        return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf, shapes,
+                        list(hand.link_names))
     # Grid values are within sqrt(3) h of the exact distance (docs/sdf.md), and trilinear
     # interpolation of a 1-Lipschitz field adds at most sqrt(3) h / 2: beyond 3 h the grid's
     # sign is the exact one.
-    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing, shapes)
+    return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, grid, 3.0 * grid.spacing, shapes,
+                    list(hand.link_names))
 
 
 def _grid_phi(ctx, pts):
@@ -123,7 +126,8 @@ def _hold_parts(ctx, T):
                 parts.append({"sphere": (R @ s["pose"][:3, 3] + t, s["radius"])})
             elif s["faces"].stop > s["faces"].start:
                 v = m.vertices[s["vertices"]] @ R.T + t
-                parts.append({"mesh": (v, m.faces[s["faces"]] - s["vertices"].start)})
+                name = f"link '{ctx.link_names[i]}' ({s['type']})" if ctx.link_names else f"link {i}"
+                parts.append({"mesh": (v, m.faces[s["faces"]] - s["vertices"].start), "name": name})
     return parts
 
 

@@ -84,11 +84,36 @@ def vhacd_decomposition(vertices, faces) -> str:
     return str(out)
 
 
+#: PyBullet's limits on one mesh given as arrays (B3_MAX_NUM_VERTICES, B3_MAX_NUM_INDICES;
+#: measured: one vertex or index more and createCollisionShape fails).
+MAX_MESH_VERTICES, MAX_MESH_INDICES = 131072, 524288
+
+
+def _fit_mesh(vertices, faces, name):
+    """vertices (n, 3) [m], faces (m, 3) as PyBullet takes them. A mesh over PyBullet's limits
+    (an STL link: three vertices per triangle) has its duplicate vertices merged, which changes
+    no triangle; one still over them is refused with a GraspdError naming it. Meshes within the
+    limits pass unchanged."""
+    v = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
+    f = np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3)
+    if len(v) <= MAX_MESH_VERTICES and f.size <= MAX_MESH_INDICES:
+        return v, f
+    v, inverse = np.unique(v, axis=0, return_inverse=True)
+    f = np.ascontiguousarray(inverse.reshape(-1)[f], dtype=np.int32)
+    if len(v) > MAX_MESH_VERTICES or f.size > MAX_MESH_INDICES:
+        raise GraspdError(
+            f"{name} has {len(v)} distinct vertices and {len(f)} triangles; PyBullet takes at most "
+            f"{MAX_MESH_VERTICES} vertices and {MAX_MESH_INDICES // 3} triangles per mesh: simplify that "
+            "link's mesh (or give the URDF a coarser collision mesh) to evaluate it in PyBullet", "INVALID_MESH")
+    return v, f
+
+
 class _World:
     """A fresh PyBullet DIRECT client with the static hand and the dynamic object.
 
     hand_parts: the static hand bodies in the object frame, each {"mesh": (vertices (n, 3) [m],
-    faces (m, 3))} (a concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}.
+    faces (m, 3))} (a concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}, with
+    an optional "name" for error messages.
     sat: separating-axis contact clipping (PyBullet's enableSAT, the object's hulls with their
     polyhedral features), which gives a face contact its full set of points at once instead
     of one new point per step."""
@@ -114,10 +139,13 @@ class _World:
                     hs = p.createCollisionShape(p.GEOM_SPHERE, radius=float(radius), physicsClientId=c)
                     where = np.asarray(centre, dtype=np.float64).tolist()
                 else:
-                    hv = np.ascontiguousarray(part["mesh"][0], dtype=np.float64)
-                    hf = np.ascontiguousarray(part["mesh"][1], dtype=np.int32).ravel()
-                    hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.tolist(),
-                                                flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+                    hv, hf = _fit_mesh(part["mesh"][0], part["mesh"][1], part.get("name", "a hand mesh"))
+                    try:
+                        hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.ravel().tolist(),
+                                                    flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+                    except p.error as e:
+                        raise GraspdError(f"PyBullet could not take {part.get('name', 'a hand mesh')} "
+                                          f"({len(hv)} vertices, {len(hf)} triangles): {e}", "INTERNAL") from None
                 if hs < 0:
                     raise GraspdError("PyBullet could not create the hand's collision shapes", "INTERNAL")
                 self.hand.append(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where,
@@ -183,7 +211,8 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     vh = vhacd_decomposition(object_vertices, object_faces)
     com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
     if sd:
-        world = _World([{"mesh": (hand_vertices, hand_faces)}], vh, com, SD_PARAMS["object_mass"])
+        world = _World([{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], vh, com,
+                       SD_PARAMS["object_mass"])
         try:
             by_dir = {}
             for name, d in DIRECTIONS.items():
@@ -196,7 +225,7 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     if hold:
         params = dict(HOLD_PARAMS)
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
-            hand_parts, params["hand_bodies"] = [{"mesh": (hand_vertices, hand_faces)}], "one mesh"
+            hand_parts, params["hand_bodies"] = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
         world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
         try:
             steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
