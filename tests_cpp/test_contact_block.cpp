@@ -18,7 +18,10 @@ using namespace graspd;
 // samples. Two blocks: (a) points touching (sticking and sliding) and leaking, some beyond
 // the grid, alpha > 0, every input and output given; (b) points touching beyond the grid
 // (the Hessian's outside terms), lanes without a gradient, alpha = 0, no force adjoint and
-// no outputs but the sums, and a tail of fewer than four.
+// no outputs but the sums, and a tail of fewer than four. Simd::kAuto runs
+// adj_contact_block_avx2 (where the CPU has AVX2) and kScalar adj_contact_block_lanes in one
+// lane; both scatter through adj_scatter_point_force. The per-point functions they are
+// compared with are checked against finite differences in test_contact.cpp.
 TEST(contact_block_lanes_match_per_point) {
   const SdfGrid& g = object_grid();
   Rng rng(71);

@@ -13,6 +13,7 @@
 #include "mesh/mass_properties.hpp"
 #include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
+#include "synth/terms.hpp"
 
 using namespace graspd;
 
@@ -118,6 +119,55 @@ TEST(energy_gradient_relaxed) {
   check_energy_gradient(true, false);  // the one-lane path of CPUs without AVX2
 }
 TEST(energy_gradient_without_relaxation) { check_energy_gradient(false, true); }
+
+// Each term's adjoint on its own (one weight 1, the rest 0), against central differences:
+// adj_range_loss, adj_limit_loss, adj_inter_loss, adj_grasp_loss, and the relaxed pair
+// adj_task_loss / adj_phys_loss, whose kernel adjoints adj_relaxed_contact -> adj_relaxed_sums
+// (adj_relaxed_sums_avx2 or adj_relaxed_sums_lanes in one lane, by Simd) take them back to
+// lambda and the points; adj_lam is checked with the rest of the parameters.
+TEST(each_term_adjoint_alone) {
+  auto h = finger(300);
+  const SdfGrid& g = object_grid();
+  for (Simd simd : {Simd::kAuto, Simd::kScalar})
+    for (bool relaxed : {true, false}) {
+      const EnergySetup s = setup(relaxed);
+      const int terms_here[] = {kTermTask, kTermPhys, kTermRange, kTermLimit, kTermInter, kTermGrasp};
+      for (int k : terms_here) {
+        if (!relaxed && (k == kTermTask || k == kTermPhys)) continue;
+        Rng rng(100 + k + (relaxed ? 0 : 10));
+        double w[kNumTerms] = {0, 0, 0, 0, 0, 0};
+        w[k] = 1;
+        double worst = 0;
+        int tried = 0;
+        for (int trial = 0; trial < 40 && tried < 3; ++trial) {
+          std::vector<double> x = random_params(*h, s, rng);
+          if (k == kTermInter) {  // finger and thumb tilted into each other (past their limits)
+            x[7 + 0] = -0.9 - 0.4 * rng.uniform();
+            x[7 + 2] = 0.9 + 0.4 * rng.uniform();
+          }
+          EnergyWork work;
+          work.simd = simd;
+          double t[kNumTerms];
+          std::vector<double> an(x.size());
+          grasp_energy(*h, g, s, x.data(), w, nullptr, t, an.data(), work);
+          if (!(t[k] > 0)) continue;  // a term at 0 has no gradient to check
+          ++tried;
+          auto L = [&](const std::vector<double>& v) {
+            EnergyWork ww;
+            ww.simd = simd;
+            double tt[kNumTerms];
+            grasp_energy(*h, g, s, v.data(), w, nullptr, tt, nullptr, ww);
+            return tt[k];
+          };
+          worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
+        }
+        std::printf("    adjoint of %s alone (%s, %s): %d configurations, max relative error %.3g\n", term_name(k),
+                    relaxed ? "relaxed" : "L_grasp", relaxed_kernel_uses_avx2(simd) ? "AVX2" : "one lane", tried, worst);
+        CHECK(tried >= 2);
+        CHECK(worst < 1e-5);
+      }
+    }
+}
 
 // The AVX2 point loops against the one-lane ones (same math, other rounding: FMA and sums
 // in four lanes), and an evaluation with a warm corner cache (from another configuration)
