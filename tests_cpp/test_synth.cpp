@@ -77,6 +77,19 @@ static std::vector<double> random_params(const HandModel& h, const EnergySetup& 
   return x;
 }
 
+// sum_k w[k] terms[k] at x, evaluated in a fresh work space: the objective the gradient of
+// grasp_energy differentiates, for central differences.
+static double weighted_energy(const HandModel& h, const SdfGrid& g, const EnergySetup& s, const std::vector<double>& x,
+                              const double* w, Simd simd = Simd::kAuto) {
+  EnergyWork work;
+  work.simd = simd;
+  double t[kNumTerms];
+  grasp_energy(h, g, s, x.data(), w, nullptr, t, nullptr, work);
+  double sum = 0;
+  for (int k = 0; k < kNumTerms; ++k) sum += w[k] * t[k];
+  return sum;
+}
+
 static void check_energy_gradient(bool relaxed, bool lanes) {
   const Simd simd = lanes ? Simd::kAuto : Simd::kScalar;
   auto h = finger(300);
@@ -97,15 +110,7 @@ static void check_energy_gradient(bool relaxed, bool lanes) {
     if (relaxed ? !(terms[kTermPhys] > 0 && terms[kTermTask] > 0) : !(terms[kTermGrasp] > 0)) continue;
     if (!(terms[kTermInter] > 0) && trial < 4) continue;  // want self-collision active in some
     ++tried;
-    auto L = [&](const std::vector<double>& v) {
-      EnergyWork ww;
-      ww.simd = simd;
-      double t[kNumTerms];
-      grasp_energy(*h, g, s, v.data(), w, nullptr, t, nullptr, ww);
-      double sum = 0;
-      for (int k = 0; k < kNumTerms; ++k) sum += w[k] * t[k];
-      return sum;
-    };
+    auto L = [&](const std::vector<double>& v) { return weighted_energy(*h, g, s, v, w, simd); };
     worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
   }
   std::printf("    grasp_energy (%s, %s point loops): %d configurations, max relative error %.3g\n",
@@ -152,13 +157,7 @@ TEST(each_term_adjoint_alone) {
           grasp_energy(*h, g, s, x.data(), w, nullptr, t, an.data(), work);
           if (!(t[k] > 0)) continue;  // a term at 0 has no gradient to check
           ++tried;
-          auto L = [&](const std::vector<double>& v) {
-            EnergyWork ww;
-            ww.simd = simd;
-            double tt[kNumTerms];
-            grasp_energy(*h, g, s, v.data(), w, nullptr, tt, nullptr, ww);
-            return tt[k];
-          };
+          auto L = [&](const std::vector<double>& v) { return weighted_energy(*h, g, s, v, w, simd); };  // = term k
           worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
         }
         std::printf("    adjoint of %s alone (%s, %s): %d configurations, max relative error %.3g\n", term_name(k),
@@ -356,14 +355,7 @@ TEST(energy_with_a_continuous_joint) {
         CHECK_NEAR(gr[8], 0.0, 0.0);
         CHECK_NEAR(gr[7], ra / terms[kTermRange], 1e-12);
       }
-      auto L = [&](const std::vector<double>& v) {
-        EnergyWork ww;
-        double t[kNumTerms];
-        grasp_energy(*h, g, s, v.data(), w, nullptr, t, nullptr, ww);
-        double sum = 0;
-        for (int k = 0; k < kNumTerms; ++k) sum += w[k] * t[k];
-        return sum;
-      };
+      auto L = [&](const std::vector<double>& v) { return weighted_energy(*h, g, s, v, w); };
       worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-9));
       ++tried;
     }
