@@ -139,6 +139,8 @@ def test_every_constant_matches_python(compiled):
             assert _capi.JOINT_TYPE_VALUES[name[len("GRASPD_JOINT_"):].lower()] == v, name
         elif name.startswith("GRASPD_SHAPE_"):
             assert _capi.SHAPE_TYPE_VALUES[name[len("GRASPD_SHAPE_"):].lower()] == v, name
+        elif name.startswith("GRASPD_DOF_"):
+            assert graspd.synth.DOF_ROLES[v] == name[len("GRASPD_DOF_"):].lower(), name
         elif name == "GRASPD_NUM_TERMS":
             assert len(graspd.TERMS) == v and lib.graspd_term_name(v) is None
         elif name.startswith("GRASPD_TERM_"):

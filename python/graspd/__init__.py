@@ -17,7 +17,7 @@ from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
 from .render import render_grasp, render_meshes
-from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, SynthOptions, object_sim_params, synthesize
+from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, InferredHand, SynthOptions, object_sim_params, synthesize
 
 __version__ = _lib.graspd_version_string().decode()
 
@@ -48,6 +48,7 @@ __all__ = [
     "synthesize",
     "GraspEnergy",
     "HandFrame",
+    "InferredHand",
     "SynthOptions",
     "DISTURBANCES",
     "TERMS",

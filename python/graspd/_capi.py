@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 #: The C ABI version this package was written against (GRASPD_VERSION_NUMBER).
-ABI_VERSION = 200  # 0.2.0
+ABI_VERSION = 300  # 0.3.0
 
 STATUS_NAMES = {
     0: "OK",
@@ -150,7 +150,8 @@ class SynthOptionsC(ctypes.Structure):
                 ("lr_pose", c_double), ("lr_force", c_double), ("lr_multiplier", c_double), ("c_task", c_double),
                 ("c_limit", c_double), ("damping", c_double), ("w_range", c_double), ("w_inter", c_double),
                 ("approach_distance", c_double), ("history_every", c_int64),
-                ("project_limits", c_int), ("threads", c_int)]
+                ("project_limits", c_int), ("threads", c_int), ("candidates", c_int64),
+                ("candidate_fraction", c_double)]
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)
@@ -247,6 +248,8 @@ _SIGNATURES = {
     # synthesis
     "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT, c_int64]),
     "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT, c_int64]),
+    "graspd_hand_inferred": (c_int, [_P, I32_OUT_OPT, c_int64, I32_OUT_OPT, c_int64, D_OUT_OPT, c_int64,
+                                     POINTER(c_double), POINTER(ctypes.c_int32)]),
     "graspd_term_name": (c_char_p, [c_int]),
     "graspd_disturbance_name": (c_char_p, [c_int64]),
     "graspd_disturbances": (c_int, [c_char_p, c_double, D_OUT_OPT, POINTER(c_int64)]),

@@ -96,6 +96,40 @@ class HandFrame:
         return c, as_array(self.open_q, (hand.num_dofs,), "open_q")
 
 
+#: Roles of a degree of freedom in the inferred hand model (GRASPD_DOF_*), by value.
+DOF_ROLES = ("close", "spread", "oppose", "inactive")
+
+
+@dataclass
+class InferredHand:
+    """The hand model graspd infers from the URDF alone (docs/method.md#hand-model).
+
+    frame: the palm and open pre-shape (HandFrame.default); closed_q (num_dofs) [rad or m]:
+    closing dofs at their closing limit; close_sign (num_dofs): +1 when closing raises the
+    joint, -1 when it lowers it, 0 for no closing dof; roles (num_dofs): "close", "spread",
+    "oppose" or "inactive" (DOF_ROLES); size [m]: palm centre to the farthest contact point at
+    the open pose; gripper: True when the fingers close toward each other (approach along them).
+    """
+
+    frame: "HandFrame"
+    closed_q: np.ndarray
+    close_sign: np.ndarray
+    roles: list
+    size: float
+    gripper: bool
+
+    @classmethod
+    def of(cls, hand):
+        nd = hand.num_dofs
+        sign, role = np.zeros(nd, dtype=np.int32), np.zeros(nd, dtype=np.int32)
+        closed = np.zeros(nd)
+        size, grip = ctypes.c_double(), ctypes.c_int32()
+        call(lib.graspd_hand_inferred, hand._handle, sign, nd, role, nd, closed, nd, ctypes.byref(size),
+             ctypes.byref(grip))
+        return cls(HandFrame.default(hand), closed, sign, [DOF_ROLES[r] for r in role], float(size.value),
+                   bool(grip.value))
+
+
 def _synth_options_default():
     c = _capi.SynthOptionsC()
     lib.graspd_synth_options_default(ctypes.byref(c))
@@ -122,14 +156,16 @@ class SynthOptions:
     damping: float = _SO.damping
     w_range: float = _SO.w_range
     w_inter: float = _SO.w_inter
-    approach_distance: float = _SO.approach_distance  # [m]
+    approach_distance: float = _SO.approach_distance  # [m]; 0: from the hand (docs/method.md#initialisation)
     history_every: int = _SO.history_every
     project_limits: bool = bool(_SO.project_limits)  # clamp joints into their limits after every step
     threads: int = _SO.threads  # OpenMP threads of the call (0: the calling thread's default, set_num_threads)
+    candidates: int = _SO.candidates  # candidates started per returned grasp (docs/method.md#candidates)
+    candidate_fraction: float = _SO.candidate_fraction  # share of the steps each candidate runs before the choice
 
     def _c(self):
         c = _capi.SynthOptionsC()
-        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads")
+        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads", "candidates")
         for f in fields(self):
             v = getattr(self, f.name)
             setattr(c, f.name, int(v) if f.name in ints else float(v))

@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 2
+#define GRASPD_VERSION_MINOR 3
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -514,6 +514,25 @@ GRASPD_API graspd_status graspd_hand_frame_default(const graspd_hand* hand, gras
 GRASPD_API graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* spec_path,
                                                      graspd_hand_frame* out, double* open_q, int64_t open_q_capacity);
 
+/* Roles of a degree of freedom in the inferred hand model (graspd_hand_inferred). */
+#define GRASPD_DOF_CLOSE 0    /* flexes a finger toward the grasp, or moves a gripper jaw */
+#define GRASPD_DOF_SPREAD 1   /* turns a finger about the palm normal or its own axis (kept neutral) */
+#define GRASPD_DOF_OPPOSE 2   /* turns a thumb (a chain pointing away from the fingers) about such an axis */
+#define GRASPD_DOF_INACTIVE 3 /* moves no fingertip */
+
+/* The hand model inferred from the URDF alone (docs/method.md#hand-model), which
+ * graspd_hand_frame_default also returns the palm and open pose of. Per degree of freedom,
+ * each with its capacity in elements (>= num_dofs), any may be NULL: close_sign (num_dofs)
+ * +1 when closing raises q, -1 when it lowers it, 0 for no closing dof; role (num_dofs) one
+ * of GRASPD_DOF_*; closed_q (num_dofs) [rad or m] the closed shape (closing dofs at their
+ * closing limit, the others as in the open pose). size [m]: palm centre to the farthest
+ * contact point at the open pose; gripper: 1 when the fingers close toward each other (the
+ * hand approaches along them), 0 when they close over the palm; either may be NULL. */
+GRASPD_API graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* close_sign,
+                                              int64_t close_sign_capacity, int32_t* role, int64_t role_capacity,
+                                              double* closed_q, int64_t closed_q_capacity, double* size,
+                                              int32_t* gripper);
+
 /* The simulation set-up shared by the energy and the synthesis. */
 typedef struct graspd_energy_setup {
   graspd_contact_params contact; /* k_n, k_f, mu, alpha; r = coarse-to-fine radius [m] */
@@ -556,11 +575,14 @@ typedef struct graspd_synth_options {
   double damping;           /* MDMM damping (1.0) */
   double w_range;           /* weight of L_range (1e-2) */
   double w_inter;           /* weight of L_inter (1.0) */
-  double approach_distance; /* [m] initial palm centre distance along the approach (0.1) */
+  double approach_distance; /* [m] initial palm centre distance along the approach; 0 (default):
+                               from the hand (docs/method.md#initialisation) */
   int64_t history_every;    /* record the terms and the hand every k steps (0: never) */
   int project_limits;       /* 1: clamp joints into their limits after every step (1) */
   int threads;              /* OpenMP threads of this call (0: the calling thread's default,
                                graspd_set_num_threads) */
+  int64_t candidates;       /* candidates started per returned grasp (docs/method.md#candidates) */
+  double candidate_fraction; /* share of the steps every candidate runs before the best goes on */
 } graspd_synth_options;
 
 GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);

@@ -6,6 +6,7 @@
 #include "capi/capi_internal.hpp"
 #include "common/parallel.hpp"
 #include "synth/disturbances.hpp"
+#include "synth/hand_infer.hpp"
 #include "synth/relaxed_kernel.hpp"
 #include "synth/synthesize.hpp"
 #include "synth/terms.hpp"
@@ -93,13 +94,18 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   if (!o) return r;
   const double vals[] = {o->c2f_fraction, o->c2f_margin, o->lr_pose, o->lr_force, o->lr_multiplier,
                          o->c_task,       o->c_limit,    o->damping, o->w_range,  o->w_inter,
-                         o->approach_distance};
-  need_finite(vals, 11, "synth options");
+                         o->approach_distance, o->candidate_fraction};
+  need_finite(vals, 12, "synth options");
   if (o->steps < 0 || o->steps > 100000000) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.steps must be in [0, 1e8]");
   if (o->c2f_fraction < 0 || o->c2f_fraction > 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.c2f_fraction must be in [0, 1]");
   for (double v : {o->lr_pose, o->lr_force, o->lr_multiplier, o->damping, o->w_range, o->w_inter, o->c2f_margin})
     if (v < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "synth options: rates, weights, damping and margin must be >= 0");
-  if (!(o->approach_distance > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.approach_distance must be > 0");
+  if (o->approach_distance < 0)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "options.approach_distance must be >= 0 (0: from the hand's size)");
+  if (o->candidates < 1 || o->candidates > 1000)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "options.candidates must be in [1, 1000]");
+  if (o->candidate_fraction < 0 || o->candidate_fraction > 1)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "options.candidate_fraction must be in [0, 1]");
   if (o->history_every < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.history_every must be >= 0");
   if (o->threads < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.threads must be >= 0 (0: the default)");
   r.steps = o->steps;
@@ -118,6 +124,8 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   r.history_every = o->history_every;
   r.project_limits = o->project_limits != 0;
   r.threads = o->threads;
+  r.candidates = o->candidates;
+  r.candidate_fraction = o->candidate_fraction;
   return r;
 }
 
@@ -148,6 +156,30 @@ graspd_status graspd_hand_frame_from_spec(const graspd_hand* hand, const char* s
     graspd::HandFrame f = graspd::default_hand_frame(h);
     graspd::apply_hand_spec(h, ss.str(), spec_path, f);
     frame_out(h, f, out, open_q, open_q_capacity);
+  });
+}
+
+graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* close_sign, int64_t close_sign_capacity,
+                                   int32_t* role, int64_t role_capacity, double* closed_q, int64_t closed_q_capacity,
+                                   double* size, int32_t* gripper) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    const int64_t nd = h.num_dofs();
+    auto room = [&](const void* p, int64_t cap, const char* name) {
+      if (p && cap < nd)
+        fail(GRASPD_ERR_INVALID_ARGUMENT, name, " holds ", cap, " values; the hand has ", nd, " degrees of freedom");
+    };
+    room(close_sign, close_sign_capacity, "close_sign");
+    room(role, role_capacity, "role");
+    room(closed_q, closed_q_capacity, "closed_q");
+    const graspd::HandInference m = graspd::infer_hand(h);
+    for (int64_t j = 0; j < nd; ++j) {
+      if (close_sign) close_sign[j] = m.close_sign[size_t(j)];
+      if (role) role[j] = int32_t(m.role[size_t(j)]);
+      if (closed_q) closed_q[j] = m.closed_q[size_t(j)];
+    }
+    if (size) *size = m.size;
+    if (gripper) *gripper = m.gripper ? 1 : 0;
   });
 }
 
@@ -234,6 +266,8 @@ void graspd_synth_options_default(graspd_synth_options* o) {
   o->w_range = d.w_range;
   o->w_inter = d.w_inter;
   o->approach_distance = d.approach_distance;
+  o->candidates = d.candidates;
+  o->candidate_fraction = d.candidate_fraction;
   o->history_every = d.history_every;
   o->project_limits = d.project_limits ? 1 : 0;
   o->threads = d.threads;
@@ -246,8 +280,8 @@ graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sd
     const graspd::HandModel& h = model_of(hand);
     need(sdf, "sdf");
     const graspd::HandFrame f = frame_in(h, frame, open_q);
-    if (!(approach_distance > 0) || !std::isfinite(approach_distance))
-      fail(GRASPD_ERR_INVALID_ARGUMENT, "approach_distance must be a positive number");
+    if (!(approach_distance >= 0) || !std::isfinite(approach_distance))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "approach_distance must be a number >= 0 (0: from the hand's size)");
     need_count(N, "N");
     if (N == 0) return;
     need(seeds, "seeds");

@@ -18,13 +18,8 @@ struct HandFrame {
   std::vector<double> open_q;      // (nd) [rad or m]
 };
 
-// Defaults: palm link = the deepest link whose subtree holds every leaf link with contact
-// points; open pose = 0 clamped into each joint's limits; finger = palm centre -> mean
-// fingertip; normal = mean fingertip motion when every joint closes (toward the limit
-// farther from open; joints with an unbounded side are left out), made orthogonal to
-// finger; when those motions cancel (a gripper whose fingers close toward each other)
-// normal = the finger direction and finger = the line between two fingertips; centre =
-// palm-link geometry centre moved onto its face along normal.
+// Defaults: the palm, normal, finger direction and open pre-shape of infer_hand
+// (hand_infer.hpp, docs/method.md#hand-model).
 HandFrame default_hand_frame(const HandModel& h);
 
 // Overrides from a hand-spec XML text (docs/method.md#hand-spec):
@@ -33,6 +28,14 @@ HandFrame default_hand_frame(const HandModel& h);
 //     <open_pose><joint name="joint_12.0" value="1.4"/></open_pose>
 //   </graspd_hand_spec>
 // Every attribute and element is optional. Throws GRASPD_ERR_PARSE on bad input.
+// Clearance of the automatic approach, as a share of the hand's size.
+constexpr double kApproachClearance = 0.25;
+
+// The automatic approach distance [m] (SynthOptions::approach_distance <= 0): the palm centre
+// this far out from the surface puts the hand's farthest point along the normal, at the open
+// pose, kApproachClearance x its size (palm centre to its farthest point) off the surface.
+double auto_approach_distance(const HandModel& h, const HandFrame& f);
+
 void apply_hand_spec(const HandModel& h, const std::string& xml, const std::string& source, HandFrame& f);
 
 }  // namespace graspd

@@ -125,7 +125,8 @@ void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& su
   const Vec3 t0 = n.unitOrthogonal();
   const Vec3 t = std::cos(roll) * t0 + std::sin(roll) * n.cross(t0);
   const Mat3 R = frame_rotation(nb, fb, -n, t);
-  const Vec3 p = a + approach_distance * n - R * cb;
+  const double d = approach_distance > 0 ? approach_distance : auto_approach_distance(h, f);
+  const Vec3 p = a + d * n - R * cb;
   const Eigen::Quaterniond qr(R);
   params[0] = p.x();
   params[1] = p.y();
@@ -137,98 +138,155 @@ void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& su
   std::copy(f.open_q.begin(), f.open_q.end(), params + 7);
 }
 
+namespace {
+
+// One optimisation run (a candidate): its parameters, optimiser and MDMM state, and scratch.
+struct Run {
+  std::vector<double> x, grad, history;
+  double terms[kNumTerms] = {};
+  double r0 = 0;
+  EnergySetup s;
+  EnergyWork w;
+  Mdmm md;
+  Adamax opt;
+};
+
+void run_init(Run& run, const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
+              const EnergySetup& setup, const SynthOptions& o, uint64_t seed, int64_t hist_n) {
+  const int n = energy_num_params(h, setup);
+  run.x.assign(size_t(n), 0.0);
+  run.grad.assign(size_t(n), 0.0);
+  initial_hand_params(h, g, surface, f, o.approach_distance, seed, run.x.data());
+  run.r0 = o.coarse_to_fine ? std::max(closest_distance(h, g, run.x.data(), run.x.data() + 7) - o.c2f_margin, 0.0) : 0.0;
+  run.s = setup;
+  run.md.task_term = setup.relaxed ? kTermTask : kTermGrasp;
+  run.md.c_task = o.c_task / setup.v_ref;
+  run.md.c_limit = o.c_limit;
+  run.md.damping = o.damping;
+  run.md.w_phys = setup.relaxed ? 1.0 : 0.0;
+  run.md.w_range = o.w_range;
+  run.md.w_inter = o.w_inter;
+  run.opt.init(size_t(n));
+  run.history.assign(size_t(hist_n) * size_t(synth_history_row(h)), 0.0);
+}
+
+// Steps [from, to) of one run (c2f_steps: the coarse-to-fine schedule's length).
+void run_steps(Run& run, const HandModel& h, const SdfGrid& g, const SynthOptions& o, int64_t from, int64_t to,
+               int64_t c2f_steps, int64_t hist_n, const std::function<bool()>& tick) {
+  const int nd = h.num_dofs(), n = int(run.x.size());
+  bool need[kNumTerms] = {true, true, true, true, true, false};
+  need[kTermGrasp] = !run.s.relaxed;
+  const size_t row = size_t(synth_history_row(h));
+  double* x = run.x.data();
+  for (int64_t step = from; step < to; ++step) {
+    const double frac = c2f_steps > 0 ? std::max(0.0, 1.0 - double(step) / double(c2f_steps)) : 0.0;
+    run.s.contact.r = run.r0 * frac;
+    grasp_energy(h, g, run.s, x, nullptr, need, run.terms, run.grad.data(), run.w, mdmm_weigh, &run.md);
+    if (!all_finite(run.grad.data(), n)) fail(GRASPD_ERR_NON_FINITE, "synthesis produced a non-finite gradient at step ", step);
+    ++run.opt.t;
+    run.opt.step(x, run.grad.data(), 0, size_t(7 + nd), o.lr_pose);
+    if (run.s.relaxed) {
+      run.opt.step(x, run.grad.data(), size_t(7 + nd), size_t(n), o.lr_force);
+      for (int i = 7 + nd; i < n; ++i) x[i] = std::max(x[i], 0.0);
+    }
+    if (o.project_limits)
+      for (int j = 0; j < nd; ++j) x[7 + j] = std::clamp(x[7 + j], h.dof_lower[size_t(j)], h.dof_upper[size_t(j)]);
+    const double qn = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
+    for (int c = 3; c < 7; ++c) x[c] /= qn;
+    run.md.mult_task = std::max(0.0, run.md.mult_task + o.lr_multiplier * run.md.g_task);
+    run.md.mult_limit = std::max(0.0, run.md.mult_limit + o.lr_multiplier * run.md.g_limit);
+    if (hist_n && (step + 1) % o.history_every == 0 && (step + 1) / o.history_every <= hist_n) {
+      double* hrow = run.history.data() + size_t((step + 1) / o.history_every - 1) * row;
+      hrow[0] = double(step + 1);
+      std::copy(run.terms, run.terms + kNumTerms, hrow + 1);
+      std::copy(x, x + 7 + nd, hrow + 1 + kNumTerms);  // the hand after this step
+    }
+    if (!tick()) return;
+  }
+}
+
+}  // namespace
+
+uint64_t candidate_seed(uint64_t seed, int64_t c) {
+  if (c == 0) return seed;
+  Rng rng(seed ^ (0x9E3779B97F4A7C15ull * uint64_t(c)));
+  return rng.next();
+}
+
+double candidate_score(const double* terms, bool relaxed) {
+  return relaxed ? terms[kTermTask] + terms[kTermPhys] + terms[kTermInter] : terms[kTermGrasp] + terms[kTermInter];
+}
+
 void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
                 const EnergySetup& setup, const SynthOptions& o, int64_t N, const uint64_t* seeds,
                 std::vector<SynthResult>& out, const SynthProgress& progress) {
   if (o.steps < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "steps must be >= 0");
+  if (o.candidates < 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "candidates must be >= 1");
+  if (!(o.candidate_fraction >= 0 && o.candidate_fraction <= 1))
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "candidate_fraction must be in [0, 1]");
   if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
-  const int n = energy_num_params(h, setup), nd = h.num_dofs();
+  const int64_t P = o.candidates;
+  const int64_t screen = P > 1 ? int64_t(std::llround(o.candidate_fraction * double(o.steps))) : 0;
+  const int64_t total = N * (P * screen + (o.steps - screen));
   out.assign(size_t(N), SynthResult());
-  for (int64_t k = 0; k < N; ++k) {
-    out[k].params.assign(n, 0.0);
-    initial_hand_params(h, g, surface, f, o.approach_distance, seeds[k], out[k].params.data());
-    out[k].r0 = o.coarse_to_fine ? std::max(closest_distance(h, g, out[k].params.data(), out[k].params.data() + 7) -
-                                                o.c2f_margin, 0.0)
-                                 : 0.0;
-  }
   const int64_t c2f_steps = int64_t(std::llround(o.c2f_fraction * double(o.steps)));
-  const int64_t report_every = std::max<int64_t>(1, o.steps / 100);
+  const int64_t report_every = std::max<int64_t>(1, total / 100);
   std::atomic<int64_t> done{0};
   std::atomic<bool> cancelled{false};
   RegionErrors errors;
   const int64_t hist_n = o.history_every > 0 ? o.steps / o.history_every : 0;
 
-  // Grasps are independent: each runs all its steps on one thread. Whichever thread
-  // passes the next 1% mark reports, one at a time (the mutex; a thread that finds it held
-  // skips the report); next_report is read by every thread, so it is atomic.
+  // Grasps are independent: each runs its candidates and all its steps on one thread, so it
+  // depends on its seed alone. Whichever thread passes the next 1% mark reports, one at a
+  // time (the mutex; a thread that finds it held skips the report); next_report is read by
+  // every thread, so it is atomic.
   std::mutex report_mutex;
   std::atomic<int64_t> next_report{0};
+  const std::function<bool()> tick = [&] {
+    if (cancelled.load(std::memory_order_relaxed)) return false;
+    const int64_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
+    if (progress && d >= next_report.load(std::memory_order_relaxed) && report_mutex.try_lock()) {
+      if (d >= next_report.load(std::memory_order_relaxed)) {
+        next_report.store(d + report_every, std::memory_order_relaxed);
+        if (!progress(d, total)) cancelled = true;
+      }
+      report_mutex.unlock();
+    }
+    return !cancelled.load(std::memory_order_relaxed);
+  };
   const int nt = num_threads(o.threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
   for (int64_t k = 0; k < N; ++k) {
     errors.run([&] {
-      SynthResult& res = out[k];
-      EnergySetup s = setup;
-      EnergyWork w;
-      std::vector<double> grad(n);
-      double terms[kNumTerms];
-      Mdmm md;
-      md.task_term = setup.relaxed ? kTermTask : kTermGrasp;
-      md.c_task = o.c_task / setup.v_ref;
-      md.c_limit = o.c_limit;
-      md.damping = o.damping;
-      md.w_phys = setup.relaxed ? 1.0 : 0.0;
-      md.w_range = o.w_range;
-      md.w_inter = o.w_inter;
-      bool need[kNumTerms] = {true, true, true, true, true, false};
-      need[kTermGrasp] = !setup.relaxed;
-      Adamax opt;
-      opt.init(n);
-      const size_t row = size_t(synth_history_row(h));
-      res.history.assign(size_t(hist_n) * row, 0.0);
-      double* x = res.params.data();
-      for (int64_t step = 0; step < o.steps; ++step) {
-        if (cancelled.load(std::memory_order_relaxed)) return;
-        const double frac = c2f_steps > 0 ? std::max(0.0, 1.0 - double(step) / double(c2f_steps)) : 0.0;
-        s.contact.r = res.r0 * frac;
-        grasp_energy(h, g, s, x, nullptr, need, terms, grad.data(), w, mdmm_weigh, &md);
-        if (!all_finite(grad.data(), n)) fail(GRASPD_ERR_NON_FINITE, "synthesis produced a non-finite gradient at step ", step);
-        ++opt.t;
-        opt.step(x, grad.data(), 0, size_t(7 + nd), o.lr_pose);
-        if (setup.relaxed) {
-          opt.step(x, grad.data(), size_t(7 + nd), size_t(n), o.lr_force);
-          for (int i = 7 + nd; i < n; ++i) x[i] = std::max(x[i], 0.0);
-        }
-        if (o.project_limits)
-          for (int j = 0; j < nd; ++j) x[7 + j] = std::clamp(x[7 + j], h.dof_lower[j], h.dof_upper[j]);
-        const double qn = std::sqrt(x[3] * x[3] + x[4] * x[4] + x[5] * x[5] + x[6] * x[6]);
-        for (int c = 3; c < 7; ++c) x[c] /= qn;
-        md.mult_task = std::max(0.0, md.mult_task + o.lr_multiplier * md.g_task);
-        md.mult_limit = std::max(0.0, md.mult_limit + o.lr_multiplier * md.g_limit);
-        if (hist_n && (step + 1) % o.history_every == 0 && (step + 1) / o.history_every <= hist_n) {
-          double* hrow = res.history.data() + size_t((step + 1) / o.history_every - 1) * row;
-          hrow[0] = double(step + 1);
-          std::copy(terms, terms + kNumTerms, hrow + 1);
-          std::copy(x, x + 7 + nd, hrow + 1 + kNumTerms);  // the hand after this step
-        }
-        const int64_t d = done.fetch_add(1, std::memory_order_relaxed) + 1;
-        if (progress && d >= next_report.load(std::memory_order_relaxed) && report_mutex.try_lock()) {
-          if (d >= next_report.load(std::memory_order_relaxed)) {
-            next_report.store(d + report_every, std::memory_order_relaxed);
-            if (!progress(d, o.steps * N)) cancelled = true;
-          }
-          report_mutex.unlock();
-        }
+      // Screening: every candidate runs the first `screen` steps; the one with the lowest
+      // score (candidate_score) goes on.
+      std::vector<Run> runs(static_cast<size_t>(P));
+      int64_t best = 0;
+      double best_score = INFINITY;
+      for (int64_t c = 0; c < P; ++c) {
+        run_init(runs[size_t(c)], h, g, surface, f, setup, o, candidate_seed(seeds[k], c), hist_n);
+        run_steps(runs[size_t(c)], h, g, o, 0, screen, c2f_steps, hist_n, tick);
+        if (cancelled) return;
+        const double sc = candidate_score(runs[size_t(c)].terms, setup.relaxed);
+        if (P > 1 && sc < best_score) best_score = sc, best = c;
       }
-      s.contact.r = 0;
+      Run& run = runs[size_t(best)];
+      run_steps(run, h, g, o, screen, o.steps, c2f_steps, hist_n, tick);
+      if (cancelled) return;
+      SynthResult& res = out[size_t(k)];
+      res.params = run.x;
+      res.r0 = run.r0;
+      res.history = std::move(run.history);
+      res.candidate = best;
+      run.s.contact.r = 0;
       bool all[kNumTerms] = {true, true, true, true, true, true};
       all[kTermTask] = all[kTermPhys] = setup.relaxed;
-      grasp_energy(h, g, s, x, nullptr, all, res.terms, nullptr, w);
+      grasp_energy(h, g, run.s, run.x.data(), nullptr, all, res.terms, nullptr, run.w);
     });
   }
   errors.rethrow();
   if (cancelled) fail(GRASPD_ERR_CANCELLED, "synthesis cancelled");
-  if (progress) progress(o.steps * N, o.steps * N);
+  if (progress) progress(total, total);
 }
 
 }  // namespace graspd

@@ -24,10 +24,12 @@ struct SynthOptions {
   double damping = 1.0;              // MDMM damping of both constraints
   double w_range = 1e-2;             // weight of L_range
   double w_inter = 1.0;              // weight of L_inter
-  double approach_distance = 0.1;    // [m] palm centre out along the approach vector
+  double approach_distance = 0;      // [m] palm centre out along the approach vector (<= 0: auto_approach_distance)
   bool project_limits = true;        // clamp joints into their limits after every step
   int64_t history_every = 0;         // record the terms every k steps (0: never)
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
+  int64_t candidates = 1;            // candidates started per returned grasp; the best after screening goes on
+  double candidate_fraction = 0.1;   // share of the steps every candidate runs before the choice
 };
 
 // One history row: step, the terms (kNumTerms) at that step, then base (7) and joints (nd).
@@ -38,7 +40,15 @@ struct SynthResult {
   double terms[kNumTerms] = {};      // at the final parameters, with r = 0
   double r0 = 0;                     // [m] initial coarse-to-fine radius
   std::vector<double> history;       // (steps / history_every) x synth_history_row(h)
+  int64_t candidate = 0;             // which of the grasp's candidates it is (0: the seed's own start)
 };
+
+// Seed of candidate c of the grasp with `seed` (c = 0: the seed itself).
+uint64_t candidate_seed(uint64_t seed, int64_t c);
+
+// What screening ranks candidates by (lower is better): task + phys + inter (relaxed), or
+// grasp + inter, at the last screening step.
+double candidate_score(const double* terms, bool relaxed);
 
 // Initial hand parameters (7 + nd) for one seed: an approach point sampled uniformly (by
 // area) on `surface` (or from the SDF when it has no faces), palm normal against the surface
@@ -53,7 +63,10 @@ void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& su
 using SynthProgress = std::function<bool(int64_t, int64_t)>;
 
 // N grasps from seeds[0..N): each grasp is optimised on one thread by itself, so its result
-// depends only on its seed (never on N, the other seeds or the thread count).
+// depends only on its seed (never on N, the other seeds or the thread count). With
+// candidates = P > 1, grasp k starts P candidates (candidate_seed(seeds[k], c)), runs each
+// candidate_fraction x steps, and finishes the one with the lowest candidate_score; progress
+// then counts N (P screen + steps - screen) steps.
 void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
                 const EnergySetup& setup, const SynthOptions& o, int64_t N, const uint64_t* seeds,
                 std::vector<SynthResult>& out, const SynthProgress& progress);

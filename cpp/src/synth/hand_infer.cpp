@@ -1,0 +1,317 @@
+#include "synth/hand_infer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/rng.hpp"
+#include "kinematics/fk.hpp"
+
+namespace graspd {
+namespace {
+
+constexpr int kSamples = 128;                 // configurations sampled for the closing effects
+const double kCluster = std::cos(40 * M_PI / 180);  // chains within 40 degrees point the same way
+const double kTurn = std::cos(45 * M_PI / 180);     // an axis within 45 degrees of normal or finger turns
+
+// Fingertip links: links with points and no descendant with points.
+std::vector<int> find_tips(const HandModel& h) {
+  const int nl = h.num_links();
+  std::vector<int> below(size_t(nl), 0);
+  for (int l = nl - 1; l >= 0; --l) {
+    if (h.link_point_begin[size_t(l) + 1] > h.link_point_begin[size_t(l)]) below[size_t(l)] += 1;
+    if (l > 0 && below[size_t(l)]) below[size_t(h.link_parent[size_t(l)])] += 1;
+  }
+  std::vector<int> tips;
+  for (int l = 0; l < nl; ++l) {
+    if (h.link_point_begin[size_t(l) + 1] == h.link_point_begin[size_t(l)]) continue;
+    bool leaf = true;
+    for (int k = l + 1; k < nl; ++k)
+      if (h.link_parent[size_t(k)] == l && below[size_t(k)]) leaf = false;
+    if (leaf) tips.push_back(l);
+  }
+  return tips;
+}
+
+bool has_points(const HandModel& h, int l) { return h.link_point_begin[size_t(l) + 1] > h.link_point_begin[size_t(l)]; }
+
+// Palm: the deepest common ancestor of the tips; one tip: its nearest ancestor with points.
+int find_palm(const HandModel& h, const std::vector<int>& tips) {
+  if (tips.empty()) return 0;
+  auto ancestors = [&](int l) {
+    std::vector<int> a;
+    for (; l >= 0; l = h.link_parent[size_t(l)]) a.push_back(l);
+    std::reverse(a.begin(), a.end());
+    return a;
+  };
+  if (tips.size() == 1) {
+    for (int l = h.link_parent[size_t(tips[0])]; l >= 0; l = h.link_parent[size_t(l)])
+      if (has_points(h, l)) return l;
+    return 0;
+  }
+  std::vector<int> common = ancestors(tips[0]);
+  for (int t : tips) {
+    const std::vector<int> a = ancestors(t);
+    size_t k = 0;
+    while (k < common.size() && k < a.size() && common[k] == a[k]) ++k;
+    common.resize(k);
+  }
+  int palm = common.empty() ? 0 : common.back();
+  if (std::find(tips.begin(), tips.end(), palm) != tips.end()) palm = std::max(h.link_parent[size_t(palm)], 0);
+  return palm;
+}
+
+Vec3 link_centre_local(const HandModel& h, int l) {
+  const int b = h.link_point_begin[size_t(l)], e = h.link_point_begin[size_t(l) + 1];
+  Vec3 c = Vec3::Zero();
+  for (int i = b; i < e; ++i) c += h.point_local[size_t(i)];
+  return e > b ? Vec3(c / double(e - b)) : c;
+}
+
+// Tip centres in the palm frame at q.
+struct TipKinematics {
+  const HandModel& h;
+  int palm;
+  const std::vector<int>& tips;
+  std::vector<Vec3> tip_local;
+  std::vector<Pose> poses;
+  TipKinematics(const HandModel& hh, int p, const std::vector<int>& t) : h(hh), palm(p), tips(t), poses(size_t(hh.num_links())) {
+    for (int l : tips) tip_local.push_back(link_centre_local(h, l));
+  }
+  void operator()(const double* q, std::vector<Vec3>& out) {
+    const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+    fk_link_poses(h, base, q, poses.data());
+    const Pose inv = poses[size_t(palm)].inverse();
+    out.resize(tips.size());
+    for (size_t k = 0; k < tips.size(); ++k) out[k] = inv.apply(poses[size_t(tips[k])].apply(tip_local[k]));
+  }
+};
+
+double spread(const std::vector<Vec3>& T) {
+  double s = 0;
+  for (size_t a = 0; a < T.size(); ++a)
+    for (size_t b = a + 1; b < T.size(); ++b) s += (T[a] - T[b]).norm();
+  return s;
+}
+
+// The palm centre to the farthest contact point at q [m] (0.1 for a hand without points).
+double hand_size(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q) {
+  std::vector<Pose> poses(static_cast<size_t>(h.num_links()));
+  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+  fk_link_poses(h, base, q.data(), poses.data());
+  const Pose inv = poses[size_t(palm)].inverse();
+  double size = 0;
+  for (int i = 0; i < h.num_points(); ++i)
+    size = std::max(size, (inv.apply(poses[size_t(h.point_link[size_t(i)])].apply(h.point_local[size_t(i)])) - centre).norm());
+  return size > 0 ? size : 0.1;
+}
+
+}  // namespace
+
+HandInference infer_hand(const HandModel& h) {
+  const int nl = h.num_links(), nd = h.num_dofs();
+  HandInference r;
+  r.tips = find_tips(h);
+  r.palm_link = find_palm(h, r.tips);
+  // Tips on the palm link itself (a hand of one link) are not fingers.
+  r.tips.erase(std::remove(r.tips.begin(), r.tips.end(), r.palm_link), r.tips.end());
+  const size_t nt = r.tips.size();
+  std::vector<double> lo(static_cast<size_t>(nd)), up(static_cast<size_t>(nd));
+  r.neutral_q.resize(size_t(nd));
+  for (int j = 0; j < nd; ++j) {
+    lo[size_t(j)] = std::isfinite(h.dof_lower[size_t(j)]) ? h.dof_lower[size_t(j)] : -M_PI;
+    up[size_t(j)] = std::isfinite(h.dof_upper[size_t(j)]) ? h.dof_upper[size_t(j)] : M_PI;
+    r.neutral_q[size_t(j)] = std::clamp(0.0, h.dof_lower[size_t(j)], h.dof_upper[size_t(j)]);
+  }
+  // Each tip's chain below the palm: the dofs that move it, and its first moving joint.
+  std::vector<std::vector<int>> chain(nt);
+  std::vector<int> chain_root(nt, -1);  // link moved by the chain's first moving joint
+  std::vector<int> dof_joint_link(static_cast<size_t>(nd), -1);  // link of the joint of dof j closest to the root
+  for (size_t k = 0; k < nt; ++k)
+    for (int l = r.tips[k]; l > 0 && l != r.palm_link; l = h.link_parent[size_t(l)]) {
+      const HandJoint& jt = h.joints[size_t(l) - 1];
+      if (jt.dof < 0) continue;
+      if (std::find(chain[k].begin(), chain[k].end(), jt.dof) == chain[k].end()) chain[k].push_back(jt.dof);
+      chain_root[k] = l;
+      if (dof_joint_link[size_t(jt.dof)] < 0 || l < dof_joint_link[size_t(jt.dof)]) dof_joint_link[size_t(jt.dof)] = l;
+    }
+
+  // Closing effect of each dof: how much moving it up its range brings the tips together
+  // (minus the change of the sum of pairwise tip distances), averaged over sampled
+  // configurations; and where each tip's workspace lies relative to the neutral pose.
+  TipKinematics tipk(h, r.palm_link, r.tips);
+  std::vector<Vec3> T0, Tp, Tm;
+  tipk(r.neutral_q.data(), T0);
+  std::vector<double> effect(size_t(nd), 0.0);
+  std::vector<Vec3> work(nt, Vec3::Zero());
+  Rng rng(0x6772617370ull);
+  std::vector<double> q(static_cast<size_t>(nd));
+  for (int m = 0; m < kSamples; ++m) {
+    for (int j = 0; j < nd; ++j) q[size_t(j)] = lo[size_t(j)] + rng.uniform() * (up[size_t(j)] - lo[size_t(j)]);
+    tipk(q.data(), Tp);
+    for (size_t k = 0; k < nt; ++k) work[k] += (Tp[k] - T0[k]) / double(kSamples);
+    for (int j = 0; j < nd; ++j) {
+      const double range = up[size_t(j)] - lo[size_t(j)], d = 1e-4 * range, qj = q[size_t(j)];
+      q[size_t(j)] = qj + d;
+      tipk(q.data(), Tp);
+      q[size_t(j)] = qj - d;
+      tipk(q.data(), Tm);
+      q[size_t(j)] = qj;
+      effect[size_t(j)] -= (spread(Tp) - spread(Tm)) / (2 * d) * range / double(kSamples);
+    }
+  }
+
+  // Finger direction: the chains that point the same way as most others (a thumb that
+  // points elsewhere does not pull it).
+  std::vector<Vec3> u(nt, Vec3::Zero());
+  std::vector<Pose> poses(static_cast<size_t>(nl));
+  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+  fk_link_poses(h, base, r.neutral_q.data(), poses.data());
+  const Pose palm_inv = poses[size_t(r.palm_link)].inverse();
+  const Vec3 palm_c = link_centre_local(h, r.palm_link);
+  for (size_t k = 0; k < nt; ++k) {
+    // Where the chain points: its base joint to its tip; a jaw that slides points across
+    // its slide.
+    if (chain_root[k] < 0) {
+      u[k] = T0[k] - palm_c;
+    } else {
+      const Pose& J = poses[size_t(chain_root[k])];
+      const HandJoint& jt = h.joints[size_t(chain_root[k]) - 1];
+      u[k] = T0[k] - palm_inv.apply(J.p);
+      if (jt.type == UrdfJoint::Prismatic) {
+        const Vec3 a = (palm_inv.R * (J.R * jt.axis)).normalized();
+        u[k] -= u[k].dot(a) * a;
+      }
+    }
+    if (u[k].norm() > 1e-9) u[k].normalize();
+  }
+  size_t best = 0;
+  int best_count = -1;
+  for (size_t a = 0; a < nt; ++a) {
+    int c = 0;
+    for (size_t b = 0; b < nt; ++b) c += u[a].dot(u[b]) > kCluster;
+    if (c > best_count) best = a, best_count = c;
+  }
+  r.tip_is_finger.assign(nt, 0);
+  Vec3 fd = Vec3::Zero();
+  for (size_t k = 0; k < nt; ++k)
+    if (u[k].dot(u[best]) > kCluster) r.tip_is_finger[k] = 1, fd += u[k];
+  if (!(fd.norm() > 1e-9)) fd = nt ? Vec3(T0[0] - palm_c) : Vec3::UnitZ();
+  if (!(fd.norm() > 1e-9)) fd = Vec3::UnitZ();
+  fd.normalize();
+
+  // Normal: the side of the finger direction where the fingers' workspaces lie. Fingers whose
+  // workspaces cancel (jaws closing toward each other) make a gripper: it approaches along them.
+  Vec3 w = Vec3::Zero();
+  double w_sum = 0;
+  for (size_t k = 0; k < nt; ++k)
+    if (r.tip_is_finger[k]) {
+      const Vec3 p = work[k] - work[k].dot(fd) * fd;
+      w += p;
+      w_sum += p.norm();
+    }
+  if (w.norm() > 0.5 * w_sum && w.norm() > 1e-9) {
+    r.normal = w.normalized();
+    r.finger = fd;
+  } else {
+    r.gripper = true;
+    r.normal = fd;
+    Vec3 across = Vec3::Zero();
+    double far = -1;
+    for (size_t a = 0; a < nt; ++a)
+      for (size_t b = a + 1; b < nt; ++b)
+        if ((T0[a] - T0[b]).norm() > far) far = (T0[a] - T0[b]).norm(), across = T0[a] - T0[b];
+    across -= across.dot(fd) * fd;
+    if (!(across.norm() > 1e-9)) {  // one jaw (against the palm): across = its motion
+      for (size_t k = 0; k < nt; ++k) across += work[k] - work[k].dot(fd) * fd;
+    }
+    r.finger = across.norm() > 1e-9 ? Vec3(across.normalized()) : Vec3(fd.unitOrthogonal());
+  }
+  // Centre: the palm's geometry centre moved onto its face along the normal.
+  {
+    const int pb = h.link_point_begin[size_t(r.palm_link)], pe = h.link_point_begin[size_t(r.palm_link) + 1];
+    double off = 0;
+    for (int i = pb; i < pe; ++i) off = std::max(off, (h.point_local[size_t(i)] - palm_c).dot(r.normal));
+    r.center = palm_c + off * r.normal;
+  }
+
+  // Roles and closing signs.
+  double emax = 0;
+  for (double e : effect) emax = std::max(emax, std::abs(e));
+  r.role.assign(size_t(nd), DofRole::Inactive);
+  r.close_sign.assign(size_t(nd), 0);
+  std::vector<int> in_finger(size_t(nd), 0), in_thumb(size_t(nd), 0), thumb_first(size_t(nd), 0);
+  for (size_t k = 0; k < nt; ++k) {
+    for (int j : chain[k]) (r.tip_is_finger[k] ? in_finger : in_thumb)[size_t(j)] = 1;
+    if (!r.tip_is_finger[k] && chain_root[k] > 0) {
+      // The thumb's first dof that turns about the normal or the finger direction opposes it.
+      int first = -1;
+      for (int l = r.tips[k]; l > 0 && l != r.palm_link; l = h.link_parent[size_t(l)]) {
+        const HandJoint& jt = h.joints[size_t(l) - 1];
+        if (jt.dof < 0 || jt.type == UrdfJoint::Prismatic) continue;
+        const Vec3 a = palm_inv.R * (poses[size_t(l)].R * jt.axis);
+        if (std::abs(a.dot(r.normal)) > kTurn || std::abs(a.dot(r.finger)) > kTurn) first = jt.dof;
+      }
+      if (first >= 0) thumb_first[size_t(first)] = 1;
+    }
+  }
+  for (int j = 0; j < nd; ++j) {
+    if (!in_finger[size_t(j)] && !in_thumb[size_t(j)]) continue;
+    const int l = dof_joint_link[size_t(j)];
+    const HandJoint& jt = h.joints[size_t(l) - 1];
+    const Vec3 a = palm_inv.R * (poses[size_t(l)].R * jt.axis);
+    const bool turn = jt.type != UrdfJoint::Prismatic &&
+                      (std::abs(a.dot(r.normal)) > kTurn || std::abs(a.dot(r.finger)) > kTurn);
+    const double e = effect[size_t(j)];
+    if (thumb_first[size_t(j)] && !in_finger[size_t(j)]) r.role[size_t(j)] = DofRole::Oppose;
+    else if ((turn && in_finger[size_t(j)]) || std::abs(e) < 0.05 * emax) r.role[size_t(j)] = DofRole::Spread;
+    else r.role[size_t(j)] = DofRole::Close;
+    if (r.role[size_t(j)] != DofRole::Spread && std::abs(e) > 0) r.close_sign[size_t(j)] = e > 0 ? 1 : -1;
+  }
+
+  // Open pre-shape: closing dofs 10% of their range in from the opening limit, spreads
+  // neutral; then each thumb opposition dof where its tip stands half of its reach out of
+  // the palm along the normal.
+  r.open_q = r.neutral_q;
+  r.closed_q = r.neutral_q;
+  r.size = hand_size(h, r.palm_link, r.center, r.open_q);
+  for (int j = 0; j < nd; ++j) {
+    const bool bounded = std::isfinite(h.dof_lower[size_t(j)]) && std::isfinite(h.dof_upper[size_t(j)]);
+    if (r.role[size_t(j)] != DofRole::Close || !bounded || !r.close_sign[size_t(j)]) continue;
+    const double L = h.dof_lower[size_t(j)], U = h.dof_upper[size_t(j)];
+    r.open_q[size_t(j)] = r.close_sign[size_t(j)] > 0 ? L + 0.1 * (U - L) : U - 0.1 * (U - L);
+    r.closed_q[size_t(j)] = r.close_sign[size_t(j)] > 0 ? U : L;
+  }
+  for (int j = 0; j < nd; ++j) {
+    if (r.role[size_t(j)] != DofRole::Oppose) continue;
+    constexpr int kGrid = 33;
+    double hv[kGrid], vals[kGrid], hmin = INFINITY, hmax = -INFINITY;
+    std::vector<double> qq = r.open_q;
+    std::vector<Vec3> T;
+    for (int g = 0; g < kGrid; ++g) {
+      vals[g] = lo[size_t(j)] + (up[size_t(j)] - lo[size_t(j)]) * g / (kGrid - 1);
+      qq[size_t(j)] = vals[g];
+      tipk(qq.data(), T);
+      hv[g] = -INFINITY;
+      for (size_t k = 0; k < nt; ++k)
+        if (!r.tip_is_finger[k] && std::find(chain[k].begin(), chain[k].end(), j) != chain[k].end())
+          hv[g] = std::max(hv[g], (T[k] - r.center).dot(r.normal));
+      hmin = std::min(hmin, hv[g]);
+      hmax = std::max(hmax, hv[g]);
+    }
+    if (!(hmax - hmin > 0.02 * r.size)) continue;  // turning it barely moves the tip: keep neutral
+    const double target = hmin + 0.5 * (hmax - hmin);
+    int pick = -1;
+    for (int g = 0; g < kGrid; ++g) {
+      const double d = std::abs(hv[g] - target), dn = std::abs(vals[g] - r.neutral_q[size_t(j)]);
+      if (pick < 0 || d < std::abs(hv[pick] - target) - 1e-6 ||
+          (std::abs(d - std::abs(hv[pick] - target)) <= 1e-6 && dn < std::abs(vals[pick] - r.neutral_q[size_t(j)])))
+        pick = g;
+    }
+    r.open_q[size_t(j)] = r.closed_q[size_t(j)] = vals[pick];
+  }
+
+  r.size = hand_size(h, r.palm_link, r.center, r.open_q);
+  return r;
+}
+
+}  // namespace graspd

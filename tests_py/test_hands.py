@@ -1,0 +1,157 @@
+"""The hand model inferred from a URDF alone (docs/method.md#hand-model), and a cross-hand
+smoke test of synthesis: every development hand of issue 13 loads, its inferred closing
+directions close it, and a short synthesis on a box is finite and reaches the object."""
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import graspd
+from graspd import assets
+
+DATA = Path(__file__).resolve().parent / "data"
+
+
+def _erd(*parts):
+    share = assets.example_robot_data_share()
+    if share is None:
+        pytest.skip("example-robot-data is not installed")
+    return str(share.joinpath("example-robot-data", "robots", *parts))
+
+
+HANDS = {
+    "allegro_right": lambda: (assets.allegro_right_hand_urdf(), None),
+    "allegro_left": lambda: (_erd("allegro_hand_description", "urdf", "allegro_left_hand.urdf"), None),
+    "romeo": lambda: (_erd("romeo_description", "urdf", "romeo.urdf"), "r_wrist"),
+    "panda": lambda: (_erd("panda_description", "urdf", "panda.urdf"), "panda_hand"),
+    "pr2": lambda: (_erd("pr2_description", "urdf", "pr2.urdf"), "r_gripper_palm_link"),
+    "baxter": lambda: (_erd("baxter_description", "urdf", "baxter.urdf"), "right_gripper_base_link"),
+    "three_finger": lambda: (str(DATA / "three_finger_hand.urdf"), None),
+}
+GRIPPERS = {"panda", "pr2", "baxter"}
+
+
+def _hand(name, n_points=400):
+    urdf, base = HANDS[name]()
+    return graspd.Hand.from_urdf(urdf, base_link=base, n_points=n_points)
+
+
+def _tips(hand):
+    """Fingertip links (links with points, no descendant with points) and their centres (local)."""
+    nl = hand.num_links
+    has = np.bincount(hand.contact_links, minlength=nl) > 0
+    below = has.astype(int)
+    for link in range(nl - 1, 0, -1):
+        if below[link]:
+            below[hand.link_parents[link]] += 1
+    tips = [k for k in range(nl) if has[k] and not any(hand.link_parents[c] == k and below[c] for c in range(nl))]
+    return tips, [hand.contact_points[hand.contact_links == t].mean(axis=0) for t in tips]
+
+
+def _tip_spread(hand, q, palm):
+    """Sum of pairwise distances of the fingertip centres [m] at q (palm-link frame)."""
+    tips, local = _tips(hand)
+    T = hand.link_poses_batch(np.array([0, 0, 0, 0, 0, 0, 1.0]), q)
+    inv = np.linalg.inv(T[palm])
+    pts = [(inv @ T[t] @ np.r_[c, 1])[:3] for t, c in zip(tips, local)]
+    return sum(np.linalg.norm(pts[a] - pts[b]) for a in range(len(pts)) for b in range(a + 1, len(pts)))
+
+
+def _tip_distances(hand, q, palm, goal):
+    """Distances [m] of the fingertip centres to `goal` (palm-link frame) at q."""
+    tips, local = _tips(hand)
+    T = hand.link_poses_batch(np.array([0, 0, 0, 0, 0, 0, 1.0]), q)
+    inv = np.linalg.inv(T[palm])
+    return np.array([np.linalg.norm((inv @ T[t] @ np.r_[c, 1])[:3] - goal) for t, c in zip(tips, local)])
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_inferred_closing_directions_close_the_hand(name):
+    hand = _hand(name)
+    m = graspd.InferredHand.of(hand)
+    palm = hand.link_names.index(m.frame.palm_link)
+    assert m.size > 0.02 and np.isfinite(m.size)
+    assert m.gripper == (name in GRIPPERS), m
+    closing = [j for j in range(hand.num_dofs) if m.close_sign[j] != 0 and m.roles[j] == "close"]
+    assert closing, f"{name}: no closing degree of freedom found ({m.roles})"
+    open_s = _tip_spread(hand, m.frame.open_q, palm)
+    # Each closing dof alone, from the open pose halfway toward its closed value, brings most
+    # of the tips it moves, and their sum of distances, toward the grasp region (0.3 x size out of the palm centre along the
+    # normal); all of them together bring the fingertips closer to each other by >= 1 cm.
+    goal = m.frame.center + 0.3 * m.size * m.frame.normal
+    d_open = _tip_distances(hand, m.frame.open_q, palm, goal)
+    for j in closing:
+        q = m.frame.open_q.copy()
+        q[j] = 0.5 * (q[j] + m.closed_q[j])
+        d = _tip_distances(hand, q, palm, goal)
+        moved = np.abs(d - d_open) > 1e-6
+        closer = d[moved] < d_open[moved]
+        assert moved.any() and closer.mean() > 0.5 and d[moved].sum() < d_open[moved].sum(), \
+            f"{name}: {hand.joint_names[j]} does not close ({d_open[moved]} -> {d[moved]})"
+        assert np.sign(m.closed_q[j] - m.frame.open_q[j]) == m.close_sign[j]
+    q = m.frame.open_q.copy()
+    q[closing] = 0.5 * (q[closing] + m.closed_q[closing])
+    assert _tip_spread(hand, q, palm) < open_s - 0.01
+    # The open pose lies within the limits; the frame is orthonormal.
+    assert np.all(m.frame.open_q >= hand.lower - 1e-12) and np.all(m.frame.open_q <= hand.upper + 1e-12)
+    assert abs(np.linalg.norm(m.frame.normal) - 1) < 1e-9 and abs(m.frame.normal @ m.frame.finger) < 1e-9
+
+
+@pytest.mark.parametrize("name", ["allegro_right", "allegro_left"])
+def test_inferred_allegro_agrees_with_the_shipped_hand_spec(name):
+    """Tolerances: palm normal and finger direction within 5 degrees, every joint of the open
+    pre-shape within 0.1 rad, palm centre within 2 cm (the spec puts it 1.8 cm nearer the
+    finger bases than the palm's face centre the inference finds)."""
+    hand = _hand(name)
+    m = graspd.InferredHand.of(hand)
+    spec = graspd.HandFrame.from_spec(_hand("allegro_right"), assets.allegro_right_hand_spec())
+    assert m.frame.palm_link == spec.palm_link
+    ang = lambda a, b: np.degrees(np.arccos(np.clip(a @ b, -1, 1)))  # noqa: E731
+    assert ang(m.frame.normal, spec.normal) < 5 and ang(m.frame.finger, spec.finger) < 5
+    assert np.linalg.norm(m.frame.center - spec.center) < 0.02
+    # The left hand's joints are the right hand's (same names), listed in another order.
+    right = _hand("allegro_right")
+    spec_q = dict(zip(right.joint_names, spec.open_q))
+    for j, jn in enumerate(hand.joint_names):
+        assert abs(m.frame.open_q[j] - spec_q[jn]) < 0.1, (jn, m.frame.open_q[j], spec_q[jn])
+    assert m.roles[hand.joint_names.index("joint_12.0")] == "oppose"
+
+
+def test_three_finger_hand_roles():
+    """The primitive hand: the coupled spread stays neutral, the continuous thumb roll is an
+    unbounded opposition dof, the prismatic stage and the flexions close."""
+    hand = _hand("three_finger")
+    m = graspd.InferredHand.of(hand)
+    roles = dict(zip(hand.joint_names, m.roles))
+    assert roles["a_spread"] == "spread" and roles["t_roll"] == "oppose"
+    assert roles["a_proximal"] == roles["b_proximal"] == roles["t_flex"] == roles["t_slide"] == "close"
+    assert m.frame.palm_link == "palm" and m.frame.normal[0] > 0.99  # the palm faces +x
+
+
+@pytest.fixture(scope="module")
+def box_obj():
+    return graspd.Object.from_mesh(trimesh.creation.box((0.05, 0.05, 0.08)), resolution=40)
+
+
+@pytest.mark.parametrize("name", sorted(HANDS))
+def test_cross_hand_synthesis_smoke(name, box_obj):
+    """A short synthesis on every development hand: finite, the hand reaches the object
+    (its closest point within 5 mm of the surface), and a hand's closing joints are, on
+    balance, no more open than at the start."""
+    hand = _hand(name, n_points=300)
+    m = graspd.InferredHand.of(hand)
+    gs = graspd.synthesize(hand, box_obj, num=2, steps=400, progress=False, threads=1)
+    for g in gs:
+        q = hand.q_from_dict(g.joint_positions)
+        base = g.base_pose()
+        assert np.all(np.isfinite(q)) and np.all(np.isfinite(base))
+        assert all(np.isfinite(v) for v in g.extra["losses"].values())
+        phi = box_obj.sdf(hand.points_world(base, q))[0]
+        assert phi.min() < 0.005, f"{name} {g.id}: the hand stays {phi.min() * 100:.1f} cm away"
+        if name not in GRIPPERS:  # a gripper may open wider than its pre-shape to fit the object
+            c = (m.close_sign != 0) & np.isfinite(hand.lower) & np.isfinite(hand.upper)
+            closed = (q - m.frame.open_q)[c] * m.close_sign[c] / (hand.upper - hand.lower)[c]
+            assert closed.mean() > -0.02, f"{name} {g.id}: the hand opened ({closed})"
