@@ -112,7 +112,7 @@ if(GRASPD_BUILD_CLI)
   find_package(nlohmann_json 3.2 REQUIRED)
   add_executable(graspd_cli cpp/cli/graspd_cli.cpp cpp/cli/cli_common.cpp cpp/cli/cmd_hand.cpp cpp/cli/cmd_sdf.cpp
                  cpp/cli/cmd_synth.cpp cpp/cli/synth_args.cpp cpp/cli/synth_run.cpp cpp/cli/grasp_file.cpp
-                 cpp/cli/python_command.cpp)
+                 cpp/cli/python_command.cpp cpp/cli/synth_constraints.cpp)
   target_link_libraries(graspd_cli PRIVATE graspd nlohmann_json::nlohmann_json)
   target_compile_options(graspd_cli PRIVATE -Wall -Wextra -Wno-unused-parameter)
   target_compile_definitions(graspd_cli PRIVATE GRASPD_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
@@ -182,7 +182,8 @@ endif()
 
 # The CLI's own tests: the grasp-file writer, and `eval` from a C++ install without Python.
 if(GRASPD_BUILD_CLI AND GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
-  add_executable(test_cli tests_cpp/test_cli.cpp cpp/cli/grasp_file.cpp cpp/cli/cli_common.cpp cpp/cli/synth_args.cpp)
+  add_executable(test_cli tests_cpp/test_cli.cpp cpp/cli/grasp_file.cpp cpp/cli/cli_common.cpp cpp/cli/synth_args.cpp
+                          cpp/cli/synth_constraints.cpp)
   target_include_directories(test_cli PRIVATE cpp/cli)
   target_link_libraries(test_cli PRIVATE graspd nlohmann_json::nlohmann_json)
   add_test(NAME test_cli COMMAND test_cli WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})

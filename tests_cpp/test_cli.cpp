@@ -82,6 +82,7 @@ TEST(synth_args_defaults_and_errors) {
   graspd_synth_options so;
   graspd_synth_options_default(&so);
   CHECK(a.lr_pose == so.lr_pose && a.lr_force == so.lr_force);
+  CHECK(a.c_task == so.c_task && a.c_limit == so.c_limit);
   // Every disturbance set of the library is accepted; an unknown one is a usage error.
   for (int64_t i = 0; const char* name = graspd_disturbance_name(i); ++i) {
     SynthArgs b;
@@ -160,6 +161,42 @@ TEST(grasp_file_refuses_non_finite_values_by_name) {
       CHECK_MSG(err.find(want) != std::string::npos, "'" + err + "' should name " + want);
       CHECK_MSG(!exists(path) && !exists(path + ".partial"), c.field);
     }
+}
+
+TEST(grasp_file_records_constraint_status_and_the_run_counts_it) {
+  SynthArgs a;
+  SynthRun r;
+  example(&a, &r);  // terms 0.1 + t/3 (+ 2 for grasp 1): task 0.1, 2.1; limit 1.1, 3.1; grasp 1.77, 3.77
+  r.v_ref = 0.5;
+  r.c_task = 0.5;  // task bound 1
+  r.c_limit = 2;
+  const std::string path = "test_cli_constraints.json";
+  CHECK(write_grasp_file(path, a, r).empty());
+  const nlohmann::json d = read_json(path);
+  std::remove(path.c_str());
+  for (int k = 0; k < 2; ++k) {
+    const auto& c = d["grasps"][k]["constraints"];
+    const double* t = r.terms.data() + GRASPD_NUM_TERMS * k;
+    CHECK(c["task"]["term"] == "task" && c["task"]["value"].get<double>() == t[GRASPD_TERM_TASK]);
+    CHECK(c["task"]["bound"].get<double>() == 1.0 && c["task"]["met"] == (k == 0));
+    CHECK(c["limit"]["term"] == "limit" && c["limit"]["value"].get<double>() == t[GRASPD_TERM_LIMIT]);
+    CHECK(c["limit"]["bound"].get<double>() == 2.0 && c["limit"]["met"] == (k == 0));
+  }
+  CHECK(constraint_summary(r) == "task constraint met by 1 of 2 grasps, limit constraint by 1 of 2");
+  const std::string w = constraint_warning(r);
+  CHECK_MSG(w.rfind("task constraint missed by 1 of 2 grasps (", 0) == 0, w);
+  CHECK_MSG(w.find("; limit constraint missed by 1 of 2 grasps (") != std::string::npos, w);
+  // Not relaxed: the task constraint bounds the grasp term (synthesize.cpp's Mdmm.task_term).
+  r.relaxed = false;
+  ConstraintStatus cs[kNumConstraints];
+  constraint_status(r, 0, cs);
+  CHECK(std::string(cs[0].term) == "grasp" && cs[0].value == r.terms[GRASPD_TERM_GRASP] && !cs[0].met);
+  CHECK(constraint_summary(r) == "task constraint met by 0 of 2 grasps, limit constraint by 1 of 2");
+  // Everything met: no warning.
+  r.relaxed = true;
+  r.c_task = r.c_limit = 100;
+  CHECK(constraint_warning(r).empty());
+  CHECK(constraint_summary(r) == "task constraint met by 2 of 2 grasps, limit constraint by 2 of 2");
 }
 
 TEST(grasp_file_unwritable_folder_is_an_error) {

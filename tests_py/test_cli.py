@@ -76,6 +76,7 @@ def _compare_grasp_files(a, b):
         assert ga.base_position == gb.base_position and ga.base_quaternion_xyzw == gb.base_quaternion_xyzw
         assert ga.joint_positions == gb.joint_positions and list(ga.joint_positions) == list(gb.joint_positions)
         assert ga.extra["losses"] == gb.extra["losses"]
+        assert ga.extra["constraints"] == gb.extra["constraints"]
         assert ga.extra["seed"] == gb.extra["seed"]
         assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
         for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances"):
@@ -108,6 +109,18 @@ def test_cli_synth_writes_what_the_python_api_writes(tmp_path):
     assert a.hand["urdf"] == b.hand["urdf"] and a.object["mesh"] == b.object["mesh"]
     _compare_grasp_files(a, b)
     assert a.grasps[0].extra["losses"]["grasp"] > 0  # something was computed
+    # Constraint status: the final terms against the run's bounds; the stderr count agrees.
+    v_ref = graspd.GraspEnergy(hand, obj, disturbances="axes+spin").v_ref
+    so = graspd.SynthOptions()
+    for g in a.grasps:
+        c, losses = g.extra["constraints"], g.extra["losses"]
+        assert c["task"] == {"term": "task", "value": losses["task"], "bound": so.c_task / v_ref,
+                             "met": losses["task"] <= so.c_task / v_ref}
+        assert c["limit"] == {"term": "limit", "value": losses["limit"], "bound": so.c_limit,
+                              "met": losses["limit"] <= so.c_limit}
+    met = sum(g.extra["constraints"]["task"]["met"] for g in a.grasps)
+    assert f"task constraint met by {met} of 2 grasps, limit constraint by 2 of 2" in r.stderr
+    assert ("task constraint missed by" in r.stderr) == (met < 2)
     # The CLI's run facts: the top-level synthesis record.
     top = a.extra["synthesis"]
     assert top["disturbances"] == "axes+spin" and top["mass"] == 2.0 and top["contact_points"] == 400
@@ -120,6 +133,43 @@ def test_cli_synth_writes_what_the_python_api_writes(tmp_path):
     again = tmp_path / "again.json"
     graspd.save_grasps(again, a.hand, {"mesh": a.object["mesh"], "scale": a.object["scale"]}, a.grasps)
     _compare_grasp_files(graspd.load_grasps(again), a)
+
+
+def test_cli_synth_reports_an_impossible_task_bound(tmp_path):
+    import trimesh
+
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(1, 0.04).export(mesh)
+    out = tmp_path / "g.json"
+    urdf = tmp_path / "plates.urdf"  # two box plates on a slide: quick to load
+    urdf.write_text(
+        "<robot name='plates'>"
+        "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+        "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+        "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
+        "<axis xyz='1 0 0'/><limit lower='0' upper='0.02'/></joint></robot>")
+    r = cli("synth", "--hand", urdf, "--object", mesh, "--num", "3", "--steps", "5",
+            "--points", "200", "--resolution", "24", "--c-task", "1e-12", "--quiet", "--out", out)
+    assert r.returncode == 0, r.stderr
+    warning = [ln for ln in r.stderr.splitlines() if "warning" in ln]
+    assert len(warning) == 1 and warning[0].startswith("graspd_cli synth: warning: task constraint missed by 3 of 3")
+    assert "limit constraint missed" not in r.stderr
+    assert "task constraint met by 0 of 3 grasps, limit constraint by 3 of 3" in r.stderr
+    gf = graspd.load_grasps(out)
+    obj = graspd.Object.from_mesh(str(mesh), resolution=24)
+    v_ref = graspd.GraspEnergy(graspd.Hand.from_urdf(urdf, n_points=0), obj).v_ref
+    for g in gf.grasps:
+        t = g.extra["constraints"]["task"]
+        assert t == {"term": "task", "value": g.extra["losses"]["task"], "bound": 1e-12 / v_ref, "met": False}
+    # An evaluation of the file counts the status in its table.
+    recs = graspd.evaluate_file(out, metrics=("iv",))
+    assert [rec["task_met"] for rec in recs] == [False] * 3 and all(rec["limit_met"] for rec in recs)
+    row = graspd.summarize(recs)[-1]
+    assert row["task met"] == 0 and row["limit met"] == 3 and row["task met of"] == 3
+    assert "| task met | limit met |" in graspd.table_markdown(graspd.summarize(recs))
+    for bad in ("-1", "nan"):
+        r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", "--c-task", bad)
+        assert r.returncode == 2 and "bad or missing value for --c-task" in r.stderr
 
 
 def _grasp_dict():

@@ -284,3 +284,26 @@ def test_render_shows_the_object():
     assert img.shape == (48, 64, 3)
     red = (img[..., 0] > 120) & (img[..., 1] < 60) & (img[..., 2] < 60)
     assert 100 < red.sum() < 64 * 48  # the box fills part of the frame
+
+
+def test_evaluation_counts_synthesis_constraint_status_where_grasps_carry_it():
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    hand = box_hand([("b", (0.03, 0.02, 0.025), (0, 0, 0))])
+
+    def status(task, limit):
+        return {"constraints": {"task": {"term": "task", "value": 1.0, "bound": 0.5, "met": task},
+                                "limit": {"term": "limit", "value": 0.0, "bound": 1e-4, "met": limit}}}
+
+    grasps = [graspd.Grasp([0.2, 0, 0], IDENTITY, {}, id=str(i), extra=e)
+              for i, e in enumerate([status(True, True), status(False, True), status(False, True), {}])]
+    recs = graspd.evaluate(grasps, hand, obj, metrics=("iv",))
+    assert [r.get("task_met") for r in recs] == [True, False, False, None]
+    row = graspd.summarize(recs)[-1]
+    assert (row["task met"], row["task met of"], row["limit met"], row["grasps"]) == (1, 3, 3, 4)
+    md = graspd.table_markdown(graspd.summarize(recs))
+    assert md.splitlines()[0].endswith("| hold rate | task met | limit met |") and md.splitlines()[-1].endswith(
+        "| 1 | 3 |")
+    assert graspd.table_csv(graspd.summarize(recs)).splitlines()[0].endswith(",hold rate,task met,limit met")
+    # Grasps without a status (files from before, or other tools): no columns, no counts.
+    plain = graspd.summarize(recs[3:])
+    assert plain[-1]["task met"] is None and "task met" not in graspd.table_markdown(plain)

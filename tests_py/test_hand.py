@@ -247,3 +247,33 @@ def test_link_shapes_of_a_link_with_several_elements():
     with pytest.raises(graspd.GraspdError, match="shapes holds 2 entries, link 0 has 3"):
         _capi.call(_capi.lib.graspd_hand_link_shapes, h._handle, 0, two, ctypes.byref(n))
     assert n.value == 2
+
+
+def test_a_link_without_collision_geometry_uses_its_visual_geometry():
+    xml = """<robot name='r'>
+      <link name='both'>
+        <visual><geometry><sphere radius='0.05'/></geometry></visual>
+        <collision><geometry><box size='0.02 0.03 0.04'/></geometry></collision>
+      </link>
+      <link name='visual_only'>
+        <visual><origin xyz='0 0 0.01'/><geometry><cylinder radius='0.01' length='0.06'/></geometry></visual>
+        <visual><geometry><box size='0.01 0.01 0.01'/></geometry></visual>
+      </link>
+      <link name='bare'/>
+      <joint name='j' type='revolute'><parent link='both'/><child link='visual_only'/><origin xyz='0 0 0.1'/>
+        <axis xyz='1 0 0'/><limit lower='-1' upper='1'/></joint>
+      <joint name='k' type='fixed'><parent link='both'/><child link='bare'/></joint>
+    </robot>"""
+    h = graspd.Hand.from_urdf_string(xml, n_points=400)
+    both, vis, bare = (h.link_names.index(n) for n in ("both", "visual_only", "bare"))
+    assert [s["type"] for s in h.link_shapes(both)] == ["box"]  # collision wins where there is one
+    assert [s["type"] for s in h.link_shapes(vis)] == ["cylinder", "box"]  # else the visual elements
+    np.testing.assert_allclose(h.link_shapes(vis)[0]["pose"][:3, 3], [0, 0, 0.01])
+    assert h.link_shapes(bare) == [] and len(h.link_mesh(bare)[1]) == 0
+    np.testing.assert_allclose(np.abs(h.link_mesh(both)[0]).max(axis=0), [0.01, 0.015, 0.02], rtol=1e-12)
+    # Contact points land on both links' geometry.
+    assert set(np.unique(h.contact_links)) == {both, vis}
+    # geometry="visual" uses the visual elements of every link.
+    hv = graspd.Hand.from_urdf_string(xml, geometry="visual", n_points=0)
+    assert [s["type"] for s in hv.link_shapes(both)] == ["sphere"]
+    assert [s["type"] for s in hv.link_shapes(vis)] == ["cylinder", "box"]

@@ -275,3 +275,69 @@ def test_ctrl_c_cancels_synthesis(hand1k, ball):
     finally:
         timer.cancel()
     assert time.time() - t0 < 30  # 100000 steps would take minutes
+
+
+def _graspd_warnings(caught):
+    return [w for w in caught if issubclass(w.category, graspd.GraspdWarning)]
+
+
+def test_constraint_status_is_the_final_terms_against_the_mdmm_bounds(hand1k, ball):
+    import warnings
+
+    _, obj = ball
+    v_ref = graspd.GraspEnergy(hand1k, obj).v_ref
+    # An impossible task bound: recorded as missed on every grasp, one warning per call.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gs = graspd.synthesize(hand1k, obj, num=2, steps=20, seed=3, c_task=1e-12, progress=False)
+    ws = _graspd_warnings(caught)
+    assert len(ws) == 1 and issubclass(ws[0].category, UserWarning)
+    msg = str(ws[0].message)
+    assert "task constraint missed by 2 of 2 grasps" in msg and "limit constraint" not in msg and "try" in msg
+    for g in gs:
+        c, losses = g.extra["constraints"], g.extra["losses"]
+        assert c["task"] == {"term": "task", "value": losses["task"], "bound": 1e-12 / v_ref, "met": False}
+        assert c["limit"] == {"term": "limit", "value": losses["limit"], "bound": graspd.SynthOptions().c_limit,
+                              "met": losses["limit"] <= graspd.SynthOptions().c_limit}
+        assert c["limit"]["met"]  # joints projected onto their limits (project_limits)
+    # A bound every grasp meets: no warning. An impossible limit bound: that one is named.
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gs = graspd.synthesize(hand1k, obj, num=2, steps=20, seed=3, c_task=1e9, progress=False)
+    assert not _graspd_warnings(caught) and all(g.extra["constraints"]["task"]["met"] for g in gs)
+    with pytest.warns(graspd.GraspdWarning, match=r"^limit constraint missed by 2 of 2 grasps") as rec:
+        graspd.synthesize(hand1k, obj, num=2, steps=5, c_task=1e9, c_limit=-1.0, progress=False)
+    assert len(_graspd_warnings(rec.list)) == 1
+    # Not relaxed: the task constraint bounds the grasp term (synthesize.cpp's Mdmm.task_term).
+    with pytest.warns(graspd.GraspdWarning):
+        g = graspd.synthesize(hand1k, obj, num=1, steps=5, relaxed=False, c_task=1e-12, progress=False)[0]
+    v_ref_grasp = graspd.GraspEnergy(hand1k, obj, relaxed=False).v_ref
+    assert g.extra["constraints"]["task"] == {"term": "grasp", "value": g.extra["losses"]["grasp"],
+                                              "bound": 1e-12 / v_ref_grasp, "met": False}
+
+
+def test_constraint_warning_counts_each_constraint():
+    import warnings
+
+    from graspd.synth import constraint_status, warn_constraints
+
+    def terms(task, limit):
+        t = np.zeros(len(graspd.TERMS))
+        t[graspd.TERMS.index("task")], t[graspd.TERMS.index("limit")] = task, limit
+        return t
+
+    v_ref = 0.5
+    st = [constraint_status(terms(*tl), True, 1e-3, 1e-4, v_ref) for tl in ((1e-3, 0), (3e-3, 0), (1e-2, 2e-4))]
+    assert [s["task"]["met"] for s in st] == [True, False, False]  # bound 1e-3 / 0.5 = 2e-3
+    assert [s["limit"]["met"] for s in st] == [True, True, False]
+    assert st[0]["task"]["bound"] == 2e-3
+    with pytest.warns(graspd.GraspdWarning) as rec:
+        warn_constraints(st)
+    assert len(rec) == 1
+    msg = str(rec[0].message)
+    assert "task constraint missed by 2 of 3 grasps" in msg and "limit constraint missed by 1 of 3 grasps" in msg
+    # NaN is never met.
+    assert not constraint_status(terms(float("nan"), 0), True, 1.0, 1.0, 1.0)["task"]["met"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warn_constraints(st[:1])  # all met: silent

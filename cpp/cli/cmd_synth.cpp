@@ -23,8 +23,10 @@ int cmd_synth(int argc, char** argv) {
     std::fprintf(stderr, "graspd_cli synth: %s\n", err.c_str());
     return 1;
   }
-  std::fprintf(stderr, "wrote %lld grasps to %s (%.1f s, %.3f s per grasp)\n", args.num, args.out.c_str(), run.wall_s,
-               run.wall_s / double(args.num));
+  const std::string warning = constraint_warning(run);
+  if (!warning.empty()) std::fprintf(stderr, "graspd_cli synth: warning: %s\n", warning.c_str());
+  std::fprintf(stderr, "wrote %lld grasps to %s (%.1f s, %.3f s per grasp)\n%s\n", args.num, args.out.c_str(),
+               run.wall_s, run.wall_s / double(args.num), constraint_summary(run).c_str());
   return 0;
 }
 

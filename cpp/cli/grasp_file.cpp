@@ -88,6 +88,12 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
             {{"steps", a.steps}, {"relaxed", a.relaxed}, {"coarse_to_fine", a.coarse_to_fine},
              {"leaky", a.alpha > 0}, {"disturbances", a.disturbances}, {"r0", r.r0[k]},
              {"wall_s_batch", r.wall_s}}}};
+    ConstraintStatus cs[kNumConstraints];
+    constraint_status(r, int64_t(k), cs);
+    Json constraints = Json::object();
+    for (const ConstraintStatus& c : cs)
+      constraints[c.name] = Json{{"term", c.term}, {"value", c.value}, {"bound", c.bound}, {"met", c.met}};
+    g["constraints"] = std::move(constraints);
     if (r.history_rows) g["history"] = history_of(a, r, int64_t(k));
     grasps.push_back(std::move(g));
   }

@@ -35,6 +35,7 @@ struct SynthArgs {
             history_every = synth_options_default().history_every;
   bool relaxed = true, coarse_to_fine = synth_options_default().coarse_to_fine != 0, quiet = false;
   double lr_pose = synth_options_default().lr_pose, lr_force = synth_options_default().lr_force;
+  double c_task = synth_options_default().c_task, c_limit = synth_options_default().c_limit;
 };
 
 // Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with
@@ -56,7 +57,29 @@ struct SynthRun {
   int64_t history_rows = 0;            // H
   std::vector<double> history;         // (N x H x (1 + GRASPD_NUM_TERMS + 7 + nd))
   double wall_s = 0;
+  bool relaxed = true;
+  double v_ref = 1;                    // [m/s] graspd_energy_scales of the set-up
+  double c_task = 0, c_limit = 0;      // [m/s], [rad]: the MDMM bounds the run used
 };
+
+// One MDMM constraint of a grasp at its final terms (docs/method.md#optimisation), as
+// graspd.synth.constraint_status writes it: "task" is the task term (the grasp term when not
+// relaxed) against c_task / v_ref, "limit" the limit term against c_limit; met: value <= bound.
+struct ConstraintStatus {
+  const char* name;  // "task" or "limit"
+  const char* term;  // the loss term it bounds (graspd_term_name)
+  double value, bound;
+  bool met;
+};
+constexpr int kNumConstraints = 2;
+
+// The constraints of grasp k of run, in the order task, limit.
+void constraint_status(const SynthRun& run, int64_t k, ConstraintStatus out[kNumConstraints]);
+
+// The warning line (empty when every grasp met both) and the summary line ("task constraint
+// met by 3 of 10 grasps, limit constraint by 10 of 10") of a run.
+std::string constraint_warning(const SynthRun& run);
+std::string constraint_summary(const SynthRun& run);
 
 // Loads the hand and object and synthesises; 0 or the exit status after an error message.
 int run_synthesis(const SynthArgs& args, SynthRun* run);

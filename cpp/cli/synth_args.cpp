@@ -62,6 +62,8 @@ std::string synth_usage() {
       "  --alpha A              leaky-gradient factor (" + shortest(d.alpha) + ")\n"
       "  --lr-pose X            Adamax learning rate of pose and joints (" + shortest(d.lr_pose) + ")\n"
       "  --lr-force X           Adamax learning rate of the prescribed forces [N] (" + shortest(d.lr_force) + ")\n"
+      "  --c-task C             MDMM bound of the task constraint [m/s] (" + shortest(d.c_task) + ")\n"
+      "  --c-limit C            MDMM bound of the joint-limit constraint [rad] (" + shortest(d.c_limit) + ")\n"
       "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
       "  --out FILE             output grasp file (required)\n"
       "  --quiet                no progress display\n";
@@ -114,6 +116,8 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--alpha") ok = dbl(s.alpha) && s.alpha >= 0 && s.alpha <= 1;
     else if (a == "--lr-pose") ok = dbl(s.lr_pose) && s.lr_pose >= 0;
     else if (a == "--lr-force") ok = dbl(s.lr_force) && s.lr_force >= 0;
+    else if (a == "--c-task") ok = dbl(s.c_task) && s.c_task >= 0;
+    else if (a == "--c-limit") ok = dbl(s.c_limit) && s.c_limit >= 0;
     else if (a == "--history-every") ok = integer(s.history_every, 0);
     else if (a == "--out" || a == "-o") ok = str(s.out);
     else if (a == "--quiet") s.quiet = true;

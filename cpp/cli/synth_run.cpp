@@ -78,10 +78,16 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   so.coarse_to_fine = a.coarse_to_fine ? 1 : 0;
   so.history_every = a.history_every;
   so.threads = int(a.threads);  // 0: the library default (all cores)
+  so.c_task = a.c_task;
+  so.c_limit = a.c_limit;
 
   SynthRun& r = *run;
   for (int64_t j = 0; j < nd; ++j) r.dof_names.push_back(graspd_hand_dof_name(hand.get(), j));
   r.num_contact_points = np;
+  r.relaxed = a.relaxed;
+  r.c_task = so.c_task;
+  r.c_limit = so.c_limit;
+  if (graspd_energy_scales(&setup, &r.v_ref, nullptr) != GRASPD_OK) return fail("synth", "synthesis setup");
   if (graspd_energy_num_params(hand.get(), &setup, &r.n) != GRASPD_OK) return fail("synth", "synthesis setup");
   const long long num = a.num;
   r.seeds.resize(num);

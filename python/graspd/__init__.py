@@ -9,7 +9,7 @@ hand-written adjoints, loaded through a C ABI with ctypes.
 """
 
 from . import assets, depth
-from ._capi import GraspdError, lib as _lib, library_path
+from ._capi import GraspdError, GraspdWarning, lib as _lib, library_path
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
 from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
 from .grasps import Grasp, GraspFile, load_grasps, save_grasps
@@ -23,6 +23,7 @@ __version__ = _lib.graspd_version_string().decode()
 
 __all__ = [
     "GraspdError",
+    "GraspdWarning",
     "Hand",
     "Object",
     "ContactParams",

@@ -50,6 +50,10 @@ class GraspdError(Exception):
         self.status = status
 
 
+class GraspdWarning(UserWarning):
+    """A result graspd returned but doubts (e.g. grasps that missed a synthesis constraint)."""
+
+
 def _ndp(dtype, nullable: bool = False, writable: bool = False):
     flags = ["C_CONTIGUOUS"] + (["WRITEABLE"] if writable else [])
     base = np.ctypeslib.ndpointer(dtype=dtype, flags=flags)

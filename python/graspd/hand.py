@@ -101,7 +101,9 @@ class Hand:
         """Load a hand from a URDF file.
 
         base_link: take the subtree below this link (cut a hand out of a robot).
-        geometry: "collision" or "visual" link geometry for contact points and link SDFs.
+        geometry: "collision" or "visual" link geometry for contact points, link SDFs and
+        the evaluation's bodies; with "collision", a link that has no <collision> element
+        uses its <visual> ones (a link with both uses its collision elements).
         n_points: surface contact points over all links (area-weighted, even spread,
         deterministic for ``seed``). package_dirs: folders for package:// URIs, in
         addition to ROS_PACKAGE_PATH and installed description packages

@@ -339,6 +339,9 @@ def _evaluate_one(ctx, grasp, metrics):
     base = grasp.base_pose()
     T, hv, hf = _posed(ctx, base, q)
     rec = dict(id=grasp.id, object=ctx.obj_name)
+    for name, c in (grasp.extra.get("constraints") or {}).items():  # synthesis's status, when recorded
+        if isinstance(c, dict) and "met" in c:
+            rec[f"{name}_met"] = bool(c["met"])
     samples, snormals = _surface_samples(hv, hf, ctx) if ({"ca", "epsilon"} & set(metrics)) else (None, None)
     if "iv" in metrics:
         rec["iv_cm3"] = intersection_volume(ctx, T, hv)

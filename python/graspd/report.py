@@ -12,6 +12,11 @@ from ._capi import GraspdError
 COLUMNS = [("CA [cm^2]", "ca_cm2"), ("IV [cm^3]", "iv_cm3"), ("CA/IV [cm^-1]", None), ("epsilon", "epsilon"),
            ("Vol", "volume"), ("SD [cm]", "sd_cm"), ("hold", "hold")]
 
+#: Synthesis constraint counts (graspd.synthesize's Grasp.extra["constraints"], the grasp file's
+#: grasps[].constraints): label, record key. A row counts the grasps whose status says met; the
+#: tables show these columns only when some grasp carries a status.
+CONSTRAINT_COLUMNS = [("task met", "task_met"), ("limit met", "limit_met")]
+
 
 def top_k(records, k):
     """The k grasps of each object with the lowest simulation displacement."""
@@ -27,7 +32,9 @@ def top_k(records, k):
 
 
 def summarize(records):
-    """Rows per object and overall: means of the metrics, CA/IV as mean CA over mean IV, hold rate."""
+    """Rows per object and overall: means of the metrics, CA/IV as mean CA over mean IV, hold
+    rate, and where grasps carry a synthesis constraint status the number that met each
+    constraint ("task met", out of "task met of" grasps with a status; None without)."""
     groups = {}
     for r in records:
         groups.setdefault(r["object"], []).append(r)
@@ -39,6 +46,10 @@ def summarize(records):
                 continue
             vals = [float(r[key]) for r in rs if r.get(key) is not None]
             row[label] = float(np.mean(vals)) if vals else None
+        for label, key in CONSTRAINT_COLUMNS:
+            carried = [bool(r[key]) for r in rs if r.get(key) is not None]
+            row[label] = sum(carried) if carried else None
+            row[label + " of"] = len(carried)
         ca, iv = row.get("CA [cm^2]"), row.get("IV [cm^3]")
         row["CA/IV [cm^-1]"] = (ca / iv if iv else math.inf) if ca is not None and iv is not None else None
         rows.append(row)
@@ -53,8 +64,13 @@ def _fmt(v):
     return str(v)
 
 
+def _columns(rows):
+    cons = [c for c, _ in CONSTRAINT_COLUMNS if any(r.get(c) is not None for r in rows)]
+    return ["object", "grasps"] + [c for c, _ in COLUMNS] + cons
+
+
 def table_markdown(rows):
-    cols = ["object", "grasps"] + [c for c, _ in COLUMNS]
+    cols = _columns(rows)
     lines = ["| " + " | ".join(cols).replace("hold", "hold rate") + " |", "|" + "---|" * len(cols)]
     for r in rows:
         lines.append("| " + " | ".join(_fmt(r.get(c)) for c in cols) + " |")
@@ -65,7 +81,7 @@ def table_csv(rows):
     import csv
     import io
 
-    cols = ["object", "grasps"] + [c for c, _ in COLUMNS]
+    cols = _columns(rows)
     buf = io.StringIO()
     w = csv.writer(buf)
     w.writerow([c.replace("hold", "hold rate") for c in cols])
@@ -76,7 +92,7 @@ def table_csv(rows):
 
 #: The per-grasp columns of grasps.csv (graspd_cli eval).
 RECORD_KEYS = ["object", "id", "ca_cm2", "iv_cm3", "iv_exact_cm3", "ca_over_iv", "epsilon", "volume", "num_contacts",
-               "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds"]
+               "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds", "task_met", "limit_met"]
 
 
 def grasps_csv(records):

@@ -9,13 +9,14 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
 from . import _capi
 from ._arrays import as_array
-from ._capi import GraspdError, call, lib
+from ._capi import GraspdError, GraspdWarning, call, lib
 from .contact import ContactParams, SimParams, disturbance_set
 from .grasps import Grasp
 
@@ -324,8 +325,9 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     threads of this call (None: the calling thread's default, graspd.set_num_threads).
 
     Returns a list of graspd.Grasp (base pose, joint positions by name; extra holds the seed,
-    the final loss terms, and the history every `history_every` steps), which graspd.evaluate
-    accepts."""
+    the final loss terms, whether each MDMM constraint was met (``constraints``, see
+    constraint_status), and the history every `history_every` steps), which graspd.evaluate
+    accepts. A GraspdWarning says how many grasps missed a constraint."""
     o = SynthOptions(steps=int(steps), coarse_to_fine=bool(coarse_to_fine), history_every=int(history_every),
                      threads=0 if threads is None else int(threads))
     for k, v in options.items():
@@ -378,6 +380,43 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                                     values=history[k, :, :1 + nt].tolist(),
                                     base_pose=history[k, :, 1 + nt:8 + nt].tolist(),
                                     joint_positions=history[k, :, 8 + nt:].tolist())
+        extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
                                      object=obj_spec, extra=extra))
+    warn_constraints([g.extra["constraints"] for g in out])
     return out
+
+
+def constraint_status(terms, relaxed, c_task, c_limit, v_ref):
+    """The MDMM constraints of one grasp at its final terms (docs/method.md#optimisation):
+    {"task": {term, value, bound, met}, "limit": {...}}. task: the relaxed task term (L_task /
+    v_ref), or the grasp term (L_grasp / v_ref) when not relaxed, against C_task / v_ref;
+    limit: L_limit (summed joint-limit violation [rad]) against C_limit [rad]. met: value <= bound (g = value - bound <= 0), the
+    synthesis's own test (synthesize.cpp, mdmm_weigh)."""
+    task_term = "task" if relaxed else "grasp"
+    out = {}
+    for name, term, bound in (("task", task_term, c_task / v_ref), ("limit", "limit", c_limit)):
+        value = float(terms[TERMS.index(term)])
+        out[name] = dict(term=term, value=value, bound=float(bound), met=bool(value - bound <= 0))
+    return out
+
+
+#: What each missed constraint means and what to try (the warning's text; docs/method.md).
+_MISSED = {
+    "task": ("the object still moves in the synthesis simulations: the grasp may not hold",
+             "more steps, a hand-spec (palm frame and open pose), more grasps to choose from, or a looser c_task"),
+    "limit": ("joints end beyond their limits", "project_limits=True, or a looser c_limit"),
+}
+
+
+def warn_constraints(statuses):
+    """One GraspdWarning naming how many of the grasps missed which constraint (none when all
+    met both); statuses: constraint_status of each grasp."""
+    n = len(statuses)
+    parts = []
+    for name, (meaning, remedy) in _MISSED.items():
+        missed = sum(1 for s in statuses if not s[name]["met"])
+        if missed:
+            parts.append(f"{name} constraint missed by {missed} of {n} grasps ({meaning}; try {remedy})")
+    if parts:
+        warnings.warn("; ".join(parts), GraspdWarning, stacklevel=3)

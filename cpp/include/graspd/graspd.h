@@ -166,7 +166,8 @@ typedef enum graspd_joint_type {
 
 typedef struct graspd_hand_options {
   const char* base_link;     /* root of the hand subtree; NULL or "" = URDF root */
-  int geometry;              /* graspd_geometry: link geometry used for points and SDFs */
+  int geometry;              /* graspd_geometry: link geometry used for points and SDFs; a link
+                                without <collision> uses its <visual> elements either way */
   int64_t n_points;          /* surface contact points over all links (>= 0) */
   uint64_t seed;             /* seed of the deterministic point sampling */
   const char* package_dirs;  /* directories for package:// URIs, separated by ':' or ';'
@@ -238,7 +239,8 @@ GRASPD_API graspd_status graspd_hand_link_mesh(const graspd_hand* hand, int64_t 
                                                double* vertices, int64_t* nv,
                                                int32_t* faces, int64_t* nf);
 
-/* The URDF geometry elements (<collision> or <visual>, as chosen at creation) behind a
+/* The URDF geometry elements (<collision> or <visual>, as chosen at creation; <visual> for a
+ * link without <collision>) behind a
  * link's mesh, in URDF order. Primitives keep their exact shape here (the mesh holds their
  * tessellation: a sphere as 1,280 triangles); element k's triangles are faces
  * [face_begin, face_end) of graspd_hand_link_mesh, its vertices [vertex_begin, vertex_end). */

@@ -32,7 +32,9 @@ void build_link_geometry(const UrdfModel& urdf, const std::vector<int>& urdf_lin
   h.link_shapes.resize(urdf_link.size());
   for (size_t k = 0; k < urdf_link.size(); ++k) {
     const UrdfLink& L = urdf.links[size_t(urdf_link[k])];
-    for (const auto& g : visual ? L.visual : L.collision) {
+    // A link with no <collision> element falls back to its <visual> ones (docs/kinematics.md).
+    const std::vector<UrdfGeometry>& elements = visual || L.collision.empty() ? L.visual : L.collision;
+    for (const auto& g : elements) {
       HandModel::LinkShape s;
       s.geometry = g;
       s.face_begin = int64_t(h.link_mesh[k].faces.size());

@@ -14,7 +14,8 @@ TriMesh geometry_mesh(const UrdfGeometry& g, const std::string& urdf_dir,
                       const std::vector<std::string>& package_dirs, const std::string& link);
 
 // Fills h.link_mesh and h.link_shapes (nl each) from the URDF links urdf_link[k] of the
-// hand's links k (build_hand_tree's order): collision elements, or visual ones when visual.
+// hand's links k (build_hand_tree's order): collision elements, or visual ones when visual;
+// a link with no collision element uses its visual ones either way.
 void build_link_geometry(const UrdfModel& urdf, const std::vector<int>& urdf_link, const std::string& urdf_dir,
                          const std::vector<std::string>& package_dirs, bool visual, HandModel& h);
 
