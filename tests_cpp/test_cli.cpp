@@ -184,8 +184,10 @@ TEST(grasp_file_records_constraint_status_and_the_run_counts_it) {
   }
   CHECK(constraint_summary(r) == "task constraint met by 1 of 2 grasps, limit constraint by 1 of 2");
   const std::string w = constraint_warning(r);
-  CHECK_MSG(w.rfind("task constraint missed by 1 of 2 grasps (", 0) == 0, w);
-  CHECK_MSG(w.find("; limit constraint missed by 1 of 2 grasps (") != std::string::npos, w);
+  CHECK_MSG(w.rfind("task constraint missed by 1 of 2 grasps (closest: task 2.1 against a bound of 1; ", 0) == 0, w);
+  CHECK_MSG(w.find("; limit constraint missed by 1 of 2 grasps (closest: limit 3.1 against a bound of 2; ") !=
+                std::string::npos,
+            w);
   // Not relaxed: the task constraint bounds the grasp term (synthesize.cpp's Mdmm.task_term).
   r.relaxed = false;
   ConstraintStatus cs[kNumConstraints];

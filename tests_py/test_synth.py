@@ -335,7 +335,8 @@ def test_constraint_warning_counts_each_constraint():
         warn_constraints(st)
     assert len(rec) == 1
     msg = str(rec[0].message)
-    assert "task constraint missed by 2 of 3 grasps" in msg and "limit constraint missed by 1 of 3 grasps" in msg
+    assert "task constraint missed by 2 of 3 grasps (closest: task 0.003 against a bound of 0.002;" in msg
+    assert "limit constraint missed by 1 of 3 grasps (closest: limit 0.0002 against a bound of 0.0001;" in msg
     # NaN is never met.
     assert not constraint_status(terms(float("nan"), 0), True, 1.0, 1.0, 1.0)["task"]["met"]
     with warnings.catch_warnings():

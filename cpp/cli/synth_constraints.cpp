@@ -1,4 +1,5 @@
 // graspd_cli synth: whether each grasp met the MDMM constraints, the warning and the count.
+#include <cstdio>
 #include <string>
 
 #include "synth.hpp"
@@ -15,14 +16,28 @@ void constraint_status(const SynthRun& r, int64_t k, ConstraintStatus out[kNumCo
 }
 
 namespace {
-// How many grasps of the run met each constraint.
-void count_met(const SynthRun& r, int64_t met[kNumConstraints]) {
+// How many grasps of the run met each constraint, and of those that missed it the one
+// closest to its bound.
+void count_met(const SynthRun& r, int64_t met[kNumConstraints], ConstraintStatus* closest = nullptr) {
   for (int c = 0; c < kNumConstraints; ++c) met[c] = 0;
+  bool any[kNumConstraints] = {};
   for (size_t k = 0; k < r.seeds.size(); ++k) {
     ConstraintStatus s[kNumConstraints];
     constraint_status(r, int64_t(k), s);
-    for (int c = 0; c < kNumConstraints; ++c) met[c] += s[c].met;
+    for (int c = 0; c < kNumConstraints; ++c) {
+      met[c] += s[c].met;
+      if (closest && !s[c].met && (!any[c] || s[c].value - s[c].bound < closest[c].value - closest[c].bound)) {
+        closest[c] = s[c];
+        any[c] = true;
+      }
+    }
   }
+}
+
+std::string g3(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.3g", v);
+  return b;
 }
 }  // namespace
 
@@ -34,13 +49,15 @@ std::string constraint_warning(const SynthRun& r) {
       {"joints end beyond their limits", "a looser --c-limit"}};
   static const char* const names[kNumConstraints] = {"task", "limit"};
   int64_t met[kNumConstraints];
-  count_met(r, met);
+  ConstraintStatus closest[kNumConstraints] = {};
+  count_met(r, met, closest);
   const int64_t n = int64_t(r.seeds.size());
   std::string w;
   for (int c = 0; c < kNumConstraints; ++c) {
     if (met[c] == n) continue;
     w += std::string(w.empty() ? "" : "; ") + names[c] + " constraint missed by " + std::to_string(n - met[c]) +
-         " of " + std::to_string(n) + " grasps (" + what[c][0] + "; try " + what[c][1] + ")";
+         " of " + std::to_string(n) + " grasps (closest: " + closest[c].term + " " + g3(closest[c].value) +
+         " against a bound of " + g3(closest[c].bound) + "; " + what[c][0] + "; try " + what[c][1] + ")";
   }
   return w;
 }

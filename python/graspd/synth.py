@@ -415,8 +415,10 @@ def warn_constraints(statuses):
     n = len(statuses)
     parts = []
     for name, (meaning, remedy) in _MISSED.items():
-        missed = sum(1 for s in statuses if not s[name]["met"])
+        missed = [s[name] for s in statuses if not s[name]["met"]]
         if missed:
-            parts.append(f"{name} constraint missed by {missed} of {n} grasps ({meaning}; try {remedy})")
+            best = min(missed, key=lambda c: c["value"] - c["bound"])
+            parts.append(f"{name} constraint missed by {len(missed)} of {n} grasps (closest: {best['term']} "
+                         f"{best['value']:.3g} against a bound of {best['bound']:.3g}; {meaning}; try {remedy})")
     if parts:
         warnings.warn("; ".join(parts), GraspdWarning, stacklevel=3)
