@@ -360,4 +360,35 @@ TEST(continuous_joint_rest_pose) {
   CHECK(tip_palm);
 }
 
+// With collision geometry chosen, a link that has only <visual> elements uses them (the SO-100
+// jaw); a link with both keeps its collision ones; visual geometry uses visual everywhere.
+TEST(visual_geometry_where_a_link_has_no_collision) {
+  const char* xml = R"(<robot name='v'>
+    <link name='both'><visual><geometry><sphere radius='0.05'/></geometry></visual>
+      <collision><geometry><box size='0.02 0.03 0.04'/></geometry></collision></link>
+    <link name='visual_only'><visual><origin xyz='0 0 0.01'/><geometry><cylinder radius='0.01' length='0.06'/></geometry></visual>
+      <visual><geometry><box size='0.01 0.01 0.01'/></geometry></visual></link>
+    <link name='bare'/>
+    <joint name='j' type='revolute'><parent link='both'/><child link='visual_only'/><origin xyz='0 0 0.1'/>
+      <axis xyz='1 0 0'/><limit lower='-1' upper='1'/></joint>
+    <joint name='k' type='fixed'><parent link='both'/><child link='bare'/></joint>
+    </robot>)";
+  auto types = [](const HandModel& h, int l) {
+    std::vector<int> t;
+    for (const auto& s : h.link_shapes[size_t(l)]) t.push_back(int(s.geometry.type));
+    return t;
+  };
+  for (bool visual : {false, true}) {
+    auto h = build(xml, "", 200, 0, "", visual);
+    CHECK(h->link_names[0] == "both" && h->link_names[1] == "visual_only" && h->link_names[2] == "bare");
+    CHECK(types(*h, 0) == std::vector<int>{visual ? int(UrdfGeometry::Sphere) : int(UrdfGeometry::Box)});
+    CHECK((types(*h, 1) == std::vector<int>{int(UrdfGeometry::Cylinder), int(UrdfGeometry::Box)}));
+    CHECK(h->link_shapes[2].empty() && h->link_mesh[2].faces.empty() && !h->link_sdf[2]);
+    CHECK(h->link_sdf[1] != nullptr && !h->link_mesh[1].faces.empty());
+    int on_visual_only = 0;
+    for (int i = 0; i < h->num_points(); ++i) on_visual_only += h->point_link[size_t(i)] == 1;
+    CHECK_MSG(on_visual_only > 0, "points on the visual-only link");
+  }
+}
+
 TEST_MAIN("hand_build")
