@@ -375,12 +375,12 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                      synthesis=dict(steps=o.steps, relaxed=bool(relaxed), coarse_to_fine=o.coarse_to_fine,
                                     leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
                                     else "custom", r0=float(r0[k]), wall_s_batch=wall))
+        extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),
                                     values=history[k, :, :1 + nt].tolist(),
                                     base_pose=history[k, :, 1 + nt:8 + nt].tolist(),
                                     joint_positions=history[k, :, 8 + nt:].tolist())
-        extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
                                      object=obj_spec, extra=extra))
     warn_constraints([g.extra["constraints"] for g in out])
@@ -391,8 +391,9 @@ def constraint_status(terms, relaxed, c_task, c_limit, v_ref):
     """The MDMM constraints of one grasp at its final terms (docs/method.md#optimisation):
     {"task": {term, value, bound, met}, "limit": {...}}. task: the relaxed task term (L_task /
     v_ref), or the grasp term (L_grasp / v_ref) when not relaxed, against C_task / v_ref;
-    limit: L_limit (summed joint-limit violation [rad]) against C_limit [rad]. met: value <= bound (g = value - bound <= 0), the
-    synthesis's own test (synthesize.cpp, mdmm_weigh)."""
+    limit: L_limit (summed joint-limit violation [rad]) against C_limit [rad]. met: value <=
+    bound (g = value - bound <= 0), the synthesis's own test (synthesize.cpp, mdmm_weigh).
+    terms: (len(TERMS),) final terms; c_task [m/s], c_limit [rad], v_ref [m/s]."""
     task_term = "task" if relaxed else "grasp"
     out = {}
     for name, term, bound in (("task", task_term, c_task / v_ref), ("limit", "limit", c_limit)):
