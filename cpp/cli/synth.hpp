@@ -36,6 +36,9 @@ struct SynthArgs {
   bool relaxed = true, coarse_to_fine = synth_options_default().coarse_to_fine != 0, quiet = false;
   double lr_pose = synth_options_default().lr_pose, lr_force = synth_options_default().lr_force;
   double c_task = synth_options_default().c_task, c_limit = synth_options_default().c_limit;
+  long long candidates = synth_options_default().candidates;
+  double candidate_fraction = synth_options_default().candidate_fraction;
+  double approach_distance = synth_options_default().approach_distance;
 };
 
 // Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with

@@ -63,6 +63,11 @@ std::string synth_usage() {
       "  --lr-pose X            Adamax learning rate of pose and joints (" + shortest(d.lr_pose) + ")\n"
       "  --lr-force X           Adamax learning rate of the prescribed forces [N] (" + shortest(d.lr_force) + ")\n"
       "  --c-task C             MDMM bound of the task constraint [m/s] (" + shortest(d.c_task) + ")\n"
+      "  --candidates P         starts per returned grasp, the best after screening goes on (" +
+      std::to_string(d.candidates) + ")\n"
+      "  --candidate-fraction F share of the steps every candidate runs before the choice (" +
+      shortest(d.candidate_fraction) + ")\n"
+      "  --approach-distance D  [m] initial palm distance from the surface (0: from the hand's size)\n"
       "  --c-limit C            MDMM bound of the joint-limit constraint [rad] (" + shortest(d.c_limit) + ")\n"
       "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
       "  --out FILE             output grasp file (required)\n"
@@ -117,6 +122,9 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--lr-pose") ok = dbl(s.lr_pose) && s.lr_pose >= 0;
     else if (a == "--lr-force") ok = dbl(s.lr_force) && s.lr_force >= 0;
     else if (a == "--c-task") ok = dbl(s.c_task) && s.c_task >= 0;
+    else if (a == "--candidates") ok = integer(s.candidates, 1) && s.candidates <= 1000;
+    else if (a == "--candidate-fraction") ok = dbl(s.candidate_fraction) && s.candidate_fraction >= 0 && s.candidate_fraction <= 1;
+    else if (a == "--approach-distance") ok = dbl(s.approach_distance) && s.approach_distance >= 0;
     else if (a == "--c-limit") ok = dbl(s.c_limit) && s.c_limit >= 0;
     else if (a == "--history-every") ok = integer(s.history_every, 0);
     else if (a == "--out" || a == "-o") ok = str(s.out);

@@ -79,6 +79,9 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   so.history_every = a.history_every;
   so.threads = int(a.threads);  // 0: the library default (all cores)
   so.c_task = a.c_task;
+  so.candidates = a.candidates;
+  so.candidate_fraction = a.candidate_fraction;
+  so.approach_distance = a.approach_distance;
   so.c_limit = a.c_limit;
 
   SynthRun& r = *run;

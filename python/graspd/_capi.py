@@ -261,6 +261,7 @@ _SIGNATURES = {
     "graspd_energy_scales": (c_int, [POINTER(EnergySetupC), POINTER(c_double), POINTER(c_double)]),
     "graspd_energy": (c_int, [_P, _P, POINTER(EnergySetupC), c_int64, D_IN, D_IN_OPT, c_int, D_OUT, D_OUT_OPT]),
     "graspd_synth_options_default": (None, [POINTER(SynthOptionsC)]),
+    "graspd_synth_candidate_seed": (c_uint64, [c_uint64, c_int64]),
     "graspd_synth_initial": (c_int, [_P, _P, POINTER(HandFrameC), D_IN_OPT, c_double, c_int64, U64_IN, D_OUT,
                                      c_int64]),
     "graspd_synthesize": (

@@ -173,6 +173,12 @@ class SynthOptions:
         return c
 
 
+def candidate_seed(seed, c):
+    """Seed of candidate c of the grasp started from `seed` (c = 0: the seed itself;
+    docs/method.md#candidates)."""
+    return int(lib.graspd_synth_candidate_seed(int(seed), int(c)))
+
+
 def object_sim_params(obj, mass=SimParams.mass, **kw):
     """SimParams of `obj` at total `mass` [kg] (SimParams.from_object: the library's
     graspd_sim_params_of_object, as graspd_cli synth uses it); keyword arguments (dt,
@@ -410,7 +416,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
         extra = dict(seed=int(seeds[k]), losses={t: float(v) for t, v in zip(TERMS, terms[k])},
                      synthesis=dict(steps=o.steps, relaxed=bool(relaxed), coarse_to_fine=o.coarse_to_fine,
                                     leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
-                                    else "custom", r0=float(r0[k]), wall_s_batch=wall))
+                                    else "custom", r0=float(r0[k]), wall_s_batch=wall, candidates=o.candidates,
+                                    candidate_fraction=o.candidate_fraction))
         extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),

@@ -597,6 +597,11 @@ GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);
  * A callback that meets an error of its own (a Python exception, Ctrl-C) returns nonzero. */
 typedef int (*graspd_progress_fn)(int64_t done, int64_t total, void* user);
 
+/* Seed of candidate c (>= 0) of the grasp started from `seed` (c = 0: seed itself): with
+ * options.candidates = P, graspd_synthesize starts candidates 0..P-1 of every grasp
+ * (docs/method.md#candidates). */
+GRASPD_API uint64_t graspd_synth_candidate_seed(uint64_t seed, int64_t c);
+
 /* Initial hand parameters out (N x (7 + num_dofs)): base pose and joints, for seeds (N):
  * appendix A.2 initialisation; out_capacity >= N (7 + num_dofs) elements. */
 GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf,

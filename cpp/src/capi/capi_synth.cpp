@@ -183,6 +183,8 @@ graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* close_sign,
   });
 }
 
+uint64_t graspd_synth_candidate_seed(uint64_t seed, int64_t c) { return graspd::candidate_seed(seed, c < 0 ? 0 : c); }
+
 const char* graspd_term_name(int k) { return graspd::term_name(k); }
 
 const char* graspd_disturbance_name(int64_t i) {

@@ -114,7 +114,7 @@ HandInference infer_hand(const HandModel& h) {
   r.palm_link = find_palm(h, r.tips);
   // Tips on the palm link itself (a hand of one link) are not fingers.
   r.tips.erase(std::remove(r.tips.begin(), r.tips.end(), r.palm_link), r.tips.end());
-  const size_t nt = r.tips.size();
+  const size_t nt0 = r.tips.size();
   std::vector<double> lo(static_cast<size_t>(nd)), up(static_cast<size_t>(nd));
   r.neutral_q.resize(size_t(nd));
   for (int j = 0; j < nd; ++j) {
@@ -123,10 +123,10 @@ HandInference infer_hand(const HandModel& h) {
     r.neutral_q[size_t(j)] = std::clamp(0.0, h.dof_lower[size_t(j)], h.dof_upper[size_t(j)]);
   }
   // Each tip's chain below the palm: the dofs that move it, and its first moving joint.
-  std::vector<std::vector<int>> chain(nt);
-  std::vector<int> chain_root(nt, -1);  // link moved by the chain's first moving joint
+  std::vector<std::vector<int>> chain(nt0);
+  std::vector<int> chain_root(nt0, -1);  // link moved by the chain's first moving joint
   std::vector<int> dof_joint_link(static_cast<size_t>(nd), -1);  // link of the joint of dof j closest to the root
-  for (size_t k = 0; k < nt; ++k)
+  for (size_t k = 0; k < nt0; ++k)
     for (int l = r.tips[k]; l > 0 && l != r.palm_link; l = h.link_parent[size_t(l)]) {
       const HandJoint& jt = h.joints[size_t(l) - 1];
       if (jt.dof < 0) continue;
@@ -135,10 +135,39 @@ HandInference infer_hand(const HandModel& h) {
       if (dof_joint_link[size_t(jt.dof)] < 0 || l < dof_joint_link[size_t(jt.dof)]) dof_joint_link[size_t(jt.dof)] = l;
     }
 
+  // One jaw against the palm (a fixed jaw on the palm link): the palm's points farthest out
+  // along the jaw stand for a second, fixed fingertip.
+  Vec3 fixed_tip = Vec3::Zero();
+  const bool one_jaw = nt0 == 1 && has_points(h, r.palm_link) && chain_root[0] > 0;
+  if (one_jaw) {
+    std::vector<Pose> ps(static_cast<size_t>(nl));
+    const double id[7] = {0, 0, 0, 0, 0, 0, 1};
+    fk_link_poses(h, id, r.neutral_q.data(), ps.data());
+    const Pose inv = ps[size_t(r.palm_link)].inverse();
+    const Vec3 root = inv.apply(ps[size_t(chain_root[0])].p);
+    Vec3 dir = inv.apply(ps[size_t(r.tips[0])].apply(link_centre_local(h, r.tips[0]))) - root;
+    dir = dir.norm() > 1e-9 ? Vec3(dir.normalized()) : Vec3::UnitZ();
+    const int pb = h.link_point_begin[size_t(r.palm_link)], pe = h.link_point_begin[size_t(r.palm_link) + 1];
+    double smin = INFINITY, smax = -INFINITY;
+    for (int i = pb; i < pe; ++i) {
+      const double sp = (h.point_local[size_t(i)] - root).dot(dir);
+      smin = std::min(smin, sp), smax = std::max(smax, sp);
+    }
+    int cnt = 0;
+    for (int i = pb; i < pe; ++i)
+      if ((h.point_local[size_t(i)] - root).dot(dir) >= smax - 0.2 * (smax - smin)) fixed_tip += h.point_local[size_t(i)], ++cnt;
+    fixed_tip /= double(std::max(cnt, 1));
+    r.tips.push_back(r.palm_link);
+    chain.emplace_back();
+    chain_root.push_back(chain_root[0]);  // its direction from the same joint as the jaw
+  }
+  const size_t nt = r.tips.size();
+
   // Closing effect of each dof: how much moving it up its range brings the tips together
   // (minus the change of the sum of pairwise tip distances), averaged over sampled
   // configurations; and where each tip's workspace lies relative to the neutral pose.
   TipKinematics tipk(h, r.palm_link, r.tips);
+  if (one_jaw) tipk.tip_local.back() = fixed_tip;
   std::vector<Vec3> T0, Tp, Tm;
   tipk(r.neutral_q.data(), T0);
   std::vector<double> effect(size_t(nd), 0.0);
@@ -226,12 +255,37 @@ HandInference infer_hand(const HandModel& h) {
     }
     r.finger = across.norm() > 1e-9 ? Vec3(across.normalized()) : Vec3(fd.unitOrthogonal());
   }
-  // Centre: the palm's geometry centre moved onto its face along the normal.
+  // Centre: the centre of the palm's points no farther than a finger's length behind the fingers'
+  // bases (not a forearm the palm link may carry), moved onto its face along the normal.
   {
+    Vec3 base_mean = Vec3::Zero();
+    double length = 0;
+    int nf = 0;
+    for (size_t k = 0; k < nt; ++k)
+      if (r.tip_is_finger[k] && chain_root[k] > 0) {
+        const Vec3 b = palm_inv.apply(poses[size_t(chain_root[k])].p);
+        base_mean += b;
+        length += (T0[k] - b).dot(fd);
+        ++nf;
+      }
     const int pb = h.link_point_begin[size_t(r.palm_link)], pe = h.link_point_begin[size_t(r.palm_link) + 1];
+    Vec3 c = Vec3::Zero();
+    int nc = 0;
+    if (nf > 0 && length > 0) {
+      base_mean /= double(nf);
+      length /= double(nf);
+      for (int i = pb; i < pe; ++i) {
+        const double s = (h.point_local[size_t(i)] - base_mean).dot(fd);
+        if (s >= -length) c += h.point_local[size_t(i)], ++nc;
+      }
+    }
+    c = nc > 0 ? Vec3(c / double(nc)) : palm_c;
     double off = 0;
-    for (int i = pb; i < pe; ++i) off = std::max(off, (h.point_local[size_t(i)] - palm_c).dot(r.normal));
-    r.center = palm_c + off * r.normal;
+    for (int i = pb; i < pe; ++i) {
+      const double s = nc > 0 ? (h.point_local[size_t(i)] - base_mean).dot(fd) : -1.0;
+      if (nc == 0 || s >= -length) off = std::max(off, (h.point_local[size_t(i)] - c).dot(r.normal));
+    }
+    r.center = c + off * r.normal;
   }
 
   // Roles and closing signs.

@@ -214,7 +214,7 @@ uint64_t candidate_seed(uint64_t seed, int64_t c) {
 }
 
 double candidate_score(const double* terms, bool relaxed) {
-  return relaxed ? terms[kTermTask] + terms[kTermPhys] + terms[kTermInter] : terms[kTermGrasp] + terms[kTermInter];
+  return relaxed ? terms[kTermTask] : terms[kTermGrasp];
 }
 
 void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,

@@ -28,8 +28,8 @@ struct SynthOptions {
   bool project_limits = true;        // clamp joints into their limits after every step
   int64_t history_every = 0;         // record the terms every k steps (0: never)
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
-  int64_t candidates = 1;            // candidates started per returned grasp; the best after screening goes on
-  double candidate_fraction = 0.1;   // share of the steps every candidate runs before the choice
+  int64_t candidates = 4;            // candidates started per returned grasp; the best after screening goes on
+  double candidate_fraction = 0.05;  // share of the steps every candidate runs before the choice
 };
 
 // One history row: step, the terms (kNumTerms) at that step, then base (7) and joints (nd).
@@ -46,8 +46,9 @@ struct SynthResult {
 // Seed of candidate c of the grasp with `seed` (c = 0: the seed itself).
 uint64_t candidate_seed(uint64_t seed, int64_t c);
 
-// What screening ranks candidates by (lower is better): task + phys + inter (relaxed), or
-// grasp + inter, at the last screening step.
+// What screening ranks candidates by (lower is better): the task term (relaxed) or the grasp
+// term, at the last screening step (docs/method.md#candidates: measured the best early
+// predictor of holding).
 double candidate_score(const double* terms, bool relaxed);
 
 // Initial hand parameters (7 + nd) for one seed: an approach point sampled uniformly (by
