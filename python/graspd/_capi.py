@@ -98,6 +98,9 @@ class HandOptions(ctypes.Structure):
         ("seed", c_uint64),
         ("package_dirs", c_char_p),
         ("link_sdf_resolution", c_int64),
+        ("extra_collision_pairs", c_char_p),
+        ("remove_collision_pairs", c_char_p),
+        ("self_collision_margin", c_double),
     ]
 
 

@@ -80,6 +80,9 @@ def _hand_kwargs(spec):
               n_points=0)
     if spec.get("package_dirs"):
         kw["package_dirs"] = spec["package_dirs"]
+    for k in ("extra_collision_pairs", "remove_collision_pairs", "self_collision_margin"):
+        if spec.get(k) is not None:
+            kw[k] = spec[k]
     return kw
 
 

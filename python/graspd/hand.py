@@ -69,6 +69,10 @@ class Hand:
         if npairs.value:
             call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), pairs, capacity(pairs))
         self.collision_pairs = pairs  #: (m, 2): points of link a tested against the SDF of link b
+        seen = sorted({(min(a, b), max(a, b)) for a, b in pairs.tolist()})
+        #: the self-collision pairs as (link_a, link_b) names, each unordered pair once (a before b
+        #: in link order); docs/kinematics.md gives the rule that picks them
+        self.self_collision_pairs = [(self.link_names[a], self.link_names[b]) for a, b in seen]
 
     def __del__(self):
         h = getattr(self, "_handle", None)
@@ -81,7 +85,22 @@ class Hand:
 
     # ---- construction ---------------------------------------------------
     @staticmethod
-    def _options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution):
+    def _pairs_string(pairs, what):
+        """[(a, b), ...] of link names -> the C ABI's "a,b;c,d"."""
+        items = []
+        for pr in pairs or []:
+            if isinstance(pr, str) or len(pr) != 2:
+                raise GraspdError(f"{what}: expected (link_a, link_b) name pairs, got {pr!r}")
+            for n in pr:
+                if not isinstance(n, str) or not n.strip() or any(c in n for c in ",;\n"):
+                    raise GraspdError(f"{what}: a link name must be a non-empty string without ',', ';' or a "
+                                      f"newline, got {n!r}")
+            items.append(f"{pr[0]},{pr[1]}")
+        return ";".join(items) if items else None
+
+    @staticmethod
+    def _options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution, extra_collision_pairs=None,
+                 remove_collision_pairs=None, self_collision_margin=2e-3):
         if geometry not in GEOMETRY_VALUES:
             raise GraspdError(f"geometry must be 'collision' or 'visual', got {geometry!r}")
         dirs = [os.fspath(d) for d in (package_dirs or [])] + default_package_dirs()
@@ -93,11 +112,15 @@ class Hand:
         opts.seed = int(seed)
         opts.package_dirs = encode(os.pathsep.join(dirs)) if dirs else None
         opts.link_sdf_resolution = int(link_sdf_resolution)
+        opts.extra_collision_pairs = encode(Hand._pairs_string(extra_collision_pairs, "extra_collision_pairs"))
+        opts.remove_collision_pairs = encode(Hand._pairs_string(remove_collision_pairs, "remove_collision_pairs"))
+        opts.self_collision_margin = float(self_collision_margin)
         return opts
 
     @classmethod
     def from_urdf(cls, path, base_link=None, geometry="collision", n_points=3000, seed=0, package_dirs=None,
-                  link_sdf_resolution=24):
+                  link_sdf_resolution=24, extra_collision_pairs=None, remove_collision_pairs=None,
+                  self_collision_margin=2e-3):
         """Load a hand from a URDF file.
 
         base_link: take the subtree below this link (cut a hand out of a robot).
@@ -106,22 +129,33 @@ class Hand:
         deterministic for ``seed``). package_dirs: folders for package:// URIs, in
         addition to ROS_PACKAGE_PATH and installed description packages
         (example-robot-data). Relative mesh paths resolve against the URDF's folder.
+        extra_collision_pairs / remove_collision_pairs: [(link_a, link_b), ...] link names whose
+        self-collision is always / never checked, whatever the pruning rule says (an unknown
+        name raises GraspdError). self_collision_margin [m]: self-collision acts on points
+        closer than this to another link (docs/kinematics.md).
         """
-        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution)
+        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution,
+                            extra_collision_pairs, remove_collision_pairs, self_collision_margin)
         handle = ctypes.c_void_p()
         call(lib.graspd_hand_create_from_urdf, encode(os.fspath(path)), ctypes.byref(opts), ctypes.byref(handle))
         hand = cls(handle, urdf=os.fspath(path))
         #: how to load this hand again (used by process pools)
         hand.spec = dict(path=os.fspath(path), base_link=base_link, geometry=geometry, n_points=int(n_points),
                          seed=int(seed), package_dirs=[os.fspath(d) for d in (package_dirs or [])],
-                         link_sdf_resolution=int(link_sdf_resolution))
+                         link_sdf_resolution=int(link_sdf_resolution),
+                         extra_collision_pairs=[tuple(pr) for pr in (extra_collision_pairs or [])],
+                         remove_collision_pairs=[tuple(pr) for pr in (remove_collision_pairs or [])],
+                         self_collision_margin=float(self_collision_margin))
         return hand
 
     @classmethod
     def from_urdf_string(cls, xml: str, base_dir=None, base_link=None, geometry="collision", n_points=3000, seed=0,
-                         package_dirs=None, link_sdf_resolution=24):
-        """Load a hand from URDF text; relative mesh paths resolve against base_dir."""
-        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution)
+                         package_dirs=None, link_sdf_resolution=24, extra_collision_pairs=None,
+                         remove_collision_pairs=None, self_collision_margin=2e-3):
+        """Load a hand from URDF text; relative mesh paths resolve against base_dir. The other
+        arguments are from_urdf's."""
+        opts = cls._options(base_link, geometry, n_points, seed, package_dirs, link_sdf_resolution,
+                            extra_collision_pairs, remove_collision_pairs, self_collision_margin)
         handle = ctypes.c_void_p()
         call(lib.graspd_hand_create_from_urdf_string, xml.encode(), encode(base_dir), ctypes.byref(opts),
              ctypes.byref(handle))

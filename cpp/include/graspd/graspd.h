@@ -172,9 +172,17 @@ typedef struct graspd_hand_options {
   const char* package_dirs;  /* directories for package:// URIs, separated by ':' or ';'
                                 (NULL = none; ROS_PACKAGE_PATH is always searched too) */
   int64_t link_sdf_resolution; /* cells on the longest axis of each link grid (0 = 24) */
+  /* Self-collision pairs by link name, "a,b;c,d" (pairs separated by ';' or a newline, the
+   * two names by ','; spaces around names ignored; NULL or "" = none); docs/kinematics.md.
+   * extra: always checked (whatever the pruning rule says); remove: never checked. An
+   * unknown link name is GRASPD_ERR_INVALID_ARGUMENT. */
+  const char* extra_collision_pairs;
+  const char* remove_collision_pairs;
+  double self_collision_margin; /* [m] >= 0: self-collision acts within this distance (2e-3) */
 } graspd_hand_options;
 
-/* Fill options with defaults: collision geometry, 3000 points, seed 0. */
+/* Fill options with defaults: collision geometry, 3000 points, seed 0, no pair edits,
+ * a 2 mm self-collision margin. */
 GRASPD_API void graspd_hand_options_default(graspd_hand_options* opts);
 GRASPD_API graspd_status graspd_hand_create_from_urdf(const char* urdf_path,
                                                       const graspd_hand_options* opts,
@@ -361,10 +369,10 @@ GRASPD_API graspd_status graspd_hand_contact_adj(const graspd_hand* hand, const 
                                                  int64_t forces_out_capacity);
 
 /*
- * Hand self-collision (paper L_inter): for every pair of links (a, b) that are not
- * neighbours (parent/child, after merging links joined by fixed joints), the contact
- * points of a are tested against the SDF grid of b. Returns the penalty
- * energy = sum_i (k_n min(phi_b(x_i), 0))^2 / 2 [N^2] for each of B configurations.
+ * Hand self-collision (paper L_inter): for every pair (a, b) of graspd_hand_collision_pairs,
+ * the contact points of a are tested against the SDF grid of b. Returns the penalty
+ * energy = sum_i (k_n min(phi_b(x_i) - m, 0))^2 / 2 [N^2] for each of B configurations, m the
+ * hand's self_collision_margin [m] (graspd_hand_options).
  */
 GRASPD_API graspd_status graspd_hand_self_collision(const graspd_hand* hand, double k_n, int64_t B,
                                                     const double* base, const double* q,
@@ -374,7 +382,11 @@ GRASPD_API graspd_status graspd_hand_self_collision_adj(const graspd_hand* hand,
                                                         const double* q, double* adj_base,
                                                         double* adj_q, const double* adj_energy);
 /* Number of link pairs checked for self-collision (*npairs, out), and the pairs
- * (npairs x 2) int32 link indices (may be NULL: ask the count first). */
+ * (npairs x 2) int32 link indices (a, b): the points of link a tested against the SDF of link b;
+ * an unordered pair appears in both directions where both can be tested. pairs may be NULL
+ * (ask the count first); pairs_capacity in elements (>= 2 npairs). The rule that picks them
+ * (non-adjacent bodies, minus those touching at every pruning configuration, plus
+ * extra_collision_pairs, minus remove_collision_pairs) is in docs/kinematics.md. */
 GRASPD_API graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs,
                                                      int32_t* pairs, int64_t pairs_capacity);
 

@@ -17,6 +17,32 @@ using graspd::fail;
 
 namespace {
 
+// "a,b;c,d" -> {(a, b), (c, d)}: pairs separated by ';' or '\n', names by ','; spaces trimmed.
+std::vector<graspd::LinkPair> parse_link_pairs(const char* s, const char* what) {
+  std::vector<graspd::LinkPair> out;
+  if (!s) return out;
+  auto trim = [](std::string t) {
+    const size_t b = t.find_first_not_of(" \t\r"), e = t.find_last_not_of(" \t\r");
+    return b == std::string::npos ? std::string() : t.substr(b, e - b + 1);
+  };
+  std::string item;
+  std::istringstream in(s);
+  while (std::getline(in, item, ';')) {
+    std::istringstream lines(item);
+    std::string pair;
+    while (std::getline(lines, pair, '\n')) {
+      if (trim(pair).empty()) continue;
+      const size_t comma = pair.find(',');
+      if (comma == std::string::npos || pair.find(',', comma + 1) != std::string::npos)
+        fail(GRASPD_ERR_INVALID_ARGUMENT, what, ": expected two link names 'a,b', got '", trim(pair), "'");
+      const std::string a = trim(pair.substr(0, comma)), b = trim(pair.substr(comma + 1));
+      if (a.empty() || b.empty()) fail(GRASPD_ERR_INVALID_ARGUMENT, what, ": empty link name in '", trim(pair), "'");
+      out.emplace_back(a, b);
+    }
+  }
+  return out;
+}
+
 graspd::HandOptions to_options(const graspd_hand_options* o) {
   graspd::HandOptions out;
   if (!o) return out;
@@ -33,6 +59,9 @@ graspd::HandOptions to_options(const graspd_hand_options* o) {
     fail(GRASPD_ERR_INVALID_ARGUMENT, "link_sdf_resolution must be 0 (default) or in [2, 256], got ",
          o->link_sdf_resolution);
   if (o->link_sdf_resolution > 0) out.link_sdf_resolution = o->link_sdf_resolution;
+  out.extra_collision_pairs = parse_link_pairs(o->extra_collision_pairs, "extra_collision_pairs");
+  out.remove_collision_pairs = parse_link_pairs(o->remove_collision_pairs, "remove_collision_pairs");
+  out.self_collision_margin = o->self_collision_margin;
   return out;
 }
 
@@ -78,6 +107,9 @@ void graspd_hand_options_default(graspd_hand_options* o) {
   o->seed = 0;
   o->package_dirs = nullptr;
   o->link_sdf_resolution = 0;
+  o->extra_collision_pairs = nullptr;
+  o->remove_collision_pairs = nullptr;
+  o->self_collision_margin = 2e-3;
 }
 
 graspd_status graspd_hand_create_from_urdf(const char* urdf_path, const graspd_hand_options* opts,

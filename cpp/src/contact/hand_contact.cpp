@@ -59,7 +59,8 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
 
 namespace {
 // Points of link a in the frame of link b: y = R_b^T (x - p_b). Pairs whose bounding
-// spheres are apart, and points outside b's sphere, cannot be inside b: skipped (exact).
+// spheres (b's enlarged by the margin) are apart, and points outside b's enlarged sphere,
+// cannot be within the margin of b: skipped (exact).
 // world: the points in the object frame ({x, y, z}, np each); computed here when null.
 template <typename Visit>
 void for_each_pair_point(const HandModel& h, const Pose* poses, const double* const* world, Visit visit) {
@@ -84,7 +85,7 @@ void for_each_pair_point(const HandModel& h, const Pose* poses, const double* co
     const Pose& Ta = poses[a];
     const Pose& Tb = poses[b];
     const Vec3 ca = Ta.apply(h.point_sphere_center[a]), cb = Tb.apply(h.geom_sphere_center[b]);
-    const double rb = h.geom_sphere_radius[b];
+    const double rb = h.geom_sphere_radius[b] + h.self_collision_margin;
     if ((ca - cb).norm() > h.point_sphere_radius[a] + rb) continue;
     const Mat3 RbT = Tb.R.transpose();
     if (!link_done[a]) {
@@ -111,7 +112,7 @@ double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* 
   double e = 0;
   for_each_pair_point(h, poses, world, [&](int a, int b, const SdfGrid& g, const Vec3& x, const Vec3& y, const Pose& Tb) {
     Vec3 gr;
-    const double d = sdf_eval(g, y, gr, nullptr);
+    const double d = sdf_eval(g, y, gr, nullptr) - h.self_collision_margin;
     if (d >= 0) return;
     e += 0.5 * (k_n * d) * (k_n * d);
     if (contacts) contacts->push_back(SelfContact{a, b, d, x, Tb.R * gr});

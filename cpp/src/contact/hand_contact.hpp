@@ -32,11 +32,12 @@ void adj_hand_contact(const HandModel& h, const SdfGrid& g, const ContactParams&
                       const double* adj_forces, const double* adj_wrench, double* forces_out,
                       HandWork& w);
 
-// Self-collision from posed links: the points of a inside link b's SDF (d < 0), with the
-// gradient of b's SDF in the object frame. Returns the energy; contacts may be null.
+// Self-collision from posed links: the points of a closer than the margin m =
+// h.self_collision_margin to link b (d = phi_b - m < 0), with the gradient of b's SDF in the
+// object frame. Returns the energy; contacts may be null.
 struct SelfContact {
   int a, b;
-  double d;        // [m] signed distance in b
+  double d;        // [m] signed distance in b minus the margin (< 0)
   Vec3 x;          // [m] point, object frame
   Vec3 grad_world; // R_b grad phi_b(y)
 };
@@ -49,7 +50,7 @@ double hand_self_collision_contacts(const HandModel& h, double k_n, const Pose* 
 void adj_hand_self_collision_contacts(const std::vector<SelfContact>& contacts, double k_n, double adj_energy,
                                       Vec3* F, Vec3* M);
 
-// Self-collision energy sum (k_n min(phi_b, 0))^2 / 2 over the model's pairs.
+// Self-collision energy sum (k_n min(phi_b - m, 0))^2 / 2 [N^2] over the model's pairs.
 double hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q, HandWork& w);
 void adj_hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q,
                              double* adj_base, double* adj_q, double adj_energy, HandWork& w);

@@ -25,6 +25,8 @@ struct HandJoint {              // the joint that moves link (index + 1)
   double lower = 0, upper = 0;  // URDF limits of this joint
 };
 
+using LinkPair = std::pair<std::string, std::string>;  // two link names
+
 struct HandOptions {
   std::string base_link;        // empty = URDF root
   bool visual = false;          // geometry: collision (false) or visual (true)
@@ -32,6 +34,9 @@ struct HandOptions {
   uint64_t seed = 0;
   std::vector<std::string> package_dirs;
   int64_t link_sdf_resolution = 24;
+  std::vector<LinkPair> extra_collision_pairs;   // self-collision pairs always checked
+  std::vector<LinkPair> remove_collision_pairs;  // self-collision pairs never checked
+  double self_collision_margin = 2e-3;           // [m] >= 0, HandModel::self_collision_margin
 };
 
 struct HandModel {
@@ -59,6 +64,9 @@ struct HandModel {
   std::vector<int> point_link;          // (np)
   std::vector<int> link_point_begin;    // (nl + 1): points of link l are [begin[l], begin[l+1])
   std::vector<std::pair<int, int>> collision_pairs;  // (a, b): points of a against SDF of b
+  // [m] self-collision acts on a point of a closer than this to link b (phi_b < margin),
+  // so overlaps between the sampled points are pushed out too; pairs are pruned with it.
+  double self_collision_margin = 2e-3;
   // Bounding spheres in link frames (broad phase of self-collision): of each link's contact
   // points and of its geometry (the inside of its SDF).
   std::vector<Vec3> point_sphere_center, geom_sphere_center;  // (nl) [m]

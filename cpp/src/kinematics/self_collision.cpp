@@ -1,7 +1,11 @@
 #include "kinematics/self_collision.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
+#include "common/error.hpp"
+#include "common/rng.hpp"
 #include "kinematics/fk.hpp"
 
 namespace graspd {
@@ -17,38 +21,115 @@ void bounding_sphere(const std::vector<Vec3>& pts, Vec3& c, double& r) {
   r *= 1 + 1e-9;
 }
 
-void build_collision_pairs(HandModel& h) {
-  const int nl = h.num_links();
-  // Merge links joined by fixed joints into bodies; skip pairs within a body or between
-  // parent and child bodies.
-  std::vector<int> body(static_cast<size_t>(nl));
-  for (int k = 0; k < nl; ++k)
-    body[size_t(k)] = (k > 0 && h.joints[size_t(k) - 1].type == UrdfJoint::Fixed) ? body[size_t(h.link_parent[size_t(k)])] : k;
-  std::vector<int> body_parent(size_t(nl), -1);
-  for (int k = 1; k < nl; ++k)
-    if (body[size_t(k)] == k) body_parent[size_t(k)] = body[size_t(h.link_parent[size_t(k)])];
-  std::vector<std::pair<int, int>> pairs;
-  for (int a = 0; a < nl; ++a)
-    for (int b = 0; b < nl; ++b) {
-      if (a == b || !h.link_sdf[size_t(b)] || h.link_point_begin[size_t(a) + 1] == h.link_point_begin[size_t(a)]) continue;
-      const int ba = body[size_t(a)], bb = body[size_t(b)];
-      if (ba == bb || body_parent[size_t(ba)] == bb || body_parent[size_t(bb)] == ba) continue;
-      pairs.emplace_back(a, b);
-    }
-  // Pairs already touching at the rest pose (joints mid-range) are part of the design
-  // (overlapping collision boxes), not self-collision: drop them.
-  const std::vector<Pose> poses = rest_link_poses(h);
-  h.collision_pairs.clear();
-  for (const auto& pr : pairs) {
-    const SdfGrid& g = *h.link_sdf[size_t(pr.second)];
-    const Pose rel = poses[size_t(pr.second)].inverse() * poses[size_t(pr.first)];
-    bool touching = false;
-    for (int i = h.link_point_begin[size_t(pr.first)]; i < h.link_point_begin[size_t(pr.first) + 1] && !touching; ++i) {
-      Vec3 gr;
-      touching = sdf_eval(g, rel.apply(h.point_local[size_t(i)]), gr, nullptr) < 0;
-    }
-    if (!touching) h.collision_pairs.push_back(pr);
+namespace {
+
+// Links merged into bodies (links joined by fixed joints) and each body's parent body.
+struct Bodies {
+  std::vector<int> body, parent;  // (nl): body of link, parent body of body (-1 for none)
+  bool adjacent(int a, int b) const {
+    const int ba = body[size_t(a)], bb = body[size_t(b)];
+    return ba == bb || parent[size_t(ba)] == bb || parent[size_t(bb)] == ba;
   }
+};
+
+Bodies bodies_of(const HandModel& h) {
+  const int nl = h.num_links();
+  Bodies B;
+  B.body.resize(size_t(nl));
+  B.parent.assign(size_t(nl), -1);
+  for (int k = 0; k < nl; ++k)
+    B.body[size_t(k)] = (k > 0 && h.joints[size_t(k) - 1].type == UrdfJoint::Fixed) ? B.body[size_t(h.link_parent[size_t(k)])] : k;
+  for (int k = 1; k < nl; ++k)
+    if (B.body[size_t(k)] == k) B.parent[size_t(k)] = B.body[size_t(h.link_parent[size_t(k)])];
+  return B;
+}
+
+// The configurations a pair is tried at: the rest pose, all joints at their lower limits,
+// all at their upper limits, and kRandomConfigs uniform draws (seeded, platform-independent);
+// an unbounded side reads as -pi or +pi.
+constexpr int kRandomConfigs = 13;
+std::vector<std::vector<double>> pruning_configurations(const HandModel& h) {
+  const int nd = h.num_dofs();
+  auto lo = [&](int j) { return std::isfinite(h.dof_lower[size_t(j)]) ? h.dof_lower[size_t(j)] : -M_PI; };
+  auto hi = [&](int j) { return std::isfinite(h.dof_upper[size_t(j)]) ? h.dof_upper[size_t(j)] : M_PI; };
+  std::vector<std::vector<double>> qs(3 + kRandomConfigs, std::vector<double>(size_t(nd)));
+  Rng rng(0x5e1fc011);
+  for (int j = 0; j < nd; ++j) qs[0][size_t(j)] = h.dof_mid(j), qs[1][size_t(j)] = lo(j), qs[2][size_t(j)] = hi(j);
+  for (int c = 3; c < int(qs.size()); ++c)
+    for (int j = 0; j < nd; ++j) qs[size_t(c)][size_t(j)] = lo(j) + rng.uniform() * (hi(j) - lo(j));
+  return qs;
+}
+
+// Whether link a comes within `margin` of link b at these poses: any of a's contact points or
+// mesh vertices with phi_b < margin.
+bool touching(const HandModel& h, const std::vector<Pose>& poses, int a, int b, double margin) {
+  const SdfGrid& g = *h.link_sdf[size_t(b)];
+  const Pose rel = poses[size_t(b)].inverse() * poses[size_t(a)];
+  Vec3 gr;
+  for (int i = h.link_point_begin[size_t(a)]; i < h.link_point_begin[size_t(a) + 1]; ++i)
+    if (sdf_eval(g, rel.apply(h.point_local[size_t(i)]), gr, nullptr) < margin) return true;
+  for (const Vec3& v : h.link_mesh[size_t(a)].vertices)
+    if (sdf_eval(g, rel.apply(v), gr, nullptr) < margin) return true;
+  return false;
+}
+
+int link_index(const HandModel& h, const std::string& name, const char* what) {
+  for (int l = 0; l < h.num_links(); ++l)
+    if (h.link_names[size_t(l)] == name) return l;
+  std::string known;
+  for (const std::string& n : h.link_names) known += (known.empty() ? "" : ", ") + n;
+  fail(GRASPD_ERR_INVALID_ARGUMENT, what, ": no link named '", name, "' in the hand (links: ", known, ")");
+}
+
+// Both directions of a user's pair that can be tested (a with points, b with an SDF).
+std::vector<std::pair<int, int>> directed(const HandModel& h, int a, int b) {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& d : {std::make_pair(a, b), std::make_pair(b, a)})
+    if (h.link_sdf[size_t(d.second)] && h.link_point_begin[size_t(d.first) + 1] > h.link_point_begin[size_t(d.first)])
+      out.push_back(d);
+  return out;
+}
+
+}  // namespace
+
+void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const std::vector<LinkPair>& remove) {
+  const int nl = h.num_links();
+  const Bodies B = bodies_of(h);
+  auto testable = [&](int a, int b) {
+    return a != b && h.link_sdf[size_t(b)] && h.link_point_begin[size_t(a) + 1] > h.link_point_begin[size_t(a)];
+  };
+  // Candidates: links of different, non-adjacent bodies. Dropped: those touching (closer
+  // than the margin) at every pruning configuration, in either direction (design overlap).
+  const std::vector<std::vector<double>> qs = pruning_configurations(h);
+  std::vector<std::vector<Pose>> poses(qs.size(), std::vector<Pose>(size_t(nl)));
+  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+  for (size_t c = 0; c < qs.size(); ++c) fk_link_poses(h, base, qs[c].data(), poses[c].data());
+  std::vector<char> keep(size_t(nl) * size_t(nl), 0);  // unordered pair a < b kept
+  for (int a = 0; a < nl; ++a)
+    for (int b = a + 1; b < nl; ++b) {
+      if (B.adjacent(a, b) || (!testable(a, b) && !testable(b, a))) continue;
+      bool always = true;
+      for (size_t c = 0; c < qs.size() && always; ++c)
+        always = (testable(a, b) && touching(h, poses[c], a, b, h.self_collision_margin)) ||
+                 (testable(b, a) && touching(h, poses[c], b, a, h.self_collision_margin));
+      keep[size_t(a) * size_t(nl) + size_t(b)] = !always;
+    }
+  for (const LinkPair& p : remove) {
+    const int a = link_index(h, p.first, "remove_collision_pairs"), b = link_index(h, p.second, "remove_collision_pairs");
+    keep[size_t(std::min(a, b)) * size_t(nl) + size_t(std::max(a, b))] = 0;
+  }
+  for (const LinkPair& p : add) {
+    const int a = link_index(h, p.first, "extra_collision_pairs"), b = link_index(h, p.second, "extra_collision_pairs");
+    if (a == b) fail(GRASPD_ERR_INVALID_ARGUMENT, "extra_collision_pairs: a link cannot collide with itself ('", p.first, "')");
+    if (directed(h, a, b).empty())
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "extra_collision_pairs: ('", p.first, "', '", p.second,
+           "') cannot be tested: neither link has contact points while the other has a closed mesh (an SDF)");
+    keep[size_t(std::min(a, b)) * size_t(nl) + size_t(std::max(a, b))] = 1;
+  }
+  h.collision_pairs.clear();
+  for (int a = 0; a < nl; ++a)
+    for (int b = 0; b < nl; ++b)
+      if (keep[size_t(std::min(a, b)) * size_t(nl) + size_t(std::max(a, b))] && testable(a, b)) h.collision_pairs.emplace_back(a, b);
 }
 
 void build_bounding_spheres(HandModel& h) {

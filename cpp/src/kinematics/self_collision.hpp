@@ -11,11 +11,16 @@ namespace graspd {
 // radius r = the largest distance to c, enlarged by 1e-9 relative (c = 0, r = 0 for none).
 void bounding_sphere(const std::vector<Vec3>& pts, Vec3& c, double& r);
 
-// Fills h.collision_pairs from h.link_sdf, the points and the tree: (a, b) for links a
-// with points and b with an SDF, except within a body (links joined by fixed joints), between
-// parent and child bodies, and pairs already touching at the rest pose (like MoveIt's
-// "default" collisions: overlapping collision shapes by design).
-void build_collision_pairs(HandModel& h);
+// Fills h.collision_pairs (directed: points of a against the SDF of b) from h.link_sdf, the
+// points, the meshes and the tree. Candidates are links of different bodies (links joined by
+// fixed joints merge into one body) that are not parent and child bodies. A candidate is dropped
+// only when it touches (a point or mesh vertex of one link closer than h.self_collision_margin
+// to the other's SDF) at every pruning configuration: the rest pose, all joints at their lower
+// limits, all at their upper limits and 13 seeded uniform draws (overlapping collision shapes by
+// design). Then `remove` pairs are dropped and `add` pairs kept whatever the rule said (by link
+// name, either order; both testable directions). An unknown name, a link paired with itself or
+// an added pair with no testable direction is a GRASPD_ERR_INVALID_ARGUMENT naming it.
+void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add = {}, const std::vector<LinkPair>& remove = {});
 
 // Fills h.point_sphere_* and geom_sphere_* (nl) and the chunks (chunk_begin, chunk_link,
 // chunk_center, chunk_radius, link_chunk_begin) from the points and link meshes.
