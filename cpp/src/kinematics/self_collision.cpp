@@ -44,19 +44,48 @@ Bodies bodies_of(const HandModel& h) {
   return B;
 }
 
-// The configurations a pair is tried at: the rest pose, all joints at their lower limits,
-// all at their upper limits, and kRandomConfigs uniform draws (seeded, platform-independent);
-// an unbounded side reads as -pi or +pi.
-constexpr int kRandomConfigs = 13;
-std::vector<std::vector<double>> pruning_configurations(const HandModel& h) {
-  const int nd = h.num_dofs();
-  auto lo = [&](int j) { return std::isfinite(h.dof_lower[size_t(j)]) ? h.dof_lower[size_t(j)] : -M_PI; };
-  auto hi = [&](int j) { return std::isfinite(h.dof_upper[size_t(j)]) ? h.dof_upper[size_t(j)] : M_PI; };
-  std::vector<std::vector<double>> qs(3 + kRandomConfigs, std::vector<double>(size_t(nd)));
+// The configurations a pair (a, b) is tried at: the rest pose; the four corners where the
+// dofs moving a relative to b's and b's side of the tree (the joints between their lowest
+// common ancestor and each link, mimic joints through their driver) sit at their lower or upper
+// limits, the others at rest; and kRandomConfigs seeded uniform draws of all dofs (shared by
+// all pairs). An unbounded side reads as -pi or +pi.
+constexpr int kRandomConfigs = 11;
+double dof_lo(const HandModel& h, int j) { return std::isfinite(h.dof_lower[size_t(j)]) ? h.dof_lower[size_t(j)] : -M_PI; }
+double dof_hi(const HandModel& h, int j) { return std::isfinite(h.dof_upper[size_t(j)]) ? h.dof_upper[size_t(j)] : M_PI; }
+
+std::vector<std::vector<double>> random_configurations(const HandModel& h) {
+  std::vector<std::vector<double>> qs(kRandomConfigs, std::vector<double>(size_t(h.num_dofs())));
   Rng rng(0x5e1fc011);
-  for (int j = 0; j < nd; ++j) qs[0][size_t(j)] = h.dof_mid(j), qs[1][size_t(j)] = lo(j), qs[2][size_t(j)] = hi(j);
-  for (int c = 3; c < int(qs.size()); ++c)
-    for (int j = 0; j < nd; ++j) qs[size_t(c)][size_t(j)] = lo(j) + rng.uniform() * (hi(j) - lo(j));
+  for (auto& q : qs)
+    for (int j = 0; j < h.num_dofs(); ++j) q[size_t(j)] = dof_lo(h, j) + rng.uniform() * (dof_hi(h, j) - dof_lo(h, j));
+  return qs;
+}
+
+// side[j] = 1 for dofs between the common ancestor and a, 2 for those towards b, else 0.
+std::vector<int> pair_sides(const HandModel& h, int a, int b) {
+  std::vector<char> above_a(size_t(h.num_links()), 0);
+  for (int l = a; l >= 0; l = h.link_parent[size_t(l)]) above_a[size_t(l)] = 1;
+  int lca = b;
+  while (!above_a[size_t(lca)]) lca = h.link_parent[size_t(lca)];
+  std::vector<int> side(size_t(h.num_dofs()), 0);
+  for (int l = b; l != lca; l = h.link_parent[size_t(l)])
+    if (h.joints[size_t(l) - 1].dof >= 0) side[size_t(h.joints[size_t(l) - 1].dof)] = 2;
+  for (int l = a; l != lca; l = h.link_parent[size_t(l)])
+    if (h.joints[size_t(l) - 1].dof >= 0) side[size_t(h.joints[size_t(l) - 1].dof)] = 1;
+  return side;
+}
+
+std::vector<std::vector<double>> corner_configurations(const HandModel& h, int a, int b) {
+  const std::vector<int> side = pair_sides(h, a, b);
+  std::vector<std::vector<double>> qs;
+  for (int c = 0; c < 5; ++c) {  // c = 0: the rest pose; 1..4: the corners
+    std::vector<double> q(size_t(h.num_dofs()));
+    for (int j = 0; j < h.num_dofs(); ++j) {
+      const bool upper = side[size_t(j)] == 1 ? (c - 1) & 1 : (c - 1) & 2;
+      q[size_t(j)] = c == 0 || side[size_t(j)] == 0 ? h.dof_mid(j) : upper ? dof_hi(h, j) : dof_lo(h, j);
+    }
+    qs.push_back(std::move(q));
+  }
   return qs;
 }
 
@@ -99,19 +128,29 @@ void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const
     return a != b && h.link_sdf[size_t(b)] && h.link_point_begin[size_t(a) + 1] > h.link_point_begin[size_t(a)];
   };
   // Candidates: links of different, non-adjacent bodies. Dropped: those touching (closer
-  // than the margin) at every pruning configuration, in either direction (design overlap).
-  const std::vector<std::vector<double>> qs = pruning_configurations(h);
-  std::vector<std::vector<Pose>> poses(qs.size(), std::vector<Pose>(size_t(nl)));
+  // than the margin) at every one of their pruning configurations, in either direction (design
+  // overlap).
   const double base[7] = {0, 0, 0, 0, 0, 0, 1};
-  for (size_t c = 0; c < qs.size(); ++c) fk_link_poses(h, base, qs[c].data(), poses[c].data());
+  std::vector<std::vector<Pose>> random_poses;
+  for (const auto& q : random_configurations(h)) {
+    random_poses.emplace_back(size_t(nl));
+    fk_link_poses(h, base, q.data(), random_poses.back().data());
+  }
+  std::vector<Pose> poses(static_cast<size_t>(nl));
+  auto touch = [&](const std::vector<Pose>& P, int a, int b) {
+    return (testable(a, b) && touching(h, P, a, b, h.self_collision_margin)) ||
+           (testable(b, a) && touching(h, P, b, a, h.self_collision_margin));
+  };
   std::vector<char> keep(size_t(nl) * size_t(nl), 0);  // unordered pair a < b kept
   for (int a = 0; a < nl; ++a)
     for (int b = a + 1; b < nl; ++b) {
       if (B.adjacent(a, b) || (!testable(a, b) && !testable(b, a))) continue;
       bool always = true;
-      for (size_t c = 0; c < qs.size() && always; ++c)
-        always = (testable(a, b) && touching(h, poses[c], a, b, h.self_collision_margin)) ||
-                 (testable(b, a) && touching(h, poses[c], b, a, h.self_collision_margin));
+      for (const auto& q : corner_configurations(h, a, b)) {
+        fk_link_poses(h, base, q.data(), poses.data());
+        if (!(always = touch(poses, a, b))) break;
+      }
+      for (size_t c = 0; c < random_poses.size() && always; ++c) always = touch(random_poses[c], a, b);
       keep[size_t(a) * size_t(nl) + size_t(b)] = !always;
     }
   for (const LinkPair& p : remove) {

@@ -15,9 +15,10 @@ void bounding_sphere(const std::vector<Vec3>& pts, Vec3& c, double& r);
 // points, the meshes and the tree. Candidates are links of different bodies (links joined by
 // fixed joints merge into one body) that are not parent and child bodies. A candidate is dropped
 // only when it touches (a point or mesh vertex of one link closer than h.self_collision_margin
-// to the other's SDF) at every pruning configuration: the rest pose, all joints at their lower
-// limits, all at their upper limits and 13 seeded uniform draws (overlapping collision shapes by
-// design). Then `remove` pairs are dropped and `add` pairs kept whatever the rule said (by link
+// to the other's SDF) at every one of its 16 pruning configurations: the rest pose, the four
+// corners where the dofs between the two links' common ancestor and each link sit at their
+// lower or upper limits (one side at a time, the other dofs at rest), and 11 seeded uniform
+// draws of all dofs (overlapping collision shapes by design). Then `remove` pairs are dropped and `add` pairs kept whatever the rule said (by link
 // name, either order; both testable directions). An unknown name, a link paired with itself or
 // an added pair with no testable direction is a GRASPD_ERR_INVALID_ARGUMENT naming it.
 void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add = {}, const std::vector<LinkPair>& remove = {});
