@@ -54,6 +54,10 @@ def test_short_hand_outputs_are_refused(hand):
     if npairs.value:
         refused(lib.graspd_hand_collision_pairs, h, ctypes.byref(npairs), np.empty(1, dtype=np.int32), 1,
                 match="pairs holds 1 elements")
+    call(lib.graspd_hand_self_collision_link_pairs, h, ctypes.byref(npairs), None, 0)
+    if npairs.value:
+        refused(lib.graspd_hand_self_collision_link_pairs, h, ctypes.byref(npairs), np.empty(1, dtype=np.int32), 1,
+                match="pairs holds 1 elements")
     box = graspd.Object.from_mesh(trimesh.creation.box(extents=[0.05] * 3), resolution=24)
     params = graspd.ContactParams()._c()
     f, phi = np.empty(3 * n), np.empty(n - 1)

@@ -237,6 +237,7 @@ _SIGNATURES = {
         c_int, [_P, _P, POINTER(ContactParamsC), POINTER(SimParamsC), c_int64, D_IN, c_int64, D_IN, D_IN_OPT, D_OUT,
                 D_OUT_OPT, D_IN]),
     "graspd_hand_collision_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT, c_int64]),
+    "graspd_hand_self_collision_link_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT, c_int64]),
     # objects from depth
     "graspd_sdf_create_from_depth": (
         c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int, c_int64,

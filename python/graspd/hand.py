@@ -69,10 +69,13 @@ class Hand:
         if npairs.value:
             call(lib.graspd_hand_collision_pairs, handle, ctypes.byref(npairs), pairs, capacity(pairs))
         self.collision_pairs = pairs  #: (m, 2): points of link a tested against the SDF of link b
-        seen = sorted({(min(a, b), max(a, b)) for a, b in pairs.tolist()})
+        call(lib.graspd_hand_self_collision_link_pairs, handle, ctypes.byref(npairs), None, 0)
+        upairs = np.empty((npairs.value, 2), dtype=np.int32)
+        if npairs.value:
+            call(lib.graspd_hand_self_collision_link_pairs, handle, ctypes.byref(npairs), upairs, capacity(upairs))
         #: the self-collision pairs as (link_a, link_b) names, each unordered pair once (a before b
-        #: in link order); docs/kinematics.md gives the rule that picks them
-        self.self_collision_pairs = [(self.link_names[a], self.link_names[b]) for a, b in seen]
+        #: in link order; also with n_points=0); docs/kinematics.md gives the rule that picks them
+        self.self_collision_pairs = [(self.link_names[a], self.link_names[b]) for a, b in upairs.tolist()]
 
     def __del__(self):
         h = getattr(self, "_handle", None)

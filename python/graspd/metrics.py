@@ -19,6 +19,7 @@ import numpy as np
 from ._capi import GraspdError
 from .hand import Hand
 from .mesh import ExactMesh
+from .self_penetration import SelfPenetration
 from .sampling import farthest_points, sample_triangles, samples_per_triangle, triangle_areas_normals
 
 #: Default evaluation parameters (recorded in every result).
@@ -35,7 +36,7 @@ DEFAULTS = dict(
     seed=0,
 )
 
-METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold")
+METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold", "self_penetration")
 
 
 @dataclass
@@ -53,6 +54,7 @@ class _Context:
     band: float = 0.0    # [m] points with |grid phi| below this get exact queries
     link_shapes: dict = None  # link index -> hand.link_shapes(link) (the hold test's bodies)
     link_names: list = None  # (num_links) the hand's link names, for messages
+    self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -354,6 +356,10 @@ def _evaluate_one(ctx, grasp, metrics):
         W = grasp_wrenches(cp, nrm, ctx.com, ctx.char_length, ctx.params["mu"], ctx.params["friction_edges"])
         rec["epsilon"], rec["volume"] = epsilon_and_volume(W)
         rec["num_contacts"] = int(len(cp))
+    if "self_penetration" in metrics:
+        if ctx.self_penetration is None:
+            ctx.self_penetration = SelfPenetration(hand, ctx.link_meshes)
+        rec["self_penetration_mm"] = 1e3 * ctx.self_penetration.depth(T)
     if "sd" in metrics or "hold" in metrics:
         from .sim import simulate
 

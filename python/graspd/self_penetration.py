@@ -16,6 +16,7 @@ from .mesh import ExactMesh
 from .sampling import samples_per_triangle, sample_triangles, triangle_areas_normals
 
 SPACING = 1e-3  #: [m] about this far apart: the surface samples of each link
+CELL = 5e-3  #: [m] the samples are grouped by cells of this size; a group's sphere is tested first
 
 
 class SelfPenetration:
@@ -33,12 +34,23 @@ class SelfPenetration:
                     self.meshes[i] = ExactMesh(v, f)
         rng = np.random.default_rng(seed)
         self.points, self.center, self.radius = {}, {}, {}
+        self.groups, self.group_center, self.group_radius = {}, {}, {}
         for i, m in self.meshes.items():
             v, f = m.vertices, m.faces
             a, b, c = v[f[:, 0]], v[f[:, 1]], v[f[:, 2]]
             area, _ = triangle_areas_normals(a, b, c)
             p, _ = sample_triangles(a, b, c, samples_per_triangle(area, spacing * spacing, 1.0), rng)
-            self.points[i] = np.concatenate([v, p])
+            pts = np.concatenate([v, p])
+            key = np.floor(pts / CELL).astype(np.int64)
+            order = np.lexsort(key.T)
+            pts, key = pts[order], key[order]
+            start = np.flatnonzero(np.r_[True, np.any(key[1:] != key[:-1], axis=1)])
+            self.points[i] = pts
+            self.groups[i] = start  # the points of group g are [start[g], start[g + 1])
+            ends = np.r_[start[1:], len(pts)]
+            self.group_center[i] = np.add.reduceat(pts, start) / (ends - start)[:, None]
+            self.group_radius[i] = np.maximum.reduceat(np.linalg.norm(pts - np.repeat(self.group_center[i], ends - start,
+                                                                                      axis=0), axis=1), start)
             lo, hi = m.bounds
             self.center[i] = 0.5 * (lo + hi)
             self.radius[i] = float(np.max(np.linalg.norm(v - self.center[i], axis=1)))
@@ -59,10 +71,20 @@ class SelfPenetration:
         return worst
 
     def _inside(self, T, s, t):
-        # points of link s in the frame of link t, those in t's bounding box, exact distance
+        # points of link s in the frame of link t: the groups whose spheres reach t's bounding
+        # box, of those the points inside the box, their exact distance to t's mesh
         R = T[t, :3, :3].T @ T[s, :3, :3]
-        p = self.points[s] @ R.T + T[t, :3, :3].T @ (T[s, :3, 3] - T[t, :3, 3])
+        off = T[t, :3, :3].T @ (T[s, :3, 3] - T[t, :3, 3])
         lo, hi = self.meshes[t].bounds
+        c = self.group_center[s] @ R.T + off
+        r = self.group_radius[s][:, None]
+        near = np.flatnonzero(np.all((c + r >= lo) & (c - r <= hi), axis=1))
+        if not len(near):
+            return 0.0
+        start = self.groups[s]
+        ends = np.r_[start[1:], len(self.points[s])]
+        idx = np.concatenate([np.arange(start[g], ends[g]) for g in near])
+        p = self.points[s][idx] @ R.T + off
         sel = np.all((p >= lo) & (p <= hi), axis=1)
         if not sel.any():
             return 0.0

@@ -389,6 +389,13 @@ GRASPD_API graspd_status graspd_hand_self_collision_adj(const graspd_hand* hand,
  * extra_collision_pairs, minus remove_collision_pairs) is in docs/kinematics.md. */
 GRASPD_API graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs,
                                                      int32_t* pairs, int64_t pairs_capacity);
+/* The self-collision pairs as unordered link pairs, each once: *npairs (out) and pairs
+ * (npairs x 2) int32 link indices a < b (may be NULL: ask the count first; pairs_capacity in
+ * elements, >= 2 npairs). The same rule as graspd_hand_collision_pairs, independent of the
+ * contact points (a hand with n_points = 0 has them too): what the self_penetration metric
+ * measures. */
+GRASPD_API graspd_status graspd_hand_self_collision_link_pairs(const graspd_hand* hand, int64_t* npairs,
+                                                               int32_t* pairs, int64_t pairs_capacity);
 
 /* ======================================================================== */
 /* Exact mesh queries (evaluation: the true mesh, not a grid)                 */

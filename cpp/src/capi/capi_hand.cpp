@@ -284,20 +284,33 @@ graspd_status graspd_hand_link_shapes(const graspd_hand* hand, int64_t link, gra
 }
 
 
-graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs, int32_t* pairs,
-                                          int64_t pairs_capacity) {
+namespace {
+graspd_status copy_pairs(const graspd_hand* hand, bool unordered, int64_t* npairs, int32_t* pairs,
+                         int64_t pairs_capacity) {
   return guard([&] {
     const graspd::HandModel& h = model_of(hand);
     need(npairs, "npairs");
-    const int64_t n = int64_t(h.collision_pairs.size());
+    const auto& P = unordered ? h.link_pairs : h.collision_pairs;
+    const int64_t n = int64_t(P.size());
     need_capacity(pairs, pairs_capacity, 2 * n, "pairs", "npairs x 2");
     *npairs = n;
     if (pairs)
-      for (size_t i = 0; i < h.collision_pairs.size(); ++i) {
-        pairs[2 * i] = h.collision_pairs[i].first;
-        pairs[2 * i + 1] = h.collision_pairs[i].second;
+      for (size_t i = 0; i < P.size(); ++i) {
+        pairs[2 * i] = P[i].first;
+        pairs[2 * i + 1] = P[i].second;
       }
   });
+}
+}  // namespace
+
+graspd_status graspd_hand_collision_pairs(const graspd_hand* hand, int64_t* npairs, int32_t* pairs,
+                                          int64_t pairs_capacity) {
+  return copy_pairs(hand, false, npairs, pairs, pairs_capacity);
+}
+
+graspd_status graspd_hand_self_collision_link_pairs(const graspd_hand* hand, int64_t* npairs, int32_t* pairs,
+                                                    int64_t pairs_capacity) {
+  return copy_pairs(hand, true, npairs, pairs, pairs_capacity);
 }
 
 }  // extern "C"

@@ -63,7 +63,12 @@ struct HandModel {
   std::vector<Vec3> point_normal;       // (np) outward unit normals, link frames
   std::vector<int> point_link;          // (np)
   std::vector<int> link_point_begin;    // (nl + 1): points of link l are [begin[l], begin[l+1])
-  std::vector<std::pair<int, int>> collision_pairs;  // (a, b): points of a against SDF of b
+  // The self-collision pairs, each unordered pair once (a < b): links of different,
+  // non-adjacent bodies not overlapping by design, plus and minus the user's
+  // (kinematics/self_collision.hpp); independent of the contact points.
+  std::vector<std::pair<int, int>> link_pairs;
+  // Their directions the loss tests: (a, b) = contact points of a against the SDF of b.
+  std::vector<std::pair<int, int>> collision_pairs;
   // [m] self-collision acts on a point of a closer than this to link b (phi_b < margin),
   // so overlaps between the sampled points are pushed out too; pairs are pruned with it.
   double self_collision_margin = 2e-3;

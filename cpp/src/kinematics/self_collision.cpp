@@ -89,15 +89,36 @@ std::vector<std::vector<double>> corner_configurations(const HandModel& h, int a
   return qs;
 }
 
-// Whether link a comes within `margin` of link b at these poses: any of a's contact points or
-// mesh vertices with phi_b < margin.
-bool touching(const HandModel& h, const std::vector<Pose>& poses, int a, int b, double margin) {
+// Probe points of each link for the pruning, in its frame, independent of the contact points
+// (so the pairs do not move with n_points): the mesh vertices and, for meshes of at most
+// kLatticeFaces triangles (boxes, cylinders: few, large faces), the barycentric lattice
+// (i, j, k) / kLattice of each triangle.
+constexpr int kLattice = 4, kLatticeFaces = 2000;
+std::vector<std::vector<Vec3>> probe_points(const HandModel& h) {
+  std::vector<std::vector<Vec3>> out(size_t(h.num_links()));
+  for (int l = 0; l < h.num_links(); ++l) {
+    const TriMesh& m = h.link_mesh[size_t(l)];
+    out[size_t(l)] = m.vertices;
+    if (m.faces.size() > size_t(kLatticeFaces)) continue;
+    for (const auto& f : m.faces)
+      for (int i = 0; i <= kLattice; ++i)
+        for (int j = 0; i + j <= kLattice; ++j) {
+          const int k = kLattice - i - j;
+          if (i == kLattice || j == kLattice || k == kLattice) continue;  // the vertices
+          out[size_t(l)].push_back((i * m.vertices[size_t(f[0])] + j * m.vertices[size_t(f[1])] + k * m.vertices[size_t(f[2])]) / kLattice);
+        }
+  }
+  return out;
+}
+
+// Whether link a comes within `margin` of link b at these poses: any probe point of a with
+// phi_b < margin.
+bool touching(const HandModel& h, const std::vector<std::vector<Vec3>>& probes, const std::vector<Pose>& poses,
+              int a, int b, double margin) {
   const SdfGrid& g = *h.link_sdf[size_t(b)];
   const Pose rel = poses[size_t(b)].inverse() * poses[size_t(a)];
   Vec3 gr;
-  for (int i = h.link_point_begin[size_t(a)]; i < h.link_point_begin[size_t(a) + 1]; ++i)
-    if (sdf_eval(g, rel.apply(h.point_local[size_t(i)]), gr, nullptr) < margin) return true;
-  for (const Vec3& v : h.link_mesh[size_t(a)].vertices)
+  for (const Vec3& v : probes[size_t(a)])
     if (sdf_eval(g, rel.apply(v), gr, nullptr) < margin) return true;
   return false;
 }
@@ -110,23 +131,17 @@ int link_index(const HandModel& h, const std::string& name, const char* what) {
   fail(GRASPD_ERR_INVALID_ARGUMENT, what, ": no link named '", name, "' in the hand (links: ", known, ")");
 }
 
-// Both directions of a user's pair that can be tested (a with points, b with an SDF).
-std::vector<std::pair<int, int>> directed(const HandModel& h, int a, int b) {
-  std::vector<std::pair<int, int>> out;
-  for (const auto& d : {std::make_pair(a, b), std::make_pair(b, a)})
-    if (h.link_sdf[size_t(d.second)] && h.link_point_begin[size_t(d.first) + 1] > h.link_point_begin[size_t(d.first)])
-      out.push_back(d);
-  return out;
-}
-
 }  // namespace
 
 void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const std::vector<LinkPair>& remove) {
   const int nl = h.num_links();
   const Bodies B = bodies_of(h);
+  // geometric: a has a mesh, b an SDF; testable: a also has contact points (the loss's test)
+  auto geometric = [&](int a, int b) { return a != b && h.link_sdf[size_t(b)] && !h.link_mesh[size_t(a)].faces.empty(); };
   auto testable = [&](int a, int b) {
-    return a != b && h.link_sdf[size_t(b)] && h.link_point_begin[size_t(a) + 1] > h.link_point_begin[size_t(a)];
+    return geometric(a, b) && h.link_point_begin[size_t(a) + 1] > h.link_point_begin[size_t(a)];
   };
+  const std::vector<std::vector<Vec3>> probes = probe_points(h);
   // Candidates: links of different, non-adjacent bodies. Dropped: those touching (closer
   // than the margin) at every one of their pruning configurations, in either direction (design
   // overlap).
@@ -138,13 +153,13 @@ void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const
   }
   std::vector<Pose> poses(static_cast<size_t>(nl));
   auto touch = [&](const std::vector<Pose>& P, int a, int b) {
-    return (testable(a, b) && touching(h, P, a, b, h.self_collision_margin)) ||
-           (testable(b, a) && touching(h, P, b, a, h.self_collision_margin));
+    return (geometric(a, b) && touching(h, probes, P, a, b, h.self_collision_margin)) ||
+           (geometric(b, a) && touching(h, probes, P, b, a, h.self_collision_margin));
   };
   std::vector<char> keep(size_t(nl) * size_t(nl), 0);  // unordered pair a < b kept
   for (int a = 0; a < nl; ++a)
     for (int b = a + 1; b < nl; ++b) {
-      if (B.adjacent(a, b) || (!testable(a, b) && !testable(b, a))) continue;
+      if (B.adjacent(a, b) || (!geometric(a, b) && !geometric(b, a))) continue;
       bool always = true;
       for (const auto& q : corner_configurations(h, a, b)) {
         fk_link_poses(h, base, q.data(), poses.data());
@@ -160,11 +175,15 @@ void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const
   for (const LinkPair& p : add) {
     const int a = link_index(h, p.first, "extra_collision_pairs"), b = link_index(h, p.second, "extra_collision_pairs");
     if (a == b) fail(GRASPD_ERR_INVALID_ARGUMENT, "extra_collision_pairs: a link cannot collide with itself ('", p.first, "')");
-    if (directed(h, a, b).empty())
+    if (!geometric(a, b) && !geometric(b, a))
       fail(GRASPD_ERR_INVALID_ARGUMENT, "extra_collision_pairs: ('", p.first, "', '", p.second,
-           "') cannot be tested: neither link has contact points while the other has a closed mesh (an SDF)");
+           "') cannot be tested: one link needs geometry and the other a closed mesh (an SDF)");
     keep[size_t(std::min(a, b)) * size_t(nl) + size_t(std::max(a, b))] = 1;
   }
+  h.link_pairs.clear();
+  for (int a = 0; a < nl; ++a)
+    for (int b = a + 1; b < nl; ++b)
+      if (keep[size_t(a) * size_t(nl) + size_t(b)]) h.link_pairs.emplace_back(a, b);
   h.collision_pairs.clear();
   for (int a = 0; a < nl; ++a)
     for (int b = 0; b < nl; ++b)
