@@ -146,8 +146,16 @@ TEST(model_is_the_same_bit_for_bit) {
   const std::string allegro = allegro_urdf();
   if (!allegro.empty()) {
     const std::string adir = fs::path(allegro).parent_path().string();
-    cases.push_back({"allegro_1000", 0x6c05c419ec7d33fcull, build(read_text(allegro), adir, 1000)});
-    cases.push_back({"allegro_3000_seed5", 0x2f626c0445a5f674ull, build(read_text(allegro), adir, 3000, 5)});
+    // Repinned when the self-collision pair rule changed (docs/kinematics.md): the Allegro hand
+    // keeps one more pair, palm_link-link_13.0 (both directions), that touches at the rest pose
+    // only; without it the 3000-point model is the one pinned before, bit for bit (_old). (With
+    // 1000 points the old rule, which probed with the contact points, also kept other pairs.)
+    cases.push_back({"allegro_1000", 0xb1f847201a37aebbull, build(read_text(allegro), adir, 1000)});
+    cases.push_back({"allegro_3000_seed5", 0xccc6a622b8abba4eull, build(read_text(allegro), adir, 3000, 5)});
+    HandOptions o;
+    o.remove_collision_pairs = {{"palm_link", "link_13.0"}};
+    o.n_points = 3000, o.seed = 5;
+    cases.push_back({"allegro_3000_s5_old", 0x2f626c0445a5f674ull, build_hand(parse_urdf(read_text(allegro), "a"), adir, o)});
   } else {
     std::printf("    Allegro URDF not found (set GRASPD_ALLEGRO_URDF or VIRTUAL_ENV): its cases are not run\n");
   }

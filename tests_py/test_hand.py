@@ -142,7 +142,14 @@ def test_self_collision_adj(allegro):
     base = random_base(rng)
     q = allegro.lower + 0.9 * (allegro.upper - allegro.lower)  # curled into the palm
     assert allegro.self_collision(base, q, k_n=1e3) > 0
-    assert allegro.self_collision(base, allegro.neutral(), k_n=1e3) == 0
+    # At the rest pose only the thumb's link_13.0 overlaps the palm box (5.6 mm; kept as a pair
+    # because it parts with the thumb turned out, docs/kinematics.md); without that pair, none.
+    assert allegro.self_collision(base, allegro.neutral(), k_n=1e3) > 0
+    assert ("palm_link", "link_13.0") in allegro.self_collision_pairs
+    rest = graspd.Hand.from_urdf(graspd.assets.allegro_right_hand_urdf(), n_points=3000,
+                                 remove_collision_pairs=[("link_13.0", "palm_link")])
+    assert len(rest.self_collision_pairs) == len(allegro.self_collision_pairs) - 1
+    assert rest.self_collision(base, allegro.neutral(), k_n=1e3) == 0
     ab, aq = allegro.self_collision_adj(base, q, k_n=1e3)
     fd = central_fd(lambda x: allegro.self_collision(x[:7], x[7:], k_n=1e3), np.concatenate([base, q]), 1e-8)
     assert rel_err(np.concatenate([ab, aq]), fd) < 1e-5
