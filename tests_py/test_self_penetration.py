@@ -69,3 +69,13 @@ def test_self_penetration_of_overlapping_and_apart_tips():
     r = graspd.evaluate(gs, h, obj, metrics=("self_penetration",))
     assert r[0]["self_penetration_mm"] == pytest.approx(6.0, abs=0.2) and r[1]["self_penetration_mm"] == 0.0
     assert "self_penetration" in graspd.metrics.METRICS  # computed by default
+
+
+def test_spec_keeps_the_pairs(tmp_path):
+    # process pools rebuild the hand from hand.spec: the user's pairs and margin go with it
+    (tmp_path / "tips.urdf").write_text(TIPS)
+    h = graspd.Hand.from_urdf(tmp_path / "tips.urdf", n_points=200, extra_collision_pairs=[("palm", "tip_a")],
+                              remove_collision_pairs=[("tip_a", "tip_b")], self_collision_margin=1e-3)
+    again = graspd.Hand.from_urdf(**dict(h.spec, n_points=0))
+    assert again.self_collision_pairs == h.self_collision_pairs == [("palm", "tip_a")]  # added though adjacent
+    assert h.spec["self_collision_margin"] == 1e-3
