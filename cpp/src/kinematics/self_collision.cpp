@@ -113,8 +113,19 @@ std::vector<std::vector<Vec3>> probe_points(const HandModel& h) {
 
 // Whether link a comes within `margin` of link b at these poses: any probe point of a with
 // phi_b < margin.
-bool touching(const HandModel& h, const std::vector<std::vector<Vec3>>& probes, const std::vector<Pose>& poses,
-              int a, int b, double margin) {
+// Links whose probes' bounding spheres (which hold their meshes) are further apart than the
+// margin cannot touch: skipped without a query.
+struct Probes {
+  std::vector<std::vector<Vec3>> points;  // (nl) link frames
+  std::vector<Vec3> center;               // (nl) bounding spheres, link frames
+  std::vector<double> radius;
+};
+
+bool touching(const HandModel& h, const Probes& pr, const std::vector<Pose>& poses, int a, int b, double margin) {
+  if ((poses[size_t(a)].apply(pr.center[size_t(a)]) - poses[size_t(b)].apply(pr.center[size_t(b)])).norm() >
+      pr.radius[size_t(a)] + pr.radius[size_t(b)] + margin)
+    return false;
+  const std::vector<std::vector<Vec3>>& probes = pr.points;
   const SdfGrid& g = *h.link_sdf[size_t(b)];
   const Pose rel = poses[size_t(b)].inverse() * poses[size_t(a)];
   Vec3 gr;
@@ -141,7 +152,11 @@ void build_collision_pairs(HandModel& h, const std::vector<LinkPair>& add, const
   auto testable = [&](int a, int b) {
     return geometric(a, b) && h.link_point_begin[size_t(a) + 1] > h.link_point_begin[size_t(a)];
   };
-  const std::vector<std::vector<Vec3>> probes = probe_points(h);
+  Probes probes;
+  probes.points = probe_points(h);
+  probes.center.resize(size_t(nl));
+  probes.radius.resize(size_t(nl));
+  for (int l = 0; l < nl; ++l) bounding_sphere(probes.points[size_t(l)], probes.center[size_t(l)], probes.radius[size_t(l)]);
   // Candidates: links of different, non-adjacent bodies. Dropped: those touching (closer
   // than the margin) at every one of their pruning configurations, in either direction (design
   // overlap).
