@@ -91,9 +91,9 @@ std::vector<std::vector<double>> corner_configurations(const HandModel& h, int a
 
 // Probe points of each link for the pruning, in its frame, independent of the contact points
 // (so the pairs do not move with n_points): the mesh vertices and, for meshes of at most
-// kLatticeFaces triangles (boxes, cylinders: few, large faces), the barycentric lattice
-// (i, j, k) / kLattice of each triangle.
-constexpr int kLattice = 4, kLatticeFaces = 2000;
+// kLatticeFaces triangles (boxes, cylinders: few, large faces; spheres and meshes have dense
+// vertices), the barycentric lattice (i, j, k) / kLattice of each triangle.
+constexpr int kLattice = 4, kLatticeFaces = 200;
 std::vector<std::vector<Vec3>> probe_points(const HandModel& h) {
   std::vector<std::vector<Vec3>> out(size_t(h.num_links()));
   for (int l = 0; l < h.num_links(); ++l) {

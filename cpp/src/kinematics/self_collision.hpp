@@ -16,7 +16,7 @@ void bounding_sphere(const std::vector<Vec3>& pts, Vec3& c, double& r);
 // links of different bodies (links joined by fixed joints merge into one body) that are not
 // parent and child bodies, one with a mesh and the other with an SDF. A candidate is dropped
 // only when it touches (a probe point of one link's mesh, its vertices and a barycentric lattice
-// of 4 per triangle edge on meshes of <= 2000 triangles, closer than h.self_collision_margin
+// of 4 per triangle edge on meshes of <= 200 triangles, closer than h.self_collision_margin
 // to the other's SDF) at every one of its 16 pruning configurations: the rest pose, the four
 // corners where the dofs between the two links' common ancestor and each link sit at their
 // lower or upper limits (one side at a time, the other dofs at rest), and 11 seeded uniform
