@@ -189,30 +189,43 @@ HandInference infer_hand(const HandModel& h) {
     }
   }
 
-  // Finger direction: the chains that point the same way as most others (a thumb that
-  // points elsewhere does not pull it).
+  // Where each chain points at q: its base joint to its tip (a jaw that slides: across its
+  // slide); poses and T are filled for q.
   std::vector<Vec3> u(nt, Vec3::Zero());
   std::vector<Pose> poses(static_cast<size_t>(nl));
   const double base[7] = {0, 0, 0, 0, 0, 0, 1};
-  fk_link_poses(h, base, r.neutral_q.data(), poses.data());
-  const Pose palm_inv = poses[size_t(r.palm_link)].inverse();
   const Vec3 palm_c = link_centre_local(h, r.palm_link);
-  for (size_t k = 0; k < nt; ++k) {
-    // Where the chain points: its base joint to its tip; a jaw that slides points across
-    // its slide.
-    if (chain_root[k] < 0) {
-      u[k] = T0[k] - palm_c;
-    } else {
-      const Pose& J = poses[size_t(chain_root[k])];
-      const HandJoint& jt = h.joints[size_t(chain_root[k]) - 1];
-      u[k] = T0[k] - palm_inv.apply(J.p);
-      if (jt.type == UrdfJoint::Prismatic) {
-        const Vec3 a = (palm_inv.R * (J.R * jt.axis)).normalized();
-        u[k] -= u[k].dot(a) * a;
+  Pose palm_inv;
+  auto directions = [&](const std::vector<double>& q, std::vector<Vec3>& T) {
+    tipk(q.data(), T);
+    fk_link_poses(h, base, q.data(), poses.data());
+    palm_inv = poses[size_t(r.palm_link)].inverse();
+    for (size_t k = 0; k < nt; ++k) {
+      if (chain_root[k] < 0) {
+        u[k] = T[k] - palm_c;
+      } else {
+        const Pose& J = poses[size_t(chain_root[k])];
+        const HandJoint& jt = h.joints[size_t(chain_root[k]) - 1];
+        u[k] = T[k] - palm_inv.apply(J.p);
+        if (jt.type == UrdfJoint::Prismatic) {
+          const Vec3 a = (palm_inv.R * (J.R * jt.axis)).normalized();
+          u[k] -= u[k].dot(a) * a;
+        }
       }
+      if (u[k].norm() > 1e-9) u[k].normalize();
     }
-    if (u[k].norm() > 1e-9) u[k].normalize();
-  }
+  };
+  auto mean_finger_direction = [&](const std::vector<Vec3>& T) {
+    Vec3 d = Vec3::Zero();
+    for (size_t k = 0; k < nt; ++k)
+      if (r.tip_is_finger[k]) d += u[k];
+    if (!(d.norm() > 1e-9)) d = nt ? Vec3(T[0] - palm_c) : Vec3::UnitZ();
+    if (!(d.norm() > 1e-9)) d = Vec3::UnitZ();
+    return Vec3(d.normalized());
+  };
+  // Fingers: the chains that point (at the neutral pose) the same way as most others; a
+  // thumb that points elsewhere does not pull the frame.
+  directions(r.neutral_q, T0);
   size_t best = 0;
   int best_count = -1;
   for (size_t a = 0; a < nt; ++a) {
@@ -221,20 +234,42 @@ HandInference infer_hand(const HandModel& h) {
     if (c > best_count) best = a, best_count = c;
   }
   r.tip_is_finger.assign(nt, 0);
-  Vec3 fd = Vec3::Zero();
   for (size_t k = 0; k < nt; ++k)
-    if (u[k].dot(u[best]) > kCluster) r.tip_is_finger[k] = 1, fd += u[k];
-  if (!(fd.norm() > 1e-9)) fd = nt ? Vec3(T0[0] - palm_c) : Vec3::UnitZ();
-  if (!(fd.norm() > 1e-9)) fd = Vec3::UnitZ();
-  fd.normalize();
+    if (u[k].dot(u[best]) > kCluster) r.tip_is_finger[k] = 1;
+  Vec3 fd = mean_finger_direction(T0);
+  // The hand opened: every dof that brings the tips together 10% in from its opening limit,
+  // except twists about the finger direction (which swing a bent finger sideways) and
+  // unbounded dofs (neutral). The finger direction and normal are taken there: a neutral
+  // pose may be a fist.
+  double emax0 = 0;
+  for (double e : effect) emax0 = std::max(emax0, std::abs(e));
+  std::vector<double> sg(static_cast<size_t>(nd), 0.0), q_wide = r.neutral_q;
+  for (int j = 0; j < nd; ++j) {
+    const double e = effect[size_t(j)], range = up[size_t(j)] - lo[size_t(j)];
+    const int l = dof_joint_link[size_t(j)];
+    const bool twist = l > 0 && h.joints[size_t(l) - 1].type != UrdfJoint::Prismatic &&
+                       std::abs((palm_inv.R * (poses[size_t(l)].R * h.joints[size_t(l) - 1].axis)).dot(fd)) > kTurn;
+    const bool bounded = std::isfinite(h.dof_lower[size_t(j)]) && std::isfinite(h.dof_upper[size_t(j)]);
+    sg[size_t(j)] = std::abs(e) >= 0.05 * emax0 && bounded && !twist ? (e > 0 ? 1.0 : -1.0) : 0.0;
+    if (sg[size_t(j)] != 0) q_wide[size_t(j)] = sg[size_t(j)] > 0 ? lo[size_t(j)] + 0.1 * range : up[size_t(j)] - 0.1 * range;
+  }
+  directions(q_wide, T0);
+  fd = mean_finger_direction(T0);
 
-  // Normal: the side of the finger direction where the fingers' workspaces lie. Fingers whose
-  // workspaces cancel (jaws closing toward each other) make a gripper: it approaches along them.
+  // Normal: the way the fingertips move when those dofs close by 10% of their range from the
+  // opened hand, across the finger direction. Motions that cancel (jaws closing toward each
+  // other) make a gripper: it approaches along the jaws.
+  std::vector<double> q_mid = q_wide, q_close = q_wide;
+  for (int j = 0; j < nd; ++j) q_close[size_t(j)] += 0.1 * sg[size_t(j)] * (up[size_t(j)] - lo[size_t(j)]);
+  std::vector<Vec3> Tmid, Tclose;
+  tipk(q_mid.data(), Tmid);
+  tipk(q_close.data(), Tclose);
   Vec3 w = Vec3::Zero();
   double w_sum = 0;
   for (size_t k = 0; k < nt; ++k)
     if (r.tip_is_finger[k]) {
-      const Vec3 p = work[k] - work[k].dot(fd) * fd;
+      const Vec3 d = Tclose[k] - Tmid[k];
+      const Vec3 p = d - d.dot(fd) * fd;
       w += p;
       w_sum += p.norm();
     }
