@@ -12,6 +12,7 @@
 #include "common/rng.hpp"
 #include "mesh/mass_properties.hpp"
 #include "synth/relaxed_kernel.hpp"
+#include "synth/hand_infer.hpp"
 #include "synth/synthesize.hpp"
 #include "synth/terms.hpp"
 
@@ -243,15 +244,23 @@ TEST(default_hand_frame) {
   auto h = finger(300);
   const HandFrame f = default_hand_frame(*h);
   CHECK(h->link_names[f.palm_link] == "palm");
-  // Fingers along +z; the two-joint finger closing toward +x outweighs the one-joint
-  // thumb closing toward -x, so the palm faces +x.
-  CHECK(f.finger.z() > 0.99);
-  CHECK(f.normal.x() > 0.99);
+  // A finger (+x) and a thumb (-x), both along +z, that close toward each other: a pinch
+  // gripper (hand_infer.hpp), which approaches along them, the palm's +z face first.
+  const HandInference m = infer_hand(*h);
+  CHECK(m.gripper);
+  CHECK(f.normal.z() > 0.99);
+  CHECK(std::abs(f.finger.x()) > 0.99);
   CHECK(std::abs(f.normal.dot(f.finger)) < 1e-9);
   CHECK(std::abs(f.normal.norm() - 1) < 1e-12);
   CHECK(f.open_q.size() == 3u);
-  CHECK_NEAR(f.open_q[1], 0.0, 0.0);  // b: clamp(0) into [0, 1.5]
-  CHECK(std::abs(f.center.x() - 0.03) < 0.002);  // on the palm box's +x face
+  // a closes toward -0.2 (toward the thumb), t toward 0.2: the pre-shape opens both 10% in
+  // from their far limits; b closes toward its upper limit: 10% of [0, 1.5] in from 0.
+  CHECK(m.close_sign[0] == -1 && m.close_sign[2] == 1);
+  CHECK_NEAR(f.open_q[0], 1.5 - 0.17, 1e-12);
+  CHECK_NEAR(f.open_q[2], -1.5 + 0.17, 1e-12);
+  CHECK_NEAR(f.open_q[1], 0.15, 1e-15);
+  CHECK_NEAR(m.closed_q[0], -0.2, 0.0);
+  CHECK(std::abs(f.center.z()) < 0.004);  // on the palm box's +z face
 }
 
 TEST(hand_spec_overrides_and_errors) {

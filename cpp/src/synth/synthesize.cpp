@@ -171,8 +171,8 @@ void run_init(Run& run, const HandModel& h, const SdfGrid& g, const TriMesh& sur
 }
 
 // Steps [from, to) of one run (c2f_steps: the coarse-to-fine schedule's length).
-void run_steps(Run& run, const HandModel& h, const SdfGrid& g, const SynthOptions& o, int64_t from, int64_t to,
-               int64_t c2f_steps, int64_t hist_n, const std::function<bool()>& tick) {
+void run_steps(Run& run, const HandModel& h, const SdfGrid& g, const SynthOptions& o, const std::vector<double>& lr_dof,
+               int64_t from, int64_t to, int64_t c2f_steps, int64_t hist_n, const std::function<bool()>& tick) {
   const int nd = h.num_dofs(), n = int(run.x.size());
   bool need[kNumTerms] = {true, true, true, true, true, false};
   need[kTermGrasp] = !run.s.relaxed;
@@ -184,7 +184,8 @@ void run_steps(Run& run, const HandModel& h, const SdfGrid& g, const SynthOption
     grasp_energy(h, g, run.s, x, nullptr, need, run.terms, run.grad.data(), run.w, mdmm_weigh, &run.md);
     if (!all_finite(run.grad.data(), n)) fail(GRASPD_ERR_NON_FINITE, "synthesis produced a non-finite gradient at step ", step);
     ++run.opt.t;
-    run.opt.step(x, run.grad.data(), 0, size_t(7 + nd), o.lr_pose);
+    run.opt.step(x, run.grad.data(), 0, 7, o.lr_pose);
+    for (int j = 0; j < nd; ++j) run.opt.step(x, run.grad.data(), size_t(7 + j), size_t(8 + j), lr_dof[size_t(j)]);
     if (run.s.relaxed) {
       run.opt.step(x, run.grad.data(), size_t(7 + nd), size_t(n), o.lr_force);
       for (int i = 7 + nd; i < n; ++i) x[i] = std::max(x[i], 0.0);
@@ -254,6 +255,12 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
     }
     return !cancelled.load(std::memory_order_relaxed);
   };
+  // Learning rate of each joint: lr_pose [rad] for a revolute one; a prismatic one moves a
+  // jaw as far per step as a revolute joint moves a finger of half the hand's size.
+  std::vector<double> lr_dof(static_cast<size_t>(h.num_dofs()), o.lr_pose);
+  const double lever = 0.5 * frame_hand_size(h, f);
+  for (const HandJoint& jt : h.joints)
+    if (jt.dof >= 0 && !jt.is_mimic && jt.type == UrdfJoint::Prismatic) lr_dof[size_t(jt.dof)] = o.lr_pose * lever;
   const int nt = num_threads(o.threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
   for (int64_t k = 0; k < N; ++k) {
@@ -265,13 +272,13 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
       double best_score = INFINITY;
       for (int64_t c = 0; c < P; ++c) {
         run_init(runs[size_t(c)], h, g, surface, f, setup, o, candidate_seed(seeds[k], c), hist_n);
-        run_steps(runs[size_t(c)], h, g, o, 0, screen, c2f_steps, hist_n, tick);
+        run_steps(runs[size_t(c)], h, g, o, lr_dof, 0, screen, c2f_steps, hist_n, tick);
         if (cancelled) return;
         const double sc = candidate_score(runs[size_t(c)].terms, setup.relaxed);
         if (P > 1 && sc < best_score) best_score = sc, best = c;
       }
       Run& run = runs[size_t(best)];
-      run_steps(run, h, g, o, screen, o.steps, c2f_steps, hist_n, tick);
+      run_steps(run, h, g, o, lr_dof, screen, o.steps, c2f_steps, hist_n, tick);
       if (cancelled) return;
       SynthResult& res = out[size_t(k)];
       res.params = run.x;
