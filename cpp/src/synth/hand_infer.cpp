@@ -273,7 +273,9 @@ HandInference infer_hand(const HandModel& h) {
       w += p;
       w_sum += p.norm();
     }
-  if (w.norm() > 0.5 * w_sum && w.norm() > 1e-9) {
+  // A jaw closing on a fixed jaw that points the same way is a gripper too.
+  const bool jaw_pair = one_jaw && r.tip_is_finger[0] && r.tip_is_finger[1];
+  if (!jaw_pair && w.norm() > 0.5 * w_sum && w.norm() > 1e-9) {
     r.normal = w.normalized();
     r.finger = fd;
   } else {
