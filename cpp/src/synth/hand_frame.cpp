@@ -37,25 +37,9 @@ HandFrame default_hand_frame(const HandModel& h) {
   return f;
 }
 
-double frame_hand_size(const HandModel& h, const HandFrame& f) {
-  std::vector<Pose> poses(size_t(h.num_links()));
-  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
-  fk_link_poses(h, base, f.open_q.data(), poses.data());
-  const Pose inv = poses[size_t(f.palm_link)].inverse();
-  double size = 0;
-  for (int i = 0; i < h.num_points(); ++i)
-    size = std::max(size, (inv.apply(poses[size_t(h.point_link[size_t(i)])].apply(h.point_local[size_t(i)])) - f.center).norm());
-  return size > 0 ? size : 0.1;
-}
-
 double auto_approach_distance(const HandModel& h, const HandFrame& f) {
-  std::vector<Pose> poses(size_t(h.num_links()));
-  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
-  fk_link_poses(h, base, f.open_q.data(), poses.data());
-  const Pose inv = poses[size_t(f.palm_link)].inverse();
   double out = 0, size = 0;
-  for (int i = 0; i < h.num_points(); ++i) {
-    const Vec3 p = inv.apply(poses[size_t(h.point_link[size_t(i)])].apply(h.point_local[size_t(i)])) - f.center;
+  for (const Vec3& p : points_about(h, f.palm_link, f.center, f.open_q)) {
     out = std::max(out, p.dot(f.normal));
     size = std::max(size, p.norm());
   }

@@ -28,9 +28,6 @@ HandFrame default_hand_frame(const HandModel& h);
 //     <open_pose><joint name="joint_12.0" value="1.4"/></open_pose>
 //   </graspd_hand_spec>
 // Every attribute and element is optional. Throws GRASPD_ERR_PARSE on bad input.
-// The hand's size [m]: the palm centre to the farthest contact point at the open pose.
-double frame_hand_size(const HandModel& h, const HandFrame& f);
-
 // Clearance of the automatic approach, as a share of the hand's size.
 constexpr double kApproachClearance = 0.25;
 

@@ -93,19 +93,24 @@ double spread(const std::vector<Vec3>& T) {
   return s;
 }
 
-// The palm centre to the farthest contact point at q [m] (0.1 for a hand without points).
-double hand_size(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q) {
+}  // namespace
+
+std::vector<Vec3> points_about(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q) {
   std::vector<Pose> poses(static_cast<size_t>(h.num_links()));
   const double base[7] = {0, 0, 0, 0, 0, 0, 1};
   fk_link_poses(h, base, q.data(), poses.data());
   const Pose inv = poses[size_t(palm)].inverse();
-  double size = 0;
+  std::vector<Vec3> out(static_cast<size_t>(h.num_points()));
   for (int i = 0; i < h.num_points(); ++i)
-    size = std::max(size, (inv.apply(poses[size_t(h.point_link[size_t(i)])].apply(h.point_local[size_t(i)])) - centre).norm());
-  return size > 0 ? size : 0.1;
+    out[size_t(i)] = inv.apply(poses[size_t(h.point_link[size_t(i)])].apply(h.point_local[size_t(i)])) - centre;
+  return out;
 }
 
-}  // namespace
+double hand_size(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q) {
+  double size = 0;
+  for (const Vec3& p : points_about(h, palm, centre, q)) size = std::max(size, p.norm());
+  return size > 0 ? size : 0.1;
+}
 
 HandInference infer_hand(const HandModel& h) {
   const int nl = h.num_links(), nd = h.num_dofs();
@@ -241,8 +246,8 @@ HandInference infer_hand(const HandModel& h) {
   // except twists about the finger direction (which swing a bent finger sideways) and
   // unbounded dofs (neutral). The finger direction and normal are taken there: a neutral
   // pose may be a fist.
-  double emax0 = 0;
-  for (double e : effect) emax0 = std::max(emax0, std::abs(e));
+  double emax = 0;
+  for (double e : effect) emax = std::max(emax, std::abs(e));
   std::vector<double> sg(static_cast<size_t>(nd), 0.0), q_wide = r.neutral_q;
   for (int j = 0; j < nd; ++j) {
     const double e = effect[size_t(j)], range = up[size_t(j)] - lo[size_t(j)];
@@ -250,7 +255,7 @@ HandInference infer_hand(const HandModel& h) {
     const bool twist = l > 0 && h.joints[size_t(l) - 1].type != UrdfJoint::Prismatic &&
                        std::abs((palm_inv.R * (poses[size_t(l)].R * h.joints[size_t(l) - 1].axis)).dot(fd)) > kTurn;
     const bool bounded = std::isfinite(h.dof_lower[size_t(j)]) && std::isfinite(h.dof_upper[size_t(j)]);
-    sg[size_t(j)] = std::abs(e) >= 0.05 * emax0 && bounded && !twist ? (e > 0 ? 1.0 : -1.0) : 0.0;
+    sg[size_t(j)] = std::abs(e) >= 0.05 * emax && bounded && !twist ? (e > 0 ? 1.0 : -1.0) : 0.0;
     if (sg[size_t(j)] != 0) q_wide[size_t(j)] = sg[size_t(j)] > 0 ? lo[size_t(j)] + 0.1 * range : up[size_t(j)] - 0.1 * range;
   }
   directions(q_wide, T0);
@@ -259,16 +264,15 @@ HandInference infer_hand(const HandModel& h) {
   // Normal: the way the fingertips move when those dofs close by 10% of their range from the
   // opened hand, across the finger direction. Motions that cancel (jaws closing toward each
   // other) make a gripper: it approaches along the jaws.
-  std::vector<double> q_mid = q_wide, q_close = q_wide;
+  std::vector<double> q_close = q_wide;
   for (int j = 0; j < nd; ++j) q_close[size_t(j)] += 0.1 * sg[size_t(j)] * (up[size_t(j)] - lo[size_t(j)]);
-  std::vector<Vec3> Tmid, Tclose;
-  tipk(q_mid.data(), Tmid);
+  std::vector<Vec3> Tclose;
   tipk(q_close.data(), Tclose);
   Vec3 w = Vec3::Zero();
   double w_sum = 0;
   for (size_t k = 0; k < nt; ++k)
     if (r.tip_is_finger[k]) {
-      const Vec3 d = Tclose[k] - Tmid[k];
+      const Vec3 d = Tclose[k] - T0[k];  // T0: the tips of the opened hand
       const Vec3 p = d - d.dot(fd) * fd;
       w += p;
       w_sum += p.norm();
@@ -326,8 +330,6 @@ HandInference infer_hand(const HandModel& h) {
   }
 
   // Roles and closing signs.
-  double emax = 0;
-  for (double e : effect) emax = std::max(emax, std::abs(e));
   r.role.assign(size_t(nd), DofRole::Inactive);
   r.close_sign.assign(size_t(nd), 0);
   std::vector<int> in_finger(size_t(nd), 0), in_thumb(size_t(nd), 0), thumb_first(size_t(nd), 0);

@@ -35,4 +35,10 @@ struct HandInference {
 // Deterministic (a fixed sample of 128 configurations); costs a few ms.
 HandInference infer_hand(const HandModel& h);
 
+// The hand's contact points at q in the palm link's frame, minus centre [m] (np).
+std::vector<Vec3> points_about(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q);
+
+// The hand's size [m]: centre to the farthest contact point at q (0.1 without points).
+double hand_size(const HandModel& h, int palm, const Vec3& centre, const std::vector<double>& q);
+
 }  // namespace graspd

@@ -10,6 +10,7 @@
 #include "common/rng.hpp"
 #include "kinematics/fk.hpp"
 #include "mesh/sample_surface.hpp"
+#include "synth/hand_infer.hpp"
 
 namespace graspd {
 namespace {
@@ -258,7 +259,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
   // Learning rate of each joint: lr_pose [rad] for a revolute one; a prismatic one moves a
   // jaw as far per step as a revolute joint moves a finger of half the hand's size.
   std::vector<double> lr_dof(static_cast<size_t>(h.num_dofs()), o.lr_pose);
-  const double lever = 0.5 * frame_hand_size(h, f);
+  const double lever = 0.5 * hand_size(h, f.palm_link, f.center, f.open_q);
   for (const HandJoint& jt : h.joints)
     if (jt.dof >= 0 && !jt.is_mimic && jt.type == UrdfJoint::Prismatic) lr_dof[size_t(jt.dof)] = o.lr_pose * lever;
   const int nt = num_threads(o.threads);
