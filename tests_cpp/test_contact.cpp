@@ -55,16 +55,16 @@ TEST(adj_contact_force) {
     if (d > -1e-5) continue;  // the kink of min(d, 0) is not smooth
     ++tested;
     const Vec3 w = rand_vec(rng, 1.0);
-    Vec3 ax = Vec3::Zero(), av = Vec3::Zero();
-    adj_contact_force(g, P, x, v, ax, &av, w);
+    Vec3 adj_x = Vec3::Zero(), adj_v = Vec3::Zero();
+    adj_contact_force(g, P, x, v, adj_x, &adj_v, w);
     auto L = [&](const std::vector<double>& p) {
       return w.dot(contact_force(g, P, Vec3(p[0], p[1], p[2]), Vec3(p[3], p[4], p[5]), nullptr));
     };
     const double err = check::fd_relative_error(L, {x[0], x[1], x[2], v[0], v[1], v[2]},
-                                                {ax[0], ax[1], ax[2], av[0], av[1], av[2]}, 1e-9);
+                                                {adj_x[0], adj_x[1], adj_x[2], adj_v[0], adj_v[1], adj_v[2]}, 1e-9);
     worst = std::max(worst, err);
   }
-  std::printf("    adj_contact_force: %d points, max relative error %.3g\n", tested, worst);
+  std::printf("    adj_contact_force (adj_x, adj_v): %d points, max relative error %.3g\n", tested, worst);
   CHECK(tested >= 100);
   CHECK(worst < 1e-6);
 }

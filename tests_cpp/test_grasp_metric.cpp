@@ -64,9 +64,10 @@ TEST(adj_euler_step) {
     const Vec3 F(x[0], x[1], x[2]), T(x[3], x[4], x[5]);
     const EulerStep s = euler_step(dt, mass, g, I, v, w, F, T);
     const double speed = object_speed(length, s);
-    Vec3 av1 = a, aw1 = b, aF = Vec3::Zero(), aT = Vec3::Zero();
-    adj_object_speed(length, s, speed, 1.0, av1, aw1);
-    adj_euler_step(dt, mass, I, av1, aw1, aF, aT);
+    // adj_v1, adj_w1: a, b from the linear terms, plus the speed's (adj_object_speed).
+    Vec3 adj_v1 = a, adj_w1 = b, aF = Vec3::Zero(), aT = Vec3::Zero();
+    adj_object_speed(length, s, speed, 1.0, adj_v1, adj_w1);
+    adj_euler_step(dt, mass, I, adj_v1, adj_w1, aF, aT);
     const std::vector<double> an = {aF.x(), aF.y(), aF.z(), aT.x(), aT.y(), aT.z()};
     worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-6));
     const Vec3 w1_inv = w + dt * (inertia.inverse() * T);

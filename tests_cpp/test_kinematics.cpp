@@ -175,11 +175,12 @@ TEST(adj_fk_link_poses) {
       F[l] = Gp[l];
       M[l] = adj_rotate_world(P[l].R, GR[l]) + P[l].p.cross(Gp[l]);
     }
-    std::vector<double> an(7 + nd, 0.0);
-    adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    std::vector<double> an(7 + nd, 0.0);  // adj_base (7) then adj_q (nd), checked together
+    double *adj_base = an.data(), *adj_q = an.data() + 7;
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, P.data(), F.data(), M.data(), adj_base, adj_q);
     worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-6));
   }
-  std::printf("    adj_fk_link_poses: max relative error %.3g\n", worst);
+  std::printf("    adj_fk_link_poses (adj_base, adj_q): max relative error %.3g\n", worst);
   CHECK(worst < 1e-6);
 }
 
