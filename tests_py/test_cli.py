@@ -135,19 +135,13 @@ def test_cli_synth_writes_what_the_python_api_writes(tmp_path):
     _compare_grasp_files(graspd.load_grasps(again), a)
 
 
-def test_cli_synth_reports_an_impossible_task_bound(tmp_path):
+def test_cli_synth_reports_an_impossible_task_bound(tmp_path, plates_urdf):
     import trimesh
 
     mesh = tmp_path / "ball.stl"
     trimesh.creation.icosphere(1, 0.04).export(mesh)
     out = tmp_path / "g.json"
-    urdf = tmp_path / "plates.urdf"  # two box plates on a slide: quick to load
-    urdf.write_text(
-        "<robot name='plates'>"
-        "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-        "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-        "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
-        "<axis xyz='1 0 0'/><limit lower='0' upper='0.02'/></joint></robot>")
+    urdf = plates_urdf  # two box plates on a slide: quick to load
     r = cli("synth", "--hand", urdf, "--object", mesh, "--num", "3", "--steps", "5",
             "--points", "200", "--resolution", "24", "--c-task", "1e-12", "--quiet", "--out", out)
     assert r.returncode == 0, r.stderr

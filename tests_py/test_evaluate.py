@@ -209,17 +209,11 @@ def test_sd_and_hold_object_falls_when_the_hand_is_away():
     assert r["hold_passed"] == 0 and r["hold"] is False
 
 
-def test_grasp_file_cli_and_pool(tmp_path):
+def test_grasp_file_cli_and_pool(tmp_path, plates_urdf):
     obj_path = tmp_path / "box.obj"
     trimesh.creation.box(extents=[0.04, 0.04, 0.04]).export(obj_path)
-    urdf = tmp_path / "plates.urdf"
+    urdf = plates_urdf
     off = 0.02 + 0.0025 - 0.0003
-    urdf.write_text(
-        "<robot name='plates'>"
-        "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-        "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-        "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
-        "<axis xyz='1 0 0'/><limit lower='0' upper='0.02'/></joint></robot>")
     grasps = [graspd.Grasp([off, 0, 0], IDENTITY, {"slide": 0.06 - 2 * off}, id="squeeze"),
               graspd.Grasp([off + 0.1, 0, 0], IDENTITY, {"slide": 0.0}, id="open")]
     path = tmp_path / "grasps.json"
