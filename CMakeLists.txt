@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.18)
-project(graspd VERSION 0.3.0 LANGUAGES C CXX)
+project(graspd VERSION 0.4.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -60,6 +60,7 @@ set(GRASPD_SOURCES
   cpp/src/synth/terms.cpp
   cpp/src/synth/relaxed_kernel.cpp
   cpp/src/synth/hand_frame.cpp
+  cpp/src/synth/approach.cpp
   cpp/src/synth/hand_infer.cpp
   cpp/src/synth/synthesize.cpp
   cpp/src/capi/capi_common.cpp

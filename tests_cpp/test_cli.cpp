@@ -45,6 +45,10 @@ void example(SynthArgs* a, SynthRun* r) {
   r->history.resize(2 * 3 * (1 + GRASPD_NUM_TERMS + 7 + 2));
   for (size_t i = 0; i < r->history.size(); ++i) r->history[i] = std::cos(double(i)) * 1e-3;
   r->wall_s = 1.5;
+  r->pregrasp = {0.1, 0.2, 0.30000000000000004, 0.4};
+  r->squeeze = {0.5, 1.0 / 3.0, 0.7, 0.8};
+  r->open_fraction = {0.1, 0.45};
+  r->depth = {0.0, 1e-3, 2.5e-4, 0.0};
 }
 }  // namespace
 
@@ -107,7 +111,7 @@ TEST(grasp_file_round_trips_every_double) {
   std::remove(path.c_str());
   CHECK(write_grasp_file(path, a, r).empty());
   const nlohmann::json d = read_json(path);
-  CHECK(d["format"] == "graspd-grasps" && d["version"] == 1);
+  CHECK(d["format"] == "graspd-grasps" && d["version"] == 2);
   CHECK(d["hand"]["urdf"] == "/hands/h.urdf" && d["object"]["mesh"] == "/objects/o.obj");
   CHECK(d["object"]["scale"].get<double>() == 1.0);
   CHECK(d["grasps"].size() == 2);
@@ -121,6 +125,11 @@ TEST(grasp_file_round_trips_every_double) {
     for (int t = 0; t < GRASPD_NUM_TERMS; ++t)
       CHECK(g["losses"][graspd_term_name(t)].get<double>() == r.terms[GRASPD_NUM_TERMS * k + t]);
     CHECK(g["synthesis"]["r0"].get<double>() == r.r0[k] && g["synthesis"]["leaky"] == true);
+    CHECK(g["pregrasp_joint_positions"]["j1"].get<double>() == r.pregrasp[2 * k + 1]);
+    CHECK(g["squeeze_joint_positions"]["j1"].get<double>() == r.squeeze[2 * k + 1]);
+    CHECK(g["approach"]["open_fraction"].get<double>() == r.open_fraction[k]);
+    CHECK(g["approach"]["depth_grasp_m"].get<double>() == r.depth[2 * k + 1]);
+    CHECK(g["approach"]["squeeze"].get<double>() == a.approach.squeeze);
     const auto& h = g["history"];
     CHECK(h["every"] == 10 && h["values"].size() == 3 && h["terms"][0] == "step" && h["terms"].size() == 7);
     const int64_t row = 1 + GRASPD_NUM_TERMS + 7 + 2;

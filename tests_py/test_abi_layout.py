@@ -28,6 +28,7 @@ STRUCTS = {
     "graspd_hand_frame": _capi.HandFrameC,
     "graspd_energy_setup": _capi.EnergySetupC,
     "graspd_synth_options": _capi.SynthOptionsC,
+    "graspd_approach_options": _capi.ApproachOptionsC,
 }
 
 NOT_CONSTANTS = {"GRASPD_API", "GRASPD_GRASPD_H"}

@@ -70,11 +70,14 @@ def test_help_is_the_readme_block_and_lists_the_abi_names():
 
 
 def _compare_grasp_files(a, b):
-    """The same grasps: pose, joints, losses, seeds and r0 equal to the last bit."""
+    """The same grasps: pose, joints, pre-grasp and squeeze, losses, seeds and r0 equal to the last bit."""
     assert [g.id for g in a.grasps] == [g.id for g in b.grasps]
     for ga, gb in zip(a.grasps, b.grasps):
         assert ga.base_position == gb.base_position and ga.base_quaternion_xyzw == gb.base_quaternion_xyzw
         assert ga.joint_positions == gb.joint_positions and list(ga.joint_positions) == list(gb.joint_positions)
+        assert ga.pregrasp_joint_positions == gb.pregrasp_joint_positions is not None
+        assert ga.squeeze_joint_positions == gb.squeeze_joint_positions is not None
+        assert ga.extra["approach"] == gb.extra["approach"]
         assert ga.extra["losses"] == gb.extra["losses"]
         assert ga.extra["constraints"] == gb.extra["constraints"]
         assert ga.extra["seed"] == gb.extra["seed"]

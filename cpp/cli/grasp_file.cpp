@@ -63,7 +63,7 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
   if (!a.base_link.empty()) hand["base_link"] = a.base_link;
   hand["geometry"] = "collision";
   Json doc{{"format", "graspd-grasps"},
-           {"version", 1},
+           {"version", 2},
            {"hand", hand},
            {"object", {{"mesh", absolute_path(a.mesh)}, {"scale", a.scale}}},
            {"synthesis",
@@ -94,6 +94,17 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
     for (const ConstraintStatus& c : cs)
       constraints[c.name] = Json{{"term", c.term}, {"value", c.value}, {"bound", c.bound}, {"met", c.met}};
     g["constraints"] = std::move(constraints);
+    Json pre = Json::object(), squeeze = Json::object();
+    for (int64_t j = 0; j < nd; ++j) {
+      pre[r.dof_names[j]] = r.pregrasp[k * nd + j];
+      squeeze[r.dof_names[j]] = r.squeeze[k * nd + j];
+    }
+    g["pregrasp_joint_positions"] = std::move(pre);
+    g["squeeze_joint_positions"] = std::move(squeeze);
+    g["approach"] = Json{{"open_fraction", r.open_fraction[k]}, {"depth_pregrasp_m", r.depth[2 * k]},
+                         {"depth_grasp_m", r.depth[2 * k + 1]}, {"open_min", a.approach.open_min},
+                         {"open_step", a.approach.open_step}, {"clearance", a.approach.clearance},
+                         {"squeeze", a.approach.squeeze}};
     if (r.history_rows) g["history"] = history_of(a, r, int64_t(k));
     grasps.push_back(std::move(g));
   }
@@ -103,6 +114,10 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
 }  // namespace
 
 std::string write_grasp_file(const std::string& path, const SynthArgs& args, const SynthRun& run) {
+  const size_t N = run.seeds.size(), nd = run.dof_names.size();
+  if (run.pregrasp.size() != N * nd || run.squeeze.size() != N * nd || run.open_fraction.size() != N ||
+      run.depth.size() != 2 * N)
+    return "internal error: the run lacks pre-grasp and squeeze poses for some grasps; nothing written";
   const Json doc = grasp_file(args, run);
   const std::string bad = first_non_finite(doc, "");
   if (!bad.empty())

@@ -16,6 +16,11 @@ inline graspd_synth_options synth_options_default() {
   graspd_synth_options_default(&o);
   return o;
 }
+inline graspd_approach_options approach_options_default() {
+  graspd_approach_options o;
+  graspd_approach_options_default(&o);
+  return o;
+}
 inline graspd_contact_params contact_params_default() {
   graspd_contact_params p;
   graspd_contact_params_default(&p);
@@ -39,6 +44,7 @@ struct SynthArgs {
   long long candidates = synth_options_default().candidates;
   double candidate_fraction = synth_options_default().candidate_fraction;
   double approach_distance = synth_options_default().approach_distance;
+  graspd_approach_options approach = approach_options_default();  // pre-grasp and squeeze
 };
 
 // Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with
@@ -63,6 +69,9 @@ struct SynthRun {
   bool relaxed = true;
   double v_ref = 1;                    // [m/s] graspd_energy_scales of the set-up
   double c_task = 0, c_limit = 0;      // [m/s], [rad]: the MDMM bounds the run used
+  std::vector<double> pregrasp, squeeze;  // (N x nd) [rad or m]: graspd_grasp_approach
+  std::vector<double> open_fraction;      // (N)
+  std::vector<double> depth;              // (N x 2) [m]: at the pre-grasp, at the grasp
 };
 
 // One MDMM constraint of a grasp at its final terms (docs/method.md#optimisation), as

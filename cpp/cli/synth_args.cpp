@@ -69,6 +69,10 @@ std::string synth_usage() {
       shortest(d.candidate_fraction) + ")\n"
       "  --approach-distance D  [m] initial palm distance from the surface (0: from the hand's size)\n"
       "  --c-limit C            MDMM bound of the joint-limit constraint [rad] (" + shortest(d.c_limit) + ")\n"
+      "  --pregrasp-open F      smallest share of a finger's way to its opening limits in the pre-grasp (" +
+      shortest(d.approach.open_min) + ")\n"
+      "  --squeeze F            share of that way the squeeze closes past the grasp (" +
+      shortest(d.approach.squeeze) + ")\n"
       "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
       "  --out FILE             output grasp file (required)\n"
       "  --quiet                no progress display\n";
@@ -126,6 +130,8 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--candidate-fraction") ok = dbl(s.candidate_fraction) && s.candidate_fraction >= 0 && s.candidate_fraction <= 1;
     else if (a == "--approach-distance") ok = dbl(s.approach_distance) && s.approach_distance >= 0;
     else if (a == "--c-limit") ok = dbl(s.c_limit) && s.c_limit >= 0;
+    else if (a == "--pregrasp-open") ok = dbl(s.approach.open_min) && s.approach.open_min >= 0 && s.approach.open_min <= 1;
+    else if (a == "--squeeze") ok = dbl(s.approach.squeeze) && s.approach.squeeze >= 0;
     else if (a == "--history-every") ok = integer(s.history_every, 0);
     else if (a == "--out" || a == "-o") ok = str(s.out);
     else if (a == "--quiet") s.quiet = true;

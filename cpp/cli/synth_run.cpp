@@ -111,6 +111,21 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
                                              int64_t(r.history.size()), progress_cb, &prog);
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (st != GRASPD_OK) return fail("synth", "synthesis failed");
+  // Pre-grasp and squeeze of every grasp (docs/method.md#pre-grasp-and-squeeze).
+  std::vector<double> base(size_t(num * 7)), q(size_t(num * nd));
+  for (long long k = 0; k < num; ++k) {
+    const double* x = r.params.data() + k * r.n;
+    std::copy(x, x + 7, base.begin() + k * 7);
+    std::copy(x + 7, x + 7 + nd, q.begin() + k * nd);
+  }
+  r.pregrasp.resize(q.size());
+  r.squeeze.resize(q.size());
+  r.open_fraction.resize(size_t(num));
+  r.depth.resize(size_t(num * 2));
+  if (graspd_grasp_approach(hand.get(), sdf.get(), &a.approach, num, base.data(), q.data(), r.pregrasp.data(),
+                            int64_t(r.pregrasp.size()), r.squeeze.data(), int64_t(r.squeeze.size()),
+                            r.open_fraction.data(), r.depth.data()) != GRASPD_OK)
+    return fail("synth", "pre-grasp and squeeze poses");
   return 0;
 }
 

@@ -9,6 +9,7 @@ hand-written adjoints, loaded through a C ABI with ctypes.
 """
 
 from . import assets, depth
+from .approach import Approach, ApproachOptions, approach_poses
 from ._capi import GraspdError, GraspdWarning, lib as _lib, library_path
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
 from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
@@ -47,6 +48,9 @@ __all__ = [
     "render_grasp",
     "render_meshes",
     "synthesize",
+    "Approach",
+    "ApproachOptions",
+    "approach_poses",
     "GraspEnergy",
     "HandFrame",
     "InferredHand",

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 #: The C ABI version this package was written against (GRASPD_VERSION_NUMBER).
-ABI_VERSION = 300  # 0.3.0
+ABI_VERSION = 400  # 0.4.0
 
 STATUS_NAMES = {
     0: "OK",
@@ -152,6 +152,10 @@ class EnergySetupC(ctypes.Structure):
                 ("initial", POINTER(c_double)), ("relaxed", c_int)]
 
 
+class ApproachOptionsC(ctypes.Structure):
+    _fields_ = [("open_min", c_double), ("open_step", c_double), ("clearance", c_double), ("squeeze", c_double)]
+
+
 class SynthOptionsC(ctypes.Structure):
     _fields_ = [("steps", c_int64), ("c2f_fraction", c_double), ("c2f_margin", c_double), ("coarse_to_fine", c_int),
                 ("lr_pose", c_double), ("lr_force", c_double), ("lr_multiplier", c_double), ("c_task", c_double),
@@ -258,6 +262,9 @@ _SIGNATURES = {
     "graspd_hand_frame_from_spec": (c_int, [_P, c_char_p, POINTER(HandFrameC), D_OUT_OPT, c_int64]),
     "graspd_hand_inferred": (c_int, [_P, I32_OUT_OPT, c_int64, I32_OUT_OPT, c_int64, D_OUT_OPT, c_int64,
                                      POINTER(c_double), POINTER(ctypes.c_int32)]),
+    "graspd_approach_options_default": (None, [POINTER(ApproachOptionsC)]),
+    "graspd_grasp_approach": (c_int, [_P, _P, POINTER(ApproachOptionsC), c_int64, D_IN, D_IN, D_OUT, c_int64,
+                                      D_OUT, c_int64, D_OUT_OPT, D_OUT_OPT]),
     "graspd_term_name": (c_char_p, [c_int]),
     "graspd_disturbance_name": (c_char_p, [c_int64]),
     "graspd_disturbances": (c_int, [c_char_p, c_double, D_OUT_OPT, POINTER(c_int64)]),

@@ -13,7 +13,9 @@ import numpy as np
 from ._capi import GraspdError
 
 FORMAT = "graspd-grasps"
-VERSION = 1
+VERSION = 2
+#: Versions load_grasps reads (version 1 files have no pre-grasp / squeeze poses).
+READS_VERSIONS = (1, 2)
 
 
 @dataclass
@@ -23,6 +25,9 @@ class Grasp:
     base_position (3) [m] and base_quaternion_xyzw (4): pose of the hand's root link;
     joint_positions: {joint name: value [rad or m]} (missing joints take the middle of
     their range, or 0 for a joint with an unbounded side: Hand.neutral).
+    pregrasp_joint_positions, squeeze_joint_positions: the same for the poses a position-
+    controlled hand closes through, pre-grasp -> grasp -> squeeze (docs/grasp_format.md; None
+    when the file has none: graspd.approach.approach_poses computes them).
     """
 
     base_position: list
@@ -31,6 +36,8 @@ class Grasp:
     id: str | None = None
     object: dict | None = None  # optional per-grasp object {"mesh", "scale"}
     extra: dict = field(default_factory=dict)  # any other fields, kept on round trips
+    pregrasp_joint_positions: dict | None = None
+    squeeze_joint_positions: dict | None = None
 
     @classmethod
     def from_dict(cls, d, where="grasp"):
@@ -43,20 +50,13 @@ class Grasp:
         quat = _floats(d["base_quaternion_xyzw"], 4, f"{where}.base_quaternion_xyzw")
         if not any(quat):
             raise GraspdError(f"{where}.base_quaternion_xyzw is zero")
-        joints = d.get("joint_positions", {})
-        if not isinstance(joints, dict):
-            raise GraspdError(f"{where}.joint_positions: expected {{joint name: value}}")
-        jp = {}
-        for k, v in joints.items():
-            try:
-                fv = float(v)
-            except (TypeError, ValueError):
-                raise GraspdError(f"{where}.joint_positions['{k}'] is not a number: {v!r}") from None
-            if not math.isfinite(fv):
-                raise GraspdError(f"{where}.joint_positions['{k}'] is not finite", "NON_FINITE")
-            jp[str(k)] = fv
-        known = {"base_position", "base_quaternion_xyzw", "joint_positions", "id", "object"}
-        return cls(pos, quat, jp, d.get("id"), d.get("object"), {k: v for k, v in d.items() if k not in known})
+        jp = _joint_dict(d.get("joint_positions", {}), f"{where}.joint_positions")
+        pre, sq = (_joint_dict(d[k], f"{where}.{k}") if d.get(k) is not None else None
+                   for k in ("pregrasp_joint_positions", "squeeze_joint_positions"))
+        known = {"base_position", "base_quaternion_xyzw", "joint_positions", "id", "object",
+                 "pregrasp_joint_positions", "squeeze_joint_positions"}
+        return cls(pos, quat, jp, d.get("id"), d.get("object"), {k: v for k, v in d.items() if k not in known},
+                   pre, sq)
 
     def to_dict(self):
         d = dict(base_position=list(map(float, self.base_position)),
@@ -64,6 +64,9 @@ class Grasp:
                  joint_positions={k: float(v) for k, v in self.joint_positions.items()})
         if self.id is not None:
             d["id"] = self.id
+        for k in ("pregrasp_joint_positions", "squeeze_joint_positions"):
+            if getattr(self, k) is not None:
+                d[k] = {n: float(v) for n, v in getattr(self, k).items()}
         if self.object is not None:
             d["object"] = self.object
         d.update(self.extra)
@@ -77,6 +80,22 @@ class Grasp:
         """A Grasp from a base pose (7) and q (values of hand.joint_names)."""
         b = np.asarray(base_pose, dtype=np.float64)
         return cls(b[:3].tolist(), b[3:].tolist(), {n: float(v) for n, v in zip(hand.joint_names, q)}, **kw)
+
+
+def _joint_dict(joints, where):
+    """{joint name: finite float} from a file's joint dictionary, or a GraspdError naming the field."""
+    if not isinstance(joints, dict):
+        raise GraspdError(f"{where}: expected {{joint name: value}}")
+    jp = {}
+    for k, v in joints.items():
+        try:
+            fv = float(v)
+        except (TypeError, ValueError):
+            raise GraspdError(f"{where}['{k}'] is not a number: {v!r}") from None
+        if not math.isfinite(fv):
+            raise GraspdError(f"{where}['{k}'] is not finite", "NON_FINITE")
+        jp[str(k)] = fv
+    return jp
 
 
 def _floats(x, n, where):
@@ -145,6 +164,10 @@ def load_grasps(path) -> GraspFile:
     bad = non_finite_field(d)  # Python's json reads NaN, Infinity and 1e999
     if bad:
         raise GraspdError(f"{path}: {bad}", "NON_FINITE")
+    version = d.get("version", 1)
+    if version not in READS_VERSIONS:
+        raise GraspdError(f"{path}: grasp file version {version!r}; this graspd reads versions "
+                          f"{', '.join(map(str, READS_VERSIONS))}", "PARSE")
     base = str(path.resolve().parent)
     for key in ("hand", "object", "grasps"):
         if key not in d:

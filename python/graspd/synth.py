@@ -18,6 +18,7 @@ from . import _capi
 from ._arrays import as_array
 from ._capi import GraspdError, GraspdWarning, call, lib
 from .contact import ContactParams, SimParams, disturbance_set
+from .approach import ApproachOptions, approach_poses, approach_record
 from .grasps import Grasp
 
 
@@ -349,7 +350,7 @@ class _Progress:
 def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=None, relaxed=True,
                coarse_to_fine=SynthOptions.coarse_to_fine, leaky=True, hand_frame: HandFrame | None = None,
                hand_spec=None, disturbances="axes", mass=SYNTH_MASS, contact: ContactParams | None = None,
-               threads=None, progress=None, history_every=SynthOptions.history_every, **options):
+               threads=None, progress=None, history_every=SynthOptions.history_every, approach=None, **options):
     """Synthesise `num` grasps of `hand` on `obj` (graspd.Object) in parallel.
 
     Grasp k starts from seed ``seed + k`` (or ``seeds[k]``); its result depends only on that
@@ -361,7 +362,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     ("axes" (default), "axes+spin", "paper", "diagonals"; docs/method.md#disturbances), or an
     (M, 6) array of them (v_com [m/s], w [rad/s]).
     mass [kg]: object mass the simulations assume (SYNTH_MASS = 2 by default).
-    options: SynthOptions fields (lr_pose, ...).
+    options: SynthOptions fields (lr_pose, ...). approach: graspd.ApproachOptions of the
+    pre-grasp and squeeze poses every grasp carries (default ApproachOptions()).
     progress: True/False, or None for a display only on a terminal; an exception raised in
     it (Ctrl-C's KeyboardInterrupt) stops the synthesis and is re-raised. threads: OpenMP
     threads of this call (None: the calling thread's default, graspd.set_num_threads).
@@ -408,6 +410,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     if prog.error is not None:  # raised in the final report
         raise prog.error
     wall = time.time() - t0
+    approach = approach or ApproachOptions()
+    app = approach_poses(hand, obj, params[:, :7], params[:, 7:7 + hand.num_dofs], approach)
     out = []
     obj_spec = None
     if isinstance(getattr(obj, "source", None), str):
@@ -424,8 +428,12 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                                     values=history[k, :, :1 + nt].tolist(),
                                     base_pose=history[k, :, 1 + nt:8 + nt].tolist(),
                                     joint_positions=history[k, :, 8 + nt:].tolist())
-        out.append(Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
-                                     object=obj_spec, extra=extra))
+        extra["approach"] = approach_record(app, k, approach)
+        g = Grasp.from_config(hand, params[k, :7], params[k, 7:7 + hand.num_dofs], id=f"seed{int(seeds[k])}",
+                              object=obj_spec, extra=extra)
+        g.pregrasp_joint_positions = dict(zip(hand.joint_names, app.pregrasp[k].tolist()))
+        g.squeeze_joint_positions = dict(zip(hand.joint_names, app.squeeze[k].tolist()))
+        out.append(g)
     warn_constraints([g.extra["constraints"] for g in out])
     return out
 

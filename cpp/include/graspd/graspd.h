@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 3
+#define GRASPD_VERSION_MINOR 4
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -553,6 +553,33 @@ GRASPD_API graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* 
                                               int64_t close_sign_capacity, int32_t* role, int64_t role_capacity,
                                               double* closed_q, int64_t closed_q_capacity, double* size,
                                               int32_t* gripper);
+
+/* Pre-grasp and squeeze poses (docs/method.md#pre-grasp-and-squeeze). The way of a closing dof
+ * (graspd_hand_inferred's close_sign) is from the grasp to its opening limit (a quarter turn,
+ * or 5 cm, where that side is unbounded); a finger is the closing dofs that move a common link.
+ * Pre-grasp: each finger opens the smallest share (open_min, open_min + open_step, ..., 1) of
+ * its way that leaves none of its contact points inside the object. Squeeze: every closing
+ * dof moves squeeze x its way the other way. Both clamped into the joint limits. */
+typedef struct graspd_approach_options {
+  double open_min;  /* smallest share of the way a finger opens (0.1) */
+  double open_step; /* the shares tried step by this (0.05) */
+  double clearance; /* [m] a finger's points' smallest signed distance must reach this (0) */
+  double squeeze;   /* share of the way the squeeze closes past the grasp (0.1) */
+} graspd_approach_options;
+
+GRASPD_API void graspd_approach_options_default(graspd_approach_options* o);
+
+/* B grasps: base (B x 7) root pose in the object frame (position [m], quaternion x, y, z, w),
+ * q (B x num_dofs) [rad or m]. Outputs, each capacity in elements >= B num_dofs: pregrasp,
+ * squeeze (B x num_dofs) [rad or m]. open_fraction (B): the largest share a finger opened (1
+ * when one could not clear); depth (B x 2) [m] >= 0: the deepest finger contact point inside
+ * the object at the pre-grasp and at the grasp (grid values); either may be NULL. options
+ * NULL: the defaults. */
+GRASPD_API graspd_status graspd_grasp_approach(const graspd_hand* hand, const graspd_sdf* sdf,
+                                               const graspd_approach_options* options, int64_t B,
+                                               const double* base, const double* q, double* pregrasp,
+                                               int64_t pregrasp_capacity, double* squeeze, int64_t squeeze_capacity,
+                                               double* open_fraction, double* depth);
 
 /* The simulation set-up shared by the energy and the synthesis. */
 typedef struct graspd_energy_setup {

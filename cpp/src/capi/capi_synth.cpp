@@ -5,6 +5,7 @@
 
 #include "capi/capi_internal.hpp"
 #include "common/parallel.hpp"
+#include "synth/approach.hpp"
 #include "synth/disturbances.hpp"
 #include "synth/hand_infer.hpp"
 #include "synth/relaxed_kernel.hpp"
@@ -180,6 +181,60 @@ graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* close_sign,
     }
     if (size) *size = m.size;
     if (gripper) *gripper = m.gripper ? 1 : 0;
+  });
+}
+
+void graspd_approach_options_default(graspd_approach_options* o) {
+  if (!o) return;
+  const graspd::ApproachOptions d;
+  o->open_min = d.open_min;
+  o->open_step = d.open_step;
+  o->clearance = d.clearance;
+  o->squeeze = d.squeeze;
+}
+
+graspd_status graspd_grasp_approach(const graspd_hand* hand, const graspd_sdf* sdf,
+                                    const graspd_approach_options* options, int64_t B, const double* base,
+                                    const double* q, double* pregrasp, int64_t pregrasp_capacity, double* squeeze,
+                                    int64_t squeeze_capacity, double* open_fraction, double* depth) {
+  return guard([&] {
+    const graspd::HandModel& h = model_of(hand);
+    const graspd::SdfGrid& g = grid_of(sdf);
+    need_count(B, "B");
+    const int64_t nd = h.num_dofs();
+    graspd::ApproachOptions o;
+    if (options) {
+      o = graspd::ApproachOptions{options->open_min, options->open_step, options->clearance, options->squeeze};
+      need_finite(&o.open_min, 1, "options.open_min");
+      need_finite(&o.open_step, 1, "options.open_step");
+      need_finite(&o.clearance, 1, "options.clearance");
+      need_finite(&o.squeeze, 1, "options.squeeze");
+      if (!(o.open_min >= 0 && o.open_min <= 1))
+        fail(GRASPD_ERR_INVALID_ARGUMENT, "options.open_min ", o.open_min, " is not in [0, 1]");
+      if (!(o.open_step > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.open_step ", o.open_step, " is not > 0");
+      if (!(o.squeeze >= 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.squeeze ", o.squeeze, " is negative");
+    }
+    if (B == 0) return;
+    check_base(base, B);
+    check_q(h, q, B);
+    if (nd > 0) {
+      need(pregrasp, "pregrasp");
+      need(squeeze, "squeeze");
+    }
+    need_capacity(pregrasp, pregrasp_capacity, B * nd, "pregrasp", "B x num_dofs");
+    need_capacity(squeeze, squeeze_capacity, B * nd, "squeeze", "B x num_dofs");
+    const graspd::HandInference m = graspd::infer_hand(h);
+    struct NoWork {};
+    batch_work<NoWork>(B, [](NoWork&) {}, [&](int64_t b, NoWork&) {
+      const graspd::Approach a = graspd::grasp_approach(h, g, m.close_sign, base + 7 * b, q + nd * b, o);
+      std::copy(a.pregrasp.begin(), a.pregrasp.end(), pregrasp + nd * b);
+      std::copy(a.squeeze.begin(), a.squeeze.end(), squeeze + nd * b);
+      if (open_fraction) open_fraction[b] = a.open_fraction;
+      if (depth) {
+        depth[2 * b] = a.depth_pregrasp;
+        depth[2 * b + 1] = a.depth_grasp;
+      }
+    });
   });
 }
 
