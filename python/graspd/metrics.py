@@ -55,6 +55,7 @@ class _Context:
     link_shapes: dict = None  # link index -> hand.link_shapes(link) (the hold test's bodies)
     link_names: list = None  # (num_links) the hand's link names, for messages
     self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
+    hold_world: object = None  # graspd.sim.HoldWorld of this object (client, hulls), built on first use
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -363,12 +364,16 @@ def _evaluate_one(ctx, grasp, metrics):
         if ctx.self_penetration is None:
             ctx.self_penetration = SelfPenetration(hand, ctx.link_meshes)
         rec["self_penetration_mm"] = 1e3 * ctx.self_penetration.depth(T)
-    if "sd" in metrics or "hold" in metrics:
+    if "sd" in metrics:
         from .sim import simulate
 
-        rec.update(simulate(hv, hf, ctx.obj_mesh.vertices, ctx.obj_mesh.faces, sd="sd" in metrics,
-                            hold="hold" in metrics,
-                            hand_parts=_hold_parts(ctx, T) if "hold" in metrics else None))
+        rec.update(simulate(hv, hf, ctx.obj_mesh.vertices, ctx.obj_mesh.faces, sd=True, hold=False))
+    if "hold" in metrics:
+        from .sim import HoldWorld
+
+        if ctx.hold_world is None:  # one world per context: bodies and hulls built once
+            ctx.hold_world = HoldWorld(ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
+        rec.update(ctx.hold_world.test(_hold_parts(ctx, T)))
     rec["params"] = dict(ctx.params, com=ctx.com.tolist(), characteristic_length=ctx.char_length)
     rec["seconds"] = time.perf_counter() - t0
     return rec

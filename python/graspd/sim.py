@@ -8,6 +8,7 @@ import hashlib
 import os
 import shutil
 import tempfile
+import weakref
 from pathlib import Path
 
 import numpy as np
@@ -23,6 +24,13 @@ SD_PARAMS = dict(object_mass=1.0, gravity=9.8, time_step=1.0 / 240.0, steps=35, 
 #: contacts by separating-axis clipping (docs/evaluation.md).
 HOLD_PARAMS = dict(object_mass=0.1, acceleration=9.8, duration=1.0, max_translation=0.02,
                    max_rotation_deg=15.0, hand_bodies="one per link geometry element", contact="SAT")
+
+#: Hand triangles a reused client may hold before a new one is started (_World.place).
+LEAKED_TRIANGLES_BUDGET = 2_000_000
+
+#: The hold test's early stop for a direction that has settled (_Settle, docs/evaluation.md);
+#: steps of 1/240 s, speeds in m/s and deg/s.
+EARLY_STOP = dict(min_steps=60, window=40, speed=2e-3, spin=1.0, factor=2.0, slack_m=1e-3, slack_deg=1.0)
 
 DIRECTIONS = {"-z": (0, 0, -1), "+z": (0, 0, 1), "-x": (-1, 0, 0), "+x": (1, 0, 0), "-y": (0, -1, 0), "+y": (0, 1, 0)}
 
@@ -109,63 +117,97 @@ def _fit_mesh(vertices, faces, name):
 
 
 class _World:
-    """A fresh PyBullet DIRECT client with the static hand and the dynamic object.
+    """A PyBullet DIRECT client with static hand bodies and the dynamic object.
 
-    hand_parts: the static hand bodies in the object frame, each {"mesh": (vertices (n, 3) [m],
-    faces (m, 3))} (a concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}, with
-    an optional "name" for error messages.
+    hand_parts: the static hand bodies, each {"mesh": (vertices (n, 3) [m], faces (m, 3))} (a
+    concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}, in the object frame,
+    with an optional "name" for error messages.
     sat: separating-axis contact clipping (PyBullet's enableSAT, the object's hulls with their
     polyhedral features), which gives a face contact its full set of points at once instead
-    of one new point per step."""
+    of one new point per step.
+    The client and the object's collision shape (its V-HACD hulls, with their polyhedral
+    features) are made once; place() puts another grasp's hand in the same world."""
 
     def __init__(self, hand_parts, object_vhacd, com, mass, sat=False):
+        self.vhacd, self.sat, self.cid, self.connections = object_vhacd, sat, None, 0
+        self.com, self.mass = np.asarray(com, dtype=np.float64), float(mass)
+        try:
+            self._connect()
+            if hand_parts is not None:
+                self.place(hand_parts)
+        except Exception:
+            self.close()
+            raise
+
+    def _connect(self):
+        """A new client with the parameters and the object's collision shape (no bodies)."""
         import pybullet as p
 
+        self.close()
         self.p = p
         self.cid = p.connect(p.DIRECT)
         if self.cid < 0:
             self.cid = None
             raise GraspdError("PyBullet could not start a DIRECT client", "INTERNAL")
-        try:
-            c = self.cid
-            p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],
-                                        numSolverIterations=SD_PARAMS["solver_iterations"],
-                                        enableSAT=int(sat), physicsClientId=c)
-            self.hand = []
-            for part in hand_parts:
-                where = [0.0, 0.0, 0.0]
-                if "sphere" in part:
-                    centre, radius = part["sphere"]
-                    hs = p.createCollisionShape(p.GEOM_SPHERE, radius=float(radius), physicsClientId=c)
-                    where = np.asarray(centre, dtype=np.float64).tolist()
-                else:
-                    hv, hf = _fit_mesh(part["mesh"][0], part["mesh"][1], part.get("name", "a hand mesh"))
-                    try:
-                        hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.ravel().tolist(),
-                                                    flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
-                    except p.error as e:
-                        raise GraspdError(f"PyBullet could not take {part.get('name', 'a hand mesh')} "
-                                          f"({len(hv)} vertices, {len(hf)} triangles): {e}", "INTERNAL") from None
-                if hs < 0:
-                    raise GraspdError("PyBullet could not create the hand's collision shapes", "INTERNAL")
-                self.hand.append(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where,
-                                                   physicsClientId=c))
-            os_ = p.createCollisionShape(p.GEOM_MESH, fileName=object_vhacd,
-                                         flags=p.URDF_INITIALIZE_SAT_FEATURES if sat else 0, physicsClientId=c)
-            if os_ < 0:
-                raise GraspdError("PyBullet could not load the object's convex decomposition", "INTERNAL")
-            self.com = np.asarray(com, dtype=np.float64)
-            self.obj = p.createMultiBody(baseMass=mass, baseCollisionShapeIndex=os_,
-                                         baseInertialFramePosition=self.com.tolist(), physicsClientId=c)
-            for h in self.hand:
-                p.changeDynamics(h, -1, lateralFriction=SD_PARAMS["lateral_friction"],
-                                 restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
-            p.changeDynamics(self.obj, -1, lateralFriction=SD_PARAMS["lateral_friction"],
-                             restitution=SD_PARAMS["object_restitution"], physicsClientId=c)
-            self.state = p.saveState(physicsClientId=c)
-        except Exception:
-            p.disconnect(self.cid)
-            raise
+        self._finalizer = weakref.finalize(self, _disconnect, p, self.cid)
+        self.connections += 1
+        self.hand, self.obj, self.state, self.leaked_triangles = [], None, None, 0
+        c = self.cid
+        p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],
+                                    numSolverIterations=SD_PARAMS["solver_iterations"],
+                                    enableSAT=int(self.sat), physicsClientId=c)
+        self.object_shape = p.createCollisionShape(p.GEOM_MESH, fileName=self.vhacd,
+                                                   flags=p.URDF_INITIALIZE_SAT_FEATURES if self.sat else 0,
+                                                   physicsClientId=c)
+        if self.object_shape < 0:
+            raise GraspdError("PyBullet could not load the object's convex decomposition", "INTERNAL")
+
+    def place(self, hand_parts):
+        """Replace the hand bodies by hand_parts (as in the constructor) and the object by a
+        new body of the same shape, at rest at its start; the runs then start from the state
+        saved here. Bodies are created in the order of a fresh world (the hand's, then the
+        object), and removing the old ones drops their contact manifolds and broadphase
+        pairs, so nothing of an earlier grasp (contacts, warm starts, velocities) is left."""
+        p, c = self.p, self.cid
+        if self.state is not None:
+            p.removeState(self.state, physicsClientId=c)
+            self.state = None
+        for body in self.hand + ([self.obj] if self.obj is not None else []):
+            p.removeBody(body, physicsClientId=c)
+        self.hand, self.obj = [], None
+        # PyBullet keeps a collision shape once a body used it (removeCollisionShape refuses):
+        # past a budget of such triangles, a new client (identical results: runs in a reused
+        # client equal a fresh one's bit for bit, docs/evaluation.md).
+        if self.leaked_triangles > LEAKED_TRIANGLES_BUDGET:
+            self._connect()
+            p, c = self.p, self.cid
+        for part in hand_parts:
+            where = [0.0, 0.0, 0.0]
+            if "sphere" in part:
+                centre, radius = part["sphere"]
+                hs = p.createCollisionShape(p.GEOM_SPHERE, radius=float(radius), physicsClientId=c)
+                where = np.asarray(centre, dtype=np.float64).tolist()
+            else:
+                hv, hf = _fit_mesh(part["mesh"][0], part["mesh"][1], part.get("name", "a hand mesh"))
+                self.leaked_triangles += len(hf)
+                try:
+                    hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(), indices=hf.ravel().tolist(),
+                                                flags=p.GEOM_FORCE_CONCAVE_TRIMESH, physicsClientId=c)
+                except p.error as e:
+                    raise GraspdError(f"PyBullet could not take {part.get('name', 'a hand mesh')} "
+                                      f"({len(hv)} vertices, {len(hf)} triangles): {e}", "INTERNAL") from None
+            if hs < 0:
+                raise GraspdError("PyBullet could not create the hand's collision shapes", "INTERNAL")
+            self.hand.append(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where,
+                                               physicsClientId=c))
+        self.obj = p.createMultiBody(baseMass=self.mass, baseCollisionShapeIndex=self.object_shape,
+                                     baseInertialFramePosition=self.com.tolist(), physicsClientId=c)
+        for h in self.hand:
+            p.changeDynamics(h, -1, lateralFriction=SD_PARAMS["lateral_friction"],
+                             restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
+        p.changeDynamics(self.obj, -1, lateralFriction=SD_PARAMS["lateral_friction"],
+                         restitution=SD_PARAMS["object_restitution"], physicsClientId=c)
+        self.state = p.saveState(physicsClientId=c)
 
     def _pose_change(self):
         pos, orn = self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.cid)
@@ -179,29 +221,118 @@ class _World:
 
         stop_when(moved, turned) -> True ends the run early (checked every 10 steps), for
         tests whose outcome is then decided."""
+        return self._run(acceleration, steps, stop_when)[:2]
+
+    def _run(self, acceleration, steps, stop_when=None, settle=None):
+        """run(), plus the steps taken and why it stopped ("left", "settled", "duration").
+        settle: a _Settle, or None to run to the end unless stop_when."""
         p, c = self.p, self.cid
         p.restoreState(self.state, physicsClientId=c)
         p.setGravity(*acceleration, physicsClientId=c)
         for k in range(steps):
             p.stepSimulation(physicsClientId=c)
-            if stop_when is not None and k % 10 == 9 and stop_when(*self._pose_change()):
-                break
-        return self._pose_change()
+            if k % 10 == 9 and (stop_when is not None or settle is not None):
+                moved, turned = self._pose_change()
+                if stop_when is not None and stop_when(moved, turned):
+                    return moved, turned, k + 1, "left"
+                if settle is not None and settle.done(self, k + 1, steps, moved, turned):
+                    return moved, turned, k + 1, "settled"
+        return (*self._pose_change(), steps, "duration")
 
     def close(self):
         if self.cid is not None:
-            self.p.disconnect(self.cid)
+            self._finalizer()
             self.cid = None
 
 
-def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True, hand_parts=None):
-    """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test.
+def _disconnect(p, cid):
+    try:
+        p.disconnect(cid)
+    except p.error:  # already gone (interpreter shutdown)
+        pass
+
+
+class _Settle:
+    """The hold test's 'settled' early stop (docs/evaluation.md), checked with the 'left' test
+    every 10 steps: a direction ends as passed once, at least min_steps in, the object's speed
+    is under speed [m/s] and spin under spin [deg/s], and the drift of the last window steps,
+    extrapolated linearly over the steps left and doubled (factor), plus a slack, keeps the
+    object inside both bounds: moved + factor d (left / window) + slack_m < max_translation,
+    and the same for the rotation."""
+
+    def __init__(self, max_translation, max_rotation_deg, **rule):
+        self.max_t, self.max_r, self.rule = max_translation, max_rotation_deg, rule
+        self.history = {}  # step -> (position (3), quaternion xyzw (4))
+
+    def done(self, world, k, steps, moved, turned):
+        r, p, c = self.rule, world.p, world.cid
+        pos, orn = p.getBasePositionAndOrientation(world.obj, physicsClientId=c)
+        self.history[k] = (np.asarray(pos), np.asarray(orn))
+        then = self.history.get(k - r["window"])
+        if k < r["min_steps"] or then is None:
+            return False
+        v, w = p.getBaseVelocity(world.obj, physicsClientId=c)
+        if np.linalg.norm(v) >= r["speed"] or np.degrees(np.linalg.norm(w)) >= r["spin"]:
+            return False
+        drift = float(np.linalg.norm(self.history[k][0] - then[0]))
+        spun = float(np.degrees(2.0 * np.arccos(min(1.0, abs(float(np.dot(self.history[k][1], then[1])))))))
+        ahead = r["factor"] * (steps - k) / r["window"]
+        return (moved + ahead * drift + r["slack_m"] < self.max_t
+                and turned + ahead * spun + r["slack_deg"] < self.max_r)
+
+
+class HoldWorld:
+    """The hold test's world for one hand and one object, made once and reused for every
+    grasp and direction: the PyBullet client and the object's collision shape (its V-HACD
+    hulls with their polyhedral features, loaded once); each grasp gets its hand bodies (one
+    per geometry element, in the object frame, as _World.place) and a new object body.
+
+    object_vertices (n, 3) [m], object_faces (m, 3): the object mesh (object frame)."""
+
+    def __init__(self, object_vertices, object_faces, object_vhacd=None):
+        vh = object_vhacd or vhacd_decomposition(object_vertices, object_faces)
+        com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
+        self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True)
+
+    def test(self, hand_parts, early_stop=True):
+        """The six directions with the hand bodies hand_parts (as _World's, object frame: the
+        evaluation's are metrics._hold_parts); the record's hold_* fields. early_stop=False
+        runs every direction that has not left the bounds for the full duration."""
+        self.world.place(hand_parts)
+        return _hold_directions(self.world, "one per link geometry element", early_stop)
+
+    def close(self):
+        self.world.close()
+
+
+def _hold_directions(world, hand_bodies, early_stop):
+    hp = HOLD_PARAMS
+    steps = int(round(hp["duration"] / SD_PARAMS["time_step"]))
+    res = {}
+    for name, d in DIRECTIONS.items():
+        # A direction fails for good once the object has left the bounds: stop there.
+        settle = _Settle(hp["max_translation"], hp["max_rotation_deg"], **EARLY_STOP) if early_stop else None
+        moved, turned, k, why = world._run(
+            hp["acceleration"] * np.asarray(d, dtype=float), steps,
+            stop_when=lambda m, t: m >= hp["max_translation"] or t >= hp["max_rotation_deg"], settle=settle)
+        res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned, steps=k, stop=why,
+                         # (a settled stop is inside the bounds by its rule)
+                         passed=bool(moved < hp["max_translation"] and turned < hp["max_rotation_deg"]))
+    passed = sum(r["passed"] for r in res.values())
+    params = dict(hp, hand_bodies=hand_bodies, early_stop=dict(EARLY_STOP) if early_stop else None)
+    return dict(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=params)
+
+
+def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True, hand_parts=None,
+             early_stop=True):
+    """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test,
+    each in a world of its own (the evaluation reuses one HoldWorld per hand and object).
 
     hand_*: the posed hand mesh in the object frame (SD: one static body, the paper's protocol);
-    hand_parts: the hold test's hand bodies (see _World; evaluate gives one per URDF geometry
-    element, spheres exact); without them the hold test uses the one mesh, which Bullet's
-    4-point limit per body pair makes looser (hold_params["hand_bodies"] = "one mesh" then);
-    object_*: the object mesh.
+    hand_parts: the hold test's hand bodies in the object frame (see _World; evaluate gives one
+    per URDF geometry element, spheres exact); without them the hold test uses the one mesh,
+    which Bullet's 4-point limit per body pair makes looser (hold_params["hand_bodies"] =
+    "one mesh" then); object_*: the object mesh. early_stop: as HoldWorld.test.
     Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
     hold_by_direction and the parameters used.
     """
@@ -223,23 +354,12 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         out.update(sd_cm=by_dir["-z"], sd_max_cm=max(by_dir.values()), sd_by_direction=by_dir,
                    sd_params=dict(SD_PARAMS))
     if hold:
-        params = dict(HOLD_PARAMS)
+        bodies = HOLD_PARAMS["hand_bodies"]
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
-            hand_parts, params["hand_bodies"] = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
+            hand_parts, bodies = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
         world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
         try:
-            steps = int(round(HOLD_PARAMS["duration"] / SD_PARAMS["time_step"]))
-            res = {}
-            for name, d in DIRECTIONS.items():
-                # A direction fails for good once the object has left the bounds: stop there.
-                moved, turned = world.run(
-                    HOLD_PARAMS["acceleration"] * np.asarray(d, dtype=float), steps,
-                    stop_when=lambda m, t: m >= HOLD_PARAMS["max_translation"] or t >= HOLD_PARAMS["max_rotation_deg"])
-                res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned,
-                                 passed=bool(moved < HOLD_PARAMS["max_translation"]
-                                             and turned < HOLD_PARAMS["max_rotation_deg"]))
+            out.update(_hold_directions(world, bodies, early_stop))
         finally:
             world.close()
-        passed = sum(r["passed"] for r in res.values())
-        out.update(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=params)
     return out

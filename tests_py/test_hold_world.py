@@ -1,0 +1,92 @@
+"""The reused hold-test world (graspd.sim.HoldWorld, one per hand and object): no state leaks
+from one grasp or direction to the next, and the early stop keeps the full run's verdicts."""
+
+import numpy as np
+import trimesh
+
+import graspd
+from graspd import metrics, sim
+from graspd.mesh import ExactMesh
+from test_evaluate import box_hand, cage_hand, grasp_at
+
+
+def _strip(rec):
+    return {k: v for k, v in rec.items() if k not in ("seconds", "id")}
+
+
+def test_same_records_in_any_order_and_twice():
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    hand, off = cage_hand(0.02)
+    caged, shifted, away = grasp_at([off, 0, 0]), grasp_at([off + 3e-4, 2e-4, 0]), grasp_at([0, 0, 0.12])
+    # One context for the list: the world built for the first grasp serves the others.
+    a = graspd.evaluate([caged, shifted, away, caged], hand, obj, metrics=("hold",))
+    b = graspd.evaluate([away, shifted, caged], hand, obj, metrics=("hold",))
+    assert [r["hold_passed"] for r in a] == [6, 6, 0, 6]
+    assert _strip(a[0]) == _strip(a[3]) == _strip(b[2])  # bit for bit, whatever came before
+    assert _strip(a[1]) == _strip(b[1]) and _strip(a[2]) == _strip(b[0])
+
+
+def _ctx_world(hand, obj):
+    mesh = ExactMesh(obj.vertices, obj.faces)
+    ctx = metrics._make_context(hand, mesh, "box", dict(metrics.DEFAULTS))
+    return ctx, sim.HoldWorld(mesh.vertices, mesh.faces)
+
+
+def test_early_stop_keeps_the_verdicts():
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    cage, off = cage_hand(0.02)
+    # A plate under the box: it holds along -z only (the box rests on it), it leaves otherwise.
+    plate = box_hand([("plate", (0.06, 0.06, 0.005), (0, 0, 0))])
+    for hand, pos, want in [(cage, [off, 0, 0], 6), (plate, [0, 0, -0.02 - 0.0025 - 0.0005], 1)]:
+        ctx, world = _ctx_world(hand, obj)
+        T = ctx.hand.link_poses_batch(grasp_at(pos).base_pose(), np.zeros(ctx.hand.num_dofs))
+        parts = metrics._hold_parts(ctx, T)
+        try:
+            early, full = world.test(parts), world.test(parts, early_stop=False)
+        finally:
+            world.close()
+        assert early["hold_passed"] == full["hold_passed"] == want
+        stops = {d: r["stop"] for d, r in early["hold_by_direction"].items()}
+        assert "settled" in stops.values()  # the rule is exercised, not only the 'left' stop
+        for d, r in early["hold_by_direction"].items():
+            f = full["hold_by_direction"][d]
+            assert r["passed"] == f["passed"]
+            assert f["stop"] in ("duration", "left") and r["steps"] <= f["steps"]
+            if r["stop"] == "settled":  # it stopped inside the bounds and stayed there
+                assert f["moved_cm"] < 100 * sim.HOLD_PARAMS["max_translation"]
+        assert early["hold_params"]["early_stop"] == sim.EARLY_STOP and full["hold_params"]["early_stop"] is None
+
+
+def test_reused_world_equals_a_fresh_world_bit_for_bit():
+    # A grasp in the reused world (after another grasp) and in a world of its own (simulate,
+    # the per-grasp world of before): the same runs to the last bit.
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    hand, off = cage_hand(0.02)
+    ctx, world = _ctx_world(hand, obj)
+    posed = [metrics._posed(ctx, grasp_at(p).base_pose(), np.zeros(0)) for p in ([off, 0, 0], [off + 4e-4, 0, 3e-4])]
+    try:
+        world.test(metrics._hold_parts(ctx, posed[1][0]), early_stop=False)
+        reused = world.test(metrics._hold_parts(ctx, posed[0][0]), early_stop=False)
+    finally:
+        world.close()
+    T, hv, hf = posed[0]
+    fresh = sim.simulate(hv, hf, obj.vertices, obj.faces, sd=False, hold=True, hand_parts=metrics._hold_parts(ctx, T),
+                         early_stop=False)
+    assert reused == fresh
+
+
+def test_a_new_client_past_the_shape_budget(monkeypatch):
+    # PyBullet keeps every hand shape a body used; past the budget the world starts a new
+    # client, with the same results.
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    hand, off = cage_hand(0.02)
+    ctx, world = _ctx_world(hand, obj)
+    parts = metrics._hold_parts(ctx, metrics._posed(ctx, grasp_at([off, 0, 0]).base_pose(), np.zeros(0))[0])
+    try:
+        first = world.test(parts)
+        assert world.world.connections == 1
+        monkeypatch.setattr(sim, "LEAKED_TRIANGLES_BUDGET", 10)
+        again = world.test(parts)
+        assert world.world.connections == 2 and again == first
+    finally:
+        world.close()
