@@ -125,11 +125,13 @@ class _World:
     sat: separating-axis contact clipping (PyBullet's enableSAT, the object's hulls with their
     polyhedral features), which gives a face contact its full set of points at once instead
     of one new point per step.
+    fresh_runs: every run in bodies made for it (place), not a restored state.
     The client and the object's collision shape (its V-HACD hulls, with their polyhedral
     features) are made once; place() puts another grasp's hand in the same world."""
 
-    def __init__(self, hand_parts, object_vhacd, com, mass, sat=False):
+    def __init__(self, hand_parts, object_vhacd, com, mass, sat=False, fresh_runs=False):
         self.vhacd, self.sat, self.cid, self.connections = object_vhacd, sat, None, 0
+        self.fresh_runs = fresh_runs
         self.com, self.mass = np.asarray(com, dtype=np.float64), float(mass)
         try:
             self._connect()
@@ -163,24 +165,23 @@ class _World:
             raise GraspdError("PyBullet could not load the object's convex decomposition", "INTERNAL")
 
     def place(self, hand_parts):
-        """Replace the hand bodies by hand_parts (as in the constructor) and the object by a
-        new body of the same shape, at rest at its start; the runs then start from the state
-        saved here. Bodies are created in the order of a fresh world (the hand's, then the
-        object), and removing the old ones drops their contact manifolds and broadphase
-        pairs, so nothing of an earlier grasp (contacts, warm starts, velocities) is left."""
-        p, c = self.p, self.cid
+        """Replace the hand by hand_parts (as in the constructor): their collision shapes, and
+        bodies of them and of the object at rest at its start. With fresh_runs, every run
+        removes the bodies and creates them again (the hand's, then the object's: a fresh
+        world's order), which drops their broadphase pairs and contact manifolds: no contact,
+        warm start or velocity of an earlier grasp or direction is left. Otherwise the runs
+        restore the state saved here (the SD protocol's way, kept as it was)."""
+        p = self.p
         if self.state is not None:
-            p.removeState(self.state, physicsClientId=c)
+            p.removeState(self.state, physicsClientId=self.cid)
             self.state = None
-        for body in self.hand + ([self.obj] if self.obj is not None else []):
-            p.removeBody(body, physicsClientId=c)
-        self.hand, self.obj = [], None
+        self._remove_bodies()
         # PyBullet keeps a collision shape once a body used it (removeCollisionShape refuses):
         # past a budget of such triangles, a new client (identical results: runs in a reused
         # client equal a fresh one's bit for bit, docs/evaluation.md).
         if self.leaked_triangles > LEAKED_TRIANGLES_BUDGET:
             self._connect()
-            p, c = self.p, self.cid
+        c, self.parts = self.cid, []
         for part in hand_parts:
             where = [0.0, 0.0, 0.0]
             if "sphere" in part:
@@ -198,8 +199,21 @@ class _World:
                                       f"({len(hv)} vertices, {len(hf)} triangles): {e}", "INTERNAL") from None
             if hs < 0:
                 raise GraspdError("PyBullet could not create the hand's collision shapes", "INTERNAL")
-            self.hand.append(p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where,
-                                               physicsClientId=c))
+            self.parts.append((hs, where))
+        if not self.fresh_runs:
+            self._create_bodies()
+            self.state = p.saveState(physicsClientId=c)
+
+    def _remove_bodies(self):
+        for body in self.hand + ([self.obj] if self.obj is not None else []):
+            self.p.removeBody(body, physicsClientId=self.cid)
+        self.hand, self.obj = [], None
+
+    def _create_bodies(self):
+        p, c = self.p, self.cid
+        self._remove_bodies()
+        self.hand = [p.createMultiBody(baseMass=0, baseCollisionShapeIndex=hs, basePosition=where, physicsClientId=c)
+                     for hs, where in self.parts]
         self.obj = p.createMultiBody(baseMass=self.mass, baseCollisionShapeIndex=self.object_shape,
                                      baseInertialFramePosition=self.com.tolist(), physicsClientId=c)
         for h in self.hand:
@@ -207,7 +221,6 @@ class _World:
                              restitution=SD_PARAMS["hand_restitution"], physicsClientId=c)
         p.changeDynamics(self.obj, -1, lateralFriction=SD_PARAMS["lateral_friction"],
                          restitution=SD_PARAMS["object_restitution"], physicsClientId=c)
-        self.state = p.saveState(physicsClientId=c)
 
     def _pose_change(self):
         pos, orn = self.p.getBasePositionAndOrientation(self.obj, physicsClientId=self.cid)
@@ -227,7 +240,10 @@ class _World:
         """run(), plus the steps taken and why it stopped ("left", "settled", "duration").
         settle: a _Settle, or None to run to the end unless stop_when."""
         p, c = self.p, self.cid
-        p.restoreState(self.state, physicsClientId=c)
+        if self.fresh_runs:
+            self._create_bodies()
+        else:
+            p.restoreState(self.state, physicsClientId=c)
         p.setGravity(*acceleration, physicsClientId=c)
         for k in range(steps):
             p.stepSimulation(physicsClientId=c)
@@ -292,7 +308,7 @@ class HoldWorld:
     def __init__(self, object_vertices, object_faces, object_vhacd=None):
         vh = object_vhacd or vhacd_decomposition(object_vertices, object_faces)
         com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
-        self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True)
+        self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=True)
 
     def test(self, hand_parts, early_stop=True):
         """The six directions with the hand bodies hand_parts (as _World's, object frame: the
@@ -324,7 +340,7 @@ def _hold_directions(world, hand_bodies, early_stop):
 
 
 def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True, hand_parts=None,
-             early_stop=True):
+             early_stop=True, fresh_runs=True):
     """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test,
     each in a world of its own (the evaluation reuses one HoldWorld per hand and object).
 
@@ -332,7 +348,9 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     hand_parts: the hold test's hand bodies in the object frame (see _World; evaluate gives one
     per URDF geometry element, spheres exact); without them the hold test uses the one mesh,
     which Bullet's 4-point limit per body pair makes looser (hold_params["hand_bodies"] =
-    "one mesh" then); object_*: the object mesh. early_stop: as HoldWorld.test.
+    "one mesh" then); object_*: the object mesh. early_stop: as HoldWorld.test; fresh_runs:
+    each direction in bodies of its own, as HoldWorld (False: the directions restore one saved
+    state, the hold test before 2026-12-16, whose runs depend on the directions before them).
     Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
     hold_by_direction and the parameters used.
     """
@@ -357,7 +375,7 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         bodies = HOLD_PARAMS["hand_bodies"]
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
             hand_parts, bodies = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
-        world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True)
+        world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=fresh_runs)
         try:
             out.update(_hold_directions(world, bodies, early_stop))
         finally:

@@ -1,0 +1,105 @@
+"""Hold-test speed: the per-grasp world of before (a new PyBullet client, the object's hulls
+loaded again, the directions restoring one saved state, each to its end unless it left the
+bounds) against the evaluation's reused world (graspd.sim.HoldWorld: one client and object
+shape per hand and object, fresh bodies per direction, the 'settled' early stop), on the same
+grasps in the same run, one core.
+
+    python benchmarks/bench_hold.py [GRASPS.json ...] [--steps 300]
+
+Without files it synthesises 2 grasps (--steps steps each, one thread) for each of the
+Allegro right hand on the pybullet_data mug, the Panda gripper on a 4 x 10 cm cylinder and
+Romeo's right hand (71 box elements) on a 5 cm cube. Prints per grasp the hold counts
+(which must agree) and both times.
+"""
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+import trimesh
+
+import graspd
+from graspd import assets, metrics, sim
+from graspd.grasps import load_grasps
+from graspd.mesh import ExactMesh
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def synthesise(tmp, steps):
+    robots = os.path.join(assets.example_robot_data_share(), "example-robot-data", "robots")
+    trimesh.creation.cylinder(0.02, 0.1, sections=32).export(os.path.join(tmp, "cylinder.stl"))
+    trimesh.creation.box((0.05, 0.05, 0.05)).export(os.path.join(tmp, "cube.stl"))
+    cases = [("allegro_hand_description/urdf/allegro_right_hand.urdf", None, assets.pybullet_data_path("objects/mug.obj")),
+             ("panda_description/urdf/panda.urdf", "panda_hand", os.path.join(tmp, "cylinder.stl")),
+             ("romeo_description/urdf/romeo.urdf", "r_wrist", os.path.join(tmp, "cube.stl"))]
+    files = []
+    for k, (urdf, base, mesh) in enumerate(cases):
+        out = os.path.join(tmp, f"grasps{k}.json")
+        cmd = [sys.executable, "-m", "graspd", "synth", "--hand", os.path.join(robots, urdf), "--object", mesh,
+               "--num", "2", "--steps", str(steps), "--threads", "1", "--resolution", "96", "--quiet", "--out", out]
+        subprocess.run(cmd + (["--base-link", base] if base else []), check=True)
+        files.append(out)
+    return files
+
+
+def bench(path):
+    gf = load_grasps(path)
+    hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"), n_points=0)
+    mesh = ExactMesh.from_file(gf.object["mesh"], gf.object["scale"])
+    ctx = metrics._make_context(hand, mesh, os.path.basename(gf.object["mesh"]), dict(metrics.DEFAULTS))
+    sim.vhacd_decomposition(mesh.vertices, mesh.faces)  # on disk before either is timed
+    world = sim.HoldWorld(mesh.vertices, mesh.faces)
+    rows = []
+    try:
+        for g in gf.grasps:
+            T, hv, hf = metrics._posed(ctx, g.base_pose(), hand.q_from_dict(g.joint_positions))
+            parts = metrics._hold_parts(ctx, T)
+            t = time.perf_counter()
+            old = sim.simulate(hv, hf, mesh.vertices, mesh.faces, sd=False, hold=True, hand_parts=parts,
+                               early_stop=False, fresh_runs=False)  # the code of before, step for step
+            t_old = time.perf_counter() - t
+            t = time.perf_counter()
+            new = world.test(parts)
+            t_new = time.perf_counter() - t
+            rows.append((os.path.basename(gf.hand["urdf"]), ctx.obj_name, g.id, len(parts), old["hold_passed"],
+                         new["hold_passed"], sum(r["steps"] for r in new["hold_by_direction"].values()), t_old, t_new))
+    finally:
+        world.close()
+    return rows
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("files", nargs="*")
+    ap.add_argument("--steps", type=int, default=300)
+    args = ap.parse_args()
+    graspd.set_num_threads(1)
+    with tempfile.TemporaryDirectory() as tmp:
+        files = args.files or synthesise(tmp, args.steps)
+        rows = [r for f in files for r in bench(f)]
+    print(f"{cpu_model()}, {os.cpu_count()} cores, one used\n")
+    print("| hand | object | grasp | bodies | hold (per-grasp world) | hold (reused, early stop) | steps run (of 1440) "
+          "| per-grasp world [s] | reused [s] |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for h, o, i, n, a, b, s, ta, tb in rows:
+        print(f"| {h} | {o} | {i} | {n} | {a} | {b} | {s} | {ta:.2f} | {tb:.2f} |")
+    ta, tb = sum(r[7] for r in rows), sum(r[8] for r in rows)
+    print(f"\ntotal {ta:.1f} s -> {tb:.1f} s ({ta / tb:.2f}x); verdicts equal: {all(r[4] == r[5] for r in rows)}")
+
+
+if __name__ == "__main__":
+    main()
