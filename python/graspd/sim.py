@@ -1,5 +1,6 @@
 """Simulation metrics in PyBullet: simulation displacement (ObMan/GANHand protocol) and
-the 6-direction hold test. Each call uses a fresh DIRECT client and leaves nothing behind."""
+the 6-direction hold test. SD uses a fresh DIRECT client per call; the hold test a HoldWorld
+per hand and object (one client, every direction in fresh bodies; docs/evaluation.md)."""
 
 from __future__ import annotations
 
