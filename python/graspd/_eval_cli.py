@@ -23,7 +23,8 @@ def eval_main(argv) -> int:
                          "(default: <first file>_eval/)")
     ap.add_argument("-j", "--workers", type=int, default=0, help="processes (0 = all cores, the default)")
     ap.add_argument("--metrics", default=",".join(("ca", "iv", "iv_exact", "epsilon", "sd", "hold")),
-                    help="comma-separated subset of ca,iv,iv_exact,epsilon,sd,hold")
+                    help="comma-separated subset of ca,iv,iv_exact,epsilon,sd,hold,self_penetration,mj_hold "
+                         "(mj_hold: the MuJoCo judge, needs pip install 'graspd[mujoco]')")
     ap.add_argument("--voxel-size", type=float, default=None, help="voxel size of CA and IV [m] (1e-3)")
     ap.add_argument("--mu", type=float, default=None, help="friction coefficient of the wrench space (0.8)")
     ap.add_argument("--render", type=int, default=0, metavar="N",

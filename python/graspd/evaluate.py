@@ -18,7 +18,7 @@ from .grasps import Grasp
 from .hand import Hand
 from .mesh import ExactMesh
 # The metrics and the tables, importable from here as before.
-from .metrics import (DEFAULTS, METRICS, _evaluate_one, _hold_parts, _make_context, _posed,  # noqa: F401
+from .metrics import (DEFAULTS, METRICS, OPTIONAL_METRICS, _evaluate_one, _hold_parts, _make_context, _posed,  # noqa: F401
                       _surface_samples, contact_area, contacts, epsilon_and_volume, grasp_wrenches,
                       intersection_volume, intersection_volume_exact)
 from .report import COLUMNS, grasps_csv, summarize, table_csv, table_markdown, top_k  # noqa: F401
@@ -94,14 +94,15 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
     hand: a graspd.Hand, a URDF path, or a {urdf, base_link, geometry} spec.
     object_mesh: a mesh path (times `scale`), a trimesh.Trimesh, a graspd.Object or an ExactMesh,
     in the frame the grasps are expressed in. metrics: any of "ca", "iv", "iv_exact", "epsilon",
-    "sd", "hold". workers: processes (0 = all cores); each evaluation is independent and
+    "sd", "hold", "self_penetration", and "mj_hold" (the MuJoCo judge, graspd.mj; needs the mujoco
+    extra). workers: processes (0 = all cores); each evaluation is independent and
     deterministic. params override DEFAULTS (voxel_size, mu, ...).
     """
     single = not isinstance(grasp_or_grasps, (list, tuple))
     grasps = [_as_grasp(g, i) for i, g in enumerate([grasp_or_grasps] if single else grasp_or_grasps)]
-    unknown = set(metrics) - set(METRICS)
+    unknown = set(metrics) - set(METRICS + OPTIONAL_METRICS)
     if unknown:
-        raise GraspdError(f"unknown metrics {sorted(unknown)}; choose from {list(METRICS)}")
+        raise GraspdError(f"unknown metrics {sorted(unknown)}; choose from {list(METRICS + OPTIONAL_METRICS)}")
     bad = set(params) - set(DEFAULTS)
     if bad:
         raise GraspdError(f"unknown evaluation parameters {sorted(bad)}; known: {sorted(DEFAULTS)}")
@@ -119,6 +120,10 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
         from .sim import vhacd_decomposition
 
         vhacd_decomposition(mesh.vertices, mesh.faces)  # once, before the workers
+    if "mj_hold" in metrics:
+        from .mj import prepare_object
+
+        prepare_object(mesh.vertices, mesh.faces)  # checks mujoco/coacd; CoACD once, before the workers
     n_workers = (os.cpu_count() or 1) if workers == 0 else int(workers)
     records = []
     if n_workers <= 1 or len(grasps) <= 1:

@@ -37,6 +37,8 @@ DEFAULTS = dict(
 )
 
 METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold", "self_penetration")
+#: also accepted, never a default: the MuJoCo judge (graspd.mj; needs the mujoco extra)
+OPTIONAL_METRICS = ("mj_hold",)
 
 
 @dataclass
@@ -55,6 +57,7 @@ class _Context:
     link_shapes: dict = None  # link index -> hand.link_shapes(link) (the hold test's bodies)
     link_names: list = None  # (num_links) the hand's link names, for messages
     self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
+    mj: object = None  # graspd.mj.MjJudge of this hand and object, built on first use
 
 
 def _make_context(hand, obj_mesh, obj_name, params):
@@ -369,6 +372,10 @@ def _evaluate_one(ctx, grasp, metrics):
         rec.update(simulate(hv, hf, ctx.obj_mesh.vertices, ctx.obj_mesh.faces, sd="sd" in metrics,
                             hold="hold" in metrics,
                             hand_parts=_hold_parts(ctx, T) if "hold" in metrics else None))
+    if "mj_hold" in metrics:
+        from .mj import mj_hold
+
+        rec.update(mj_hold(ctx, grasp, q, base))
     rec["params"] = dict(ctx.params, com=ctx.com.tolist(), characteristic_length=ctx.char_length)
     rec["seconds"] = time.perf_counter() - t0
     return rec

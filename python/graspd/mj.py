@@ -1,0 +1,184 @@
+"""The MuJoCo judge (metric "mj_hold"): DexGraspBench's force-closure test (their fc_mocap
+evaluator) on a scene built from any graspd.Hand (graspd.mj_scene). docs/evaluation.md, section
+"MuJoCo judge", says where we follow them and where we differ.
+
+For each of the six directions -x +x -y +y -z +z: reset to the pre-grasp, move the position
+targets pre-grasp -> grasp -> squeeze (10 x 10 steps each), push the object with 10 m/s^2 times
+its mass and hold for up to 2 s (10 x 50 steps); a direction passes when the object's centre of
+mass moved less than 5 cm and it turned less than 15 degrees. A pre-grasp whose hand penetrates
+the object by more than 1 cm fails every direction.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from ._capi import GraspdError
+from .mj_scene import SCENE_PARAMS, _mj, build_spec, convex_parts, joint_values
+
+#: The protocol (DexGraspBench src/task/eval_func/fc_mocap.py and base.py; the issue's values).
+HOLD_PROTOCOL = dict(
+    directions=("-x", "+x", "-y", "+y", "-z", "+z"),  # their order (fc_mocap.py)
+    interp_outer=10, interp_inner=10,  # steps per stage: pre-grasp -> grasp, grasp -> squeeze
+    acceleration=10.0,  # [m/s^2] times the object mass: the force on the object
+    hold_outer=10, hold_inner=50,  # 2 s at 0.004 s, checked every 50 steps (their early stop)
+    max_translation=0.05, max_rotation_deg=15.0, max_penetration=0.01,
+)
+
+_DIR = {"-x": (-1, 0, 0), "+x": (1, 0, 0), "-y": (0, -1, 0), "+y": (0, 1, 0), "-z": (0, 0, -1), "+z": (0, 0, 1)}
+
+
+def require():
+    """Raise GraspdError (saying what to install) unless mujoco and coacd import."""
+    _mj()
+    try:
+        import coacd  # noqa: F401
+    except ImportError:
+        raise GraspdError("the MuJoCo judge (metric 'mj_hold') needs the coacd package: "
+                          "pip install 'graspd[mujoco]' (or: pip install coacd)", "INVALID_ARGUMENT") from None
+
+
+class MjJudge:
+    """Hand + object compiled once; hold() resets the state for every grasp and direction.
+
+    hand: a graspd.Hand; object_vertices (n, 3) [m], object_faces (m, 3): the object mesh in
+    the grasps' frame; hand_meshes: "coacd" or "hull" (graspd.mj_scene.build_spec)."""
+
+    def __init__(self, hand, object_vertices, object_faces, hand_meshes="coacd"):
+        mujoco = _mj()
+        self.mujoco, self.hand = mujoco, hand
+        spec, self.info = build_spec(hand, object_vertices, object_faces, hand_meshes)
+        self.model = m = spec.compile()
+        self.data = mujoco.MjData(m)
+        self.obj_body = m.body("object").id
+        # The object's mass exactly SCENE_PARAMS["object_mass"] (overlapping pieces count twice
+        # in MuJoCo's sum): scale mass and inertia together.
+        s = SCENE_PARAMS["object_mass"] / m.body_mass[self.obj_body]
+        m.body_mass[self.obj_body] *= s
+        m.body_inertia[self.obj_body] *= s
+        self.obj_qadr = m.jnt_qposadr[m.joint("object_root").id]
+        self.root_qadr = m.jnt_qposadr[m.joint("hand_root").id]
+        self.joint_qadr = [m.jnt_qposadr[m.joint(f"joint_{i}").id] if j["type"] != "fixed" else -1
+                           for i, j in enumerate(hand.joints)]
+        self.ctrl_dof = np.array([int(m.actuator(a).name.split("_")[1]) for a in range(m.nu)], dtype=np.int64)
+        self.geom_is_object = m.geom_bodyid == self.obj_body
+        #: (num_links) body id of each link (MuJoCo numbers bodies depth first, graspd breadth first)
+        self.link_body = np.array([m.body(f"link_{i}").id for i in range(hand.num_links)])
+        body_link = np.full(m.nbody, -1)
+        body_link[self.link_body] = np.arange(hand.num_links)
+        self.geom_link = body_link[m.geom_bodyid]  # (ngeom) link index of each hand geom, -1 else
+
+    def set_hand(self, base, q):
+        """qpos of the hand root (base (7): position [m] + quaternion x, y, z, w) and every joint."""
+        d = self.data
+        pos, wxyz = np.asarray(base[:3], dtype=np.float64), np.r_[base[6], base[3:6]]
+        wxyz = wxyz / np.linalg.norm(wxyz)
+        d.qpos[self.root_qadr:self.root_qadr + 7] = np.r_[pos, wxyz]
+        for adr, v in zip(self.joint_qadr, joint_values(self.hand, q)):
+            if adr >= 0:
+                d.qpos[adr] = v
+        d.mocap_pos[0], d.mocap_quat[0] = pos, wxyz
+
+    def reset(self, base, q):
+        """Hand at (base, q) with its targets there, the object at rest at its own frame."""
+        mj, d = self.mujoco, self.data
+        mj.mj_resetData(self.model, d)
+        self.set_hand(base, q)
+        d.qpos[self.obj_qadr:self.obj_qadr + 7] = [0, 0, 0, 1, 0, 0, 0]
+        d.ctrl[:] = np.asarray(q, dtype=np.float64)[self.ctrl_dof]
+        mj.mj_forward(self.model, d)
+
+    def _contacts(self):
+        """(dist (k,) [m], hand link (k,)) of the hand-object contacts now."""
+        d = self.data
+        n = d.ncon
+        if n == 0:
+            return np.zeros(0), np.zeros(0, dtype=np.int64)
+        g = np.asarray(d.contact.geom[:n])
+        obj = self.geom_is_object[g]
+        ho = obj[:, 0] ^ obj[:, 1]
+        hand_geom = np.where(obj[:, 0], g[:, 1], g[:, 0])[ho]
+        return np.asarray(d.contact.dist[:n])[ho], self.geom_link[hand_geom]
+
+    def _object_state(self):
+        d = self.data
+        qw = d.qpos[self.obj_qadr + 3]
+        return d.xipos[self.obj_body].copy(), float(np.degrees(2.0 * math.acos(min(1.0, abs(qw)))))
+
+    def _drive(self, q1, q2):
+        mj, m, d, P = self.mujoco, self.model, self.data, HOLD_PROTOCOL
+        c1, c2 = np.asarray(q1)[self.ctrl_dof], np.asarray(q2)[self.ctrl_dof]
+        for c in np.linspace(c1, c2, P["interp_outer"] + 1)[1:]:
+            d.ctrl[:] = c
+            for _ in range(P["interp_inner"]):
+                mj.mj_step(m, d)
+
+    def hold(self, base, q_pre, q_grasp, q_squeeze):
+        """The six-direction test of one grasp. base (7): the hand root's pose in the object frame,
+        position [m] + quaternion (x, y, z, w); q_pre, q_grasp, q_squeeze (num_dofs,) [rad or m].
+        Returns the mj_* record entries (docs/evaluation.md)."""
+        mj, m, d, P = self.mujoco, self.model, self.data, HOLD_PROTOCOL
+        t0 = time.perf_counter()
+        self.reset(base, q_pre)
+        dist, _ = self._contacts()
+        pen = float(max(0.0, -dist.min())) if len(dist) else 0.0
+        out = dict(mj_penetration_mm=1e3 * pen, mj_hold_params=dict(SCENE_PARAMS, **P, hand_meshes=self.info["hand_meshes"]))
+        if pen > P["max_penetration"]:
+            out.update(mj_hold_passed=0, mj_hold=False, mj_hold_first_failed=P["directions"][0], mj_contacts=0,
+                       mj_hold_moved_cm=None, mj_hold_turned_deg=None, mj_hold_by_direction={},
+                       mj_hold_rejected="pre-grasp penetration", mj_seconds=time.perf_counter() - t0)
+            return out
+        force = P["acceleration"] * m.body_mass[self.obj_body]
+        res, contacts = {}, None
+        for name in P["directions"]:
+            self.reset(base, q_pre)
+            c0, _ = self._object_state()
+            self._drive(q_pre, q_grasp)
+            self._drive(q_grasp, q_squeeze)
+            if contacts is None:  # hand links touching the object after the first squeeze
+                contacts = len(set(self._contacts()[1].tolist()))
+            d.xfrc_applied[self.obj_body, :3] = force * np.asarray(_DIR[name], dtype=np.float64)
+            for _ in range(P["hold_outer"]):
+                for _ in range(P["hold_inner"]):
+                    mj.mj_step(m, d)
+                c, turned = self._object_state()
+                moved = float(np.linalg.norm(c - c0))
+                passed = moved < P["max_translation"] and turned < P["max_rotation_deg"]
+                if not passed:
+                    break
+            res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned, passed=bool(passed))
+        failed = [n for n in P["directions"] if not res[n]["passed"]]
+        npass = len(P["directions"]) - len(failed)
+        out.update(mj_hold_passed=npass, mj_hold=npass == len(P["directions"]),
+                   mj_hold_first_failed=failed[0] if failed else None, mj_contacts=int(contacts),
+                   mj_hold_moved_cm=max(r["moved_cm"] for r in res.values()),
+                   mj_hold_turned_deg=max(r["turned_deg"] for r in res.values()),
+                   mj_hold_by_direction=res, mj_seconds=time.perf_counter() - t0)
+        return out
+
+
+def _approach_joint_arrays(ctx, grasp, q):
+    """(q_pre, q_grasp, q_squeeze) (num_dofs each) [rad or m] of a grasp: its pre-grasp and squeeze
+    poses where it carries them (Grasp.pregrasp_joint_positions / squeeze_joint_positions, dicts by
+    joint name), else q for all three (no approach, no squeeze)."""
+    pre = getattr(grasp, "pregrasp_joint_positions", None)
+    sq = getattr(grasp, "squeeze_joint_positions", None)
+    q_pre = ctx.hand.q_from_dict(pre, default=q) if pre else q
+    q_sq = ctx.hand.q_from_dict(sq, default=q) if sq else q
+    return q_pre, q, q_sq
+
+
+def mj_hold(ctx, grasp, q, base):
+    """The metrics hook: the judge of this evaluation context (built on first use), one grasp."""
+    if getattr(ctx, "mj", None) is None:
+        ctx.mj = MjJudge(ctx.hand, ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
+    return ctx.mj.hold(base, *_approach_joint_arrays(ctx, grasp, q))
+
+
+def prepare_object(vertices, faces):
+    """Decompose the object once (cached on disk) before process-pool workers start."""
+    require()
+    convex_parts(vertices, faces)

@@ -1,0 +1,185 @@
+"""The MuJoCo judge (graspd.mj, graspd.mj_scene): the scene is the hand (joints, limits, mimic
+equalities, forward kinematics against graspd's), and the hold test's known answers (a caged box
+holds, a hand 10 cm away fails, a squeezing grasp holds and the same grasp opened by half fails,
+a deep pre-grasp is rejected); a missing mujoco module is a GraspdError."""
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+import graspd
+
+mujoco = pytest.importorskip("mujoco")
+pytest.importorskip("coacd")
+
+from graspd.mj import HOLD_PROTOCOL, MjJudge  # noqa: E402
+from graspd.mj_scene import SCENE_PARAMS, convex_parts, joint_values  # noqa: E402
+
+from test_evaluate import box_hand, cage_hand, grasp_at  # noqa: E402
+
+DATA = Path(__file__).parent / "data"
+BOX = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+MJ_KEYS = ("mj_hold_passed", "mj_hold", "mj_hold_first_failed", "mj_hold_moved_cm", "mj_hold_turned_deg",
+           "mj_hold_by_direction", "mj_penetration_mm", "mj_contacts", "mj_hold_params")
+
+
+def random_q(hand, rng):
+    lo = np.where(np.isfinite(hand.lower), hand.lower, -np.pi)
+    hi = np.where(np.isfinite(hand.upper), hand.upper, np.pi)
+    return rng.uniform(lo, hi)
+
+
+@pytest.fixture(scope="module")
+def three_finger():
+    return graspd.Hand.from_urdf(DATA / "three_finger_hand.urdf", n_points=0)
+
+
+@pytest.mark.parametrize("which", ["allegro", "three_finger"])
+def test_scene_is_the_hand(which, allegro, three_finger):
+    hand = allegro if which == "allegro" else three_finger
+    judge = MjJudge(hand, BOX.vertices, BOX.faces, hand_meshes="hull")
+    m, d = judge.model, judge.data
+    moving = [j for j in hand.joints if j["type"] != "fixed"]
+    mimic = [j for j in moving if j["mimic"]]
+    # Joints: the root's free joint, the object's, one per moving URDF joint with its limits.
+    assert m.njnt == 2 + len(moving) and m.nu == hand.num_dofs
+    for i, j in enumerate(hand.joints):
+        if j["type"] == "fixed":
+            continue
+        mj_j = m.joint(f"joint_{i}")
+        assert mj_j.type[0] == (mujoco.mjtJoint.mjJNT_SLIDE if j["type"] == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE)
+        np.testing.assert_allclose(mj_j.axis, j["axis"] / np.linalg.norm(j["axis"]), atol=1e-12)
+        if j["type"] == "continuous":
+            assert not m.jnt_limited[mj_j.id]
+        else:
+            assert m.jnt_limited[mj_j.id]
+            np.testing.assert_allclose(mj_j.range, [j["lower"], j["upper"]], atol=0)
+    # Mimic joints: joint equalities q_mimic = offset + multiplier * q_driver (plus the root weld).
+    joint_eq = [e for e in range(m.neq) if m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT]
+    assert len(joint_eq) == len(mimic) and m.neq == len(mimic) + 1
+    for e in joint_eq:
+        j = hand.joints[int(m.joint(m.eq_obj1id[e]).name.split("_")[1])]
+        driver = hand.joints[int(m.joint(m.eq_obj2id[e]).name.split("_")[1])]
+        assert j["mimic"] and not driver["mimic"] and driver["dof"] == j["dof"]
+        np.testing.assert_allclose(m.eq_data[e, :2], [j["offset"], j["multiplier"]], atol=0)
+    # Forward kinematics at random configurations: MuJoCo's body frames are graspd's link frames.
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        base = np.r_[rng.normal(size=3) * 0.1, rng.normal(size=4)]
+        base[3:] /= np.linalg.norm(base[3:])
+        q = random_q(hand, rng)
+        judge.set_hand(base, q)
+        mujoco.mj_forward(m, d)
+        T = hand.link_poses_batch(base, q)
+        np.testing.assert_allclose(d.xpos[judge.link_body], T[:, :3, 3], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(d.xmat[judge.link_body].reshape(-1, 3, 3), T[:, :3, :3], atol=1e-9, rtol=0)
+        # The mimic equalities hold there (graspd's mimic values satisfy MuJoCo's constraints).
+        eq_rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        assert np.all(np.abs(d.efc_pos[:d.nefc][eq_rows]) < 1e-9)
+    if mimic:  # a broken mimic value violates its equality
+        vals = joint_values(hand, q)
+        i = hand.joints.index(mimic[0])
+        d.qpos[judge.joint_qadr[i]] = vals[i] + 0.1
+        mujoco.mj_forward(m, d)
+        eq_rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
+        assert np.max(np.abs(d.efc_pos[:d.nefc][eq_rows])) == pytest.approx(0.1, abs=1e-9)
+
+
+def test_object_mass_and_scene_parameters(three_finger):
+    m = MjJudge(three_finger, BOX.vertices, BOX.faces, hand_meshes="hull").model
+    assert m.body_mass[m.body("object").id] == pytest.approx(SCENE_PARAMS["object_mass"], rel=1e-12)
+    assert m.opt.timestep == 0.004 and m.opt.impratio == 10 and m.opt.noslip_iterations == 2
+    assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    assert np.all(m.geom_condim == 4) and np.allclose(m.geom_friction[:, :2], [0.6, 0.02])
+    hand_geoms = m.geom_bodyid != m.body("object").id
+    np.testing.assert_allclose(m.geom_solref[hand_geoms], [[0.005, 1.0]] * int(hand_geoms.sum()))
+    np.testing.assert_allclose(m.geom_solimp[hand_geoms, :3], [[0.5, 0.99, 1e-4]] * int(hand_geoms.sum()))
+
+
+def test_convex_parts_are_cached_and_convex_meshes_are_their_hull(tmp_path, monkeypatch):
+    monkeypatch.setenv("GRASPD_CACHE", str(tmp_path))
+    assert len(convex_parts(BOX.vertices, BOX.faces)) == 1
+    assert not (tmp_path / "coacd").exists()  # a convex mesh needs no decomposition (nor cache)
+    # An L of two boxes is concave: CoACD splits it, and the second call reads the cache.
+    L = trimesh.boolean.union([trimesh.creation.box([0.04, 0.01, 0.01]),
+                               trimesh.creation.box([0.01, 0.04, 0.01],
+                                                    trimesh.transformations.translation_matrix([0.015, 0.015, 0]))],
+                              engine="manifold")
+    parts = convex_parts(L.vertices, L.faces)
+    assert len(parts) >= 2
+    assert len(list((tmp_path / "coacd").iterdir())) == 1
+    again = convex_parts(L.vertices, L.faces)
+    assert all(np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1]) for a, b in zip(parts, again))
+    vol = sum(trimesh.Trimesh(v, f).convex_hull.volume for v, f in parts)
+    assert vol == pytest.approx(L.volume, rel=0.1)
+
+
+def test_caged_box_holds_in_all_six_directions():
+    hand, off = cage_hand(0.02)
+    r = graspd.evaluate(grasp_at([off, 0, 0]), hand, BOX, metrics=("mj_hold",))
+    assert all(k in r for k in MJ_KEYS)
+    assert r["mj_hold_passed"] == 6 and r["mj_hold"] is True and r["mj_hold_first_failed"] is None
+    assert list(r["mj_hold_by_direction"]) == list(HOLD_PROTOCOL["directions"])
+    # The 0.5 mm gap and the soft contacts bound the motion far inside the 5 cm / 15 degrees.
+    assert r["mj_hold_moved_cm"] < 0.5 and r["mj_hold_turned_deg"] < 5.0 and r["mj_penetration_mm"] == 0.0
+
+
+def test_hand_ten_cm_away_fails():
+    hand = box_hand([("plate", (0.05, 0.05, 0.01), (0, 0, 0))])
+    r = graspd.evaluate(grasp_at([0, 0, 0.12]), hand, BOX, metrics=("mj_hold",))
+    assert r["mj_hold_passed"] == 0 and r["mj_hold"] is False and r["mj_hold_first_failed"] == "-x"
+    assert r["mj_contacts"] == 0
+    # Free flight under 10 m/s^2 until the first check past 5 cm (every 50 steps of 4 ms).
+    for d in r["mj_hold_by_direction"].values():
+        assert d["moved_cm"] > 5.0 and not d["passed"]
+
+
+@pytest.fixture(scope="module")
+def vice():
+    """Two 5 x 5 cm plates, 6 cm apart at q = 0, the second sliding 0..5 cm toward the first:
+    on the 4 cm box at the origin it touches at q = 15 mm."""
+    xml = ("<robot name='vice'>"
+           "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+           "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+           "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
+           "<axis xyz='1 0 0'/><limit lower='0' upper='0.05'/></joint></robot>")
+    hand = graspd.Hand.from_urdf_string(xml, n_points=0)
+    return hand, MjJudge(hand, BOX.vertices, BOX.faces)
+
+
+def test_squeezing_grasp_holds_and_the_same_grasp_opened_by_half_fails(vice):
+    hand, judge = vice
+    base = np.array([0.0225, 0, 0, 0, 0, 0, 1.0])  # plate a's inner face on the box's +x face
+    # pre-grasp 1 cm open, grasp touching, squeeze 15 mm further (1.8 N at 120 N/m on each side:
+    # friction 2 x 0.6 x 1.8 N > the 1 N push)
+    r = judge.hold(base, [0.005], [0.015], [0.030])
+    assert r["mj_hold_passed"] == 6 and r["mj_hold"] and r["mj_contacts"] == 2
+    assert r["mj_hold_moved_cm"] < 1.0
+    half = judge.hold(base, [0.0025], [0.0075], [0.015])  # every joint half-way back to 0
+    # It squeezes no more than touching: only the pushes into a plate (+-x) can hold.
+    assert not half["mj_hold"] and half["mj_hold_first_failed"] == "-y"
+    assert not any(half["mj_hold_by_direction"][k]["passed"] for k in ("-y", "+y", "-z", "+z"))
+    # Without a squeeze (the grasp's pose for all three) nothing presses: the push wins.
+    none = judge.hold(base, [0.015], [0.015], [0.015])
+    assert not none["mj_hold"]
+    # The judge is reused: the same grasp again gives the same figures.
+    again = judge.hold(base, [0.005], [0.015], [0.030])
+    assert again["mj_hold_by_direction"] == r["mj_hold_by_direction"]
+
+
+def test_deep_pre_grasp_is_rejected(vice):
+    hand, judge = vice
+    r = judge.hold(np.array([0.0225, 0, 0, 0, 0, 0, 1.0]), [0.03], [0.03], [0.03])  # 15 mm into the box
+    assert r["mj_penetration_mm"] == pytest.approx(15.0, abs=0.5)
+    assert r["mj_hold_passed"] == 0 and r["mj_hold_rejected"] == "pre-grasp penetration"
+
+
+def test_missing_mujoco_is_a_graspd_error(monkeypatch):
+    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco raises ImportError
+    hand, off = cage_hand(0.02)
+    with pytest.raises(graspd.GraspdError, match=r"pip install 'graspd\[mujoco\]'"):
+        graspd.evaluate(grasp_at([off, 0, 0]), hand, BOX, metrics=("mj_hold",))
