@@ -183,3 +183,26 @@ def test_missing_mujoco_is_a_graspd_error(monkeypatch):
     hand, off = cage_hand(0.02)
     with pytest.raises(graspd.GraspdError, match=r"pip install 'graspd\[mujoco\]'"):
         graspd.evaluate(grasp_at([off, 0, 0]), hand, BOX, metrics=("mj_hold",))
+
+
+def test_cli_eval_metrics_mj_hold(tmp_path, plates_urdf):
+    import json
+    import subprocess
+
+    trimesh.creation.box(extents=[0.04, 0.04, 0.04]).export(tmp_path / "box.obj")
+    off = 0.02 + 0.0025 - 0.0003  # the plates 0.3 mm into the box on both sides
+    grasps = [graspd.Grasp([off, 0, 0], [0, 0, 0, 1.0], {"slide": 0.06 - 2 * off}, id="squeeze"),
+              graspd.Grasp([off + 0.1, 0, 0], [0, 0, 0, 1.0], {"slide": 0.0}, id="open")]
+    path = tmp_path / "grasps.json"
+    graspd.save_grasps(path, {"urdf": "plates.urdf", "base_link": None, "geometry": "collision"},
+                       {"mesh": "box.obj", "scale": 1.0}, grasps)
+    out = tmp_path / "out"
+    res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(path), "--metrics", "mj_hold", "-o", str(out),
+                          "-q", "-j", "2"], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "MuJoCo hold rate" in res.stdout.splitlines()[1]
+    recs = {r["id"]: r for r in json.loads((out / "records.json").read_text())}
+    # 0.6 mm of press at 120 N/m is 0.07 N: the pushes into a plate hold, the sideways ones slip.
+    assert recs["squeeze"]["mj_hold_by_direction"]["+x"]["passed"] and not recs["squeeze"]["mj_hold"]
+    assert recs["open"]["mj_hold_passed"] == 0 and recs["open"]["mj_contacts"] == 0
+    assert "mj_hold_passed,mj_hold" in (out / "grasps.csv").read_text().splitlines()[0]

@@ -26,6 +26,11 @@ HOLD_PROTOCOL = dict(
     acceleration=10.0,  # [m/s^2] times the object mass: the force on the object
     hold_outer=10, hold_inner=50,  # 2 s at 0.004 s, checked every 50 steps (their early stop)
     max_translation=0.05, max_rotation_deg=15.0, max_penetration=0.01,
+    # Ours (DexGraspBench always runs the full 2 s of a direction that holds): stop a holding
+    # direction once the object has settled, i.e. it moved less than settle_translation [m] and
+    # turned less than settle_rotation_deg over the last check window (50 steps, 0.2 s) and that
+    # drift, kept up over every remaining window, would still leave it inside the thresholds.
+    settle_stop=True, settle_translation=1e-5, settle_rotation_deg=0.01,
 )
 
 _DIR = {"-x": (-1, 0, 0), "+x": (1, 0, 0), "-y": (0, -1, 0), "+y": (0, 1, 0), "-z": (0, 0, -1), "+z": (0, 0, 1)}
@@ -113,8 +118,7 @@ class MjJudge:
         c1, c2 = np.asarray(q1)[self.ctrl_dof], np.asarray(q2)[self.ctrl_dof]
         for c in np.linspace(c1, c2, P["interp_outer"] + 1)[1:]:
             d.ctrl[:] = c
-            for _ in range(P["interp_inner"]):
-                mj.mj_step(m, d)
+            mj.mj_step(m, d, nstep=P["interp_inner"])
 
     def hold(self, base, q_pre, q_grasp, q_squeeze):
         """The six-direction test of one grasp. base (7): the hand root's pose in the object frame,
@@ -141,15 +145,22 @@ class MjJudge:
             if contacts is None:  # hand links touching the object after the first squeeze
                 contacts = len(set(self._contacts()[1].tolist()))
             d.xfrc_applied[self.obj_body, :3] = force * np.asarray(_DIR[name], dtype=np.float64)
-            for _ in range(P["hold_outer"]):
-                for _ in range(P["hold_inner"]):
-                    mj.mj_step(m, d)
+            prev, steps = (c0, 0.0), 0
+            for k in range(P["hold_outer"]):
+                mj.mj_step(m, d, nstep=P["hold_inner"])
+                steps += P["hold_inner"]
                 c, turned = self._object_state()
                 moved = float(np.linalg.norm(c - c0))
                 passed = moved < P["max_translation"] and turned < P["max_rotation_deg"]
                 if not passed:
                     break
-            res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned, passed=bool(passed))
+                drift, dturn = float(np.linalg.norm(c - prev[0])), abs(turned - prev[1])
+                left = P["hold_outer"] - 1 - k
+                if (P["settle_stop"] and k > 0 and drift < P["settle_translation"] and dturn < P["settle_rotation_deg"]
+                        and moved + left * drift < P["max_translation"] and turned + left * dturn < P["max_rotation_deg"]):
+                    break
+                prev = (c, turned)
+            res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned, passed=bool(passed), hold_steps=steps)
         failed = [n for n in P["directions"] if not res[n]["passed"]]
         npass = len(P["directions"]) - len(failed)
         out.update(mj_hold_passed=npass, mj_hold=npass == len(P["directions"]),

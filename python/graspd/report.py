@@ -16,6 +16,8 @@ COLUMNS = [("CA [cm^2]", "ca_cm2"), ("IV [cm^3]", "iv_cm3"), ("CA/IV [cm^-1]", N
 #: grasps[].constraints): label, record key. A row counts the grasps whose status says met; the
 #: tables show these columns only when some grasp carries a status.
 CONSTRAINT_COLUMNS = [("task met", "task_met"), ("limit met", "limit_met")]
+#: Columns shown only when some grasp carries the metric: the MuJoCo judge's hold rate (graspd.mj).
+OPTIONAL_COLUMNS = [("MuJoCo hold", "mj_hold")]
 
 
 def top_k(records, k):
@@ -41,7 +43,7 @@ def summarize(records):
     rows = []
     for name, rs in list(groups.items()) + [("overall", records)]:
         row = {"object": name, "grasps": len(rs)}
-        for label, key in COLUMNS:
+        for label, key in COLUMNS + OPTIONAL_COLUMNS:
             if key is None:
                 continue
             vals = [float(r[key]) for r in rs if r.get(key) is not None]
@@ -66,7 +68,8 @@ def _fmt(v):
 
 def _columns(rows):
     cons = [c for c, _ in CONSTRAINT_COLUMNS if any(r.get(c) is not None for r in rows)]
-    return ["object", "grasps"] + [c for c, _ in COLUMNS] + cons
+    opt = [c for c, _ in OPTIONAL_COLUMNS if any(r.get(c) is not None for r in rows)]
+    return ["object", "grasps"] + [c for c, _ in COLUMNS] + opt + cons
 
 
 def table_markdown(rows):
@@ -92,7 +95,7 @@ def table_csv(rows):
 
 #: The per-grasp columns of grasps.csv (graspd_cli eval).
 RECORD_KEYS = ["object", "id", "ca_cm2", "iv_cm3", "iv_exact_cm3", "ca_over_iv", "epsilon", "volume", "num_contacts",
-               "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds", "task_met", "limit_met"]
+               "sd_cm", "sd_max_cm", "hold_passed", "hold", "seconds", "task_met", "limit_met", "mj_hold_passed", "mj_hold"]
 
 
 def grasps_csv(records):
