@@ -206,3 +206,23 @@ def test_cli_eval_metrics_mj_hold(tmp_path, plates_urdf):
     assert recs["squeeze"]["mj_hold_by_direction"]["+x"]["passed"] and not recs["squeeze"]["mj_hold"]
     assert recs["open"]["mj_hold_passed"] == 0 and recs["open"]["mj_contacts"] == 0
     assert "mj_hold_passed,mj_hold" in (out / "grasps.csv").read_text().splitlines()[0]
+
+
+def test_one_approach_restored_per_direction_equals_six_separate_runs(vice, monkeypatch):
+    hand, judge = vice
+    monkeypatch.setitem(HOLD_PROTOCOL, "settle_stop", False)
+    base, qs = np.array([0.0225, 0, 0, 0, 0, 0, 1.0]), ([0.005], [0.015], [0.022])
+    r = judge.hold(base, *qs)
+    m, d, P = judge.model, judge.data, HOLD_PROTOCOL
+    for name, direction in (("+y", (0, 1, 0)), ("-z", (0, 0, -1))):
+        judge.reset(base, qs[0])
+        c0 = d.xipos[judge.obj_body].copy()
+        judge._drive(qs[0], qs[1])
+        judge._drive(qs[1], qs[2])
+        d.xfrc_applied[judge.obj_body, :3] = P["acceleration"] * m.body_mass[judge.obj_body] * np.array(direction)
+        for _ in range(P["hold_outer"]):
+            mujoco.mj_step(m, d, nstep=P["hold_inner"])
+            moved = np.linalg.norm(d.xipos[judge.obj_body] - c0)
+            if moved >= P["max_translation"]:
+                break
+        assert r["mj_hold_by_direction"][name]["moved_cm"] == 100.0 * moved  # bit for bit

@@ -136,14 +136,20 @@ class MjJudge:
                        mj_hold_rejected="pre-grasp penetration", mj_seconds=time.perf_counter() - t0)
             return out
         force = P["acceleration"] * m.body_mass[self.obj_body]
-        res, contacts = {}, None
+        # The approach (reset, pre-grasp -> grasp -> squeeze) is the same in every direction (no
+        # force yet; MuJoCo is deterministic): run it once and restore its end state, warm start
+        # included, for each direction, which gives the figures of six separate runs bit for bit.
+        self.reset(base, q_pre)
+        c0, _ = self._object_state()
+        self._drive(q_pre, q_grasp)
+        self._drive(q_grasp, q_squeeze)
+        contacts = len(set(self._contacts()[1].tolist()))  # hand links touching after the squeeze
+        what = mj.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mj.mj_stateSize(m, what))
+        mj.mj_getState(m, d, state, what)
+        res = {}
         for name in P["directions"]:
-            self.reset(base, q_pre)
-            c0, _ = self._object_state()
-            self._drive(q_pre, q_grasp)
-            self._drive(q_grasp, q_squeeze)
-            if contacts is None:  # hand links touching the object after the first squeeze
-                contacts = len(set(self._contacts()[1].tolist()))
+            mj.mj_setState(m, d, state, what)
             d.xfrc_applied[self.obj_body, :3] = force * np.asarray(_DIR[name], dtype=np.float64)
             prev, steps = (c0, 0.0), 0
             for k in range(P["hold_outer"]):
