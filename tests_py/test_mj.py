@@ -12,13 +12,17 @@ import trimesh
 
 import graspd
 
-mujoco = pytest.importorskip("mujoco")
-pytest.importorskip("coacd")
+from graspd.mj import HOLD_PROTOCOL, MjJudge
+from graspd.mj_scene import SCENE_PARAMS, convex_parts, joint_values
 
-from graspd.mj import HOLD_PROTOCOL, MjJudge  # noqa: E402
-from graspd.mj_scene import SCENE_PARAMS, convex_parts, joint_values  # noqa: E402
+from test_evaluate import box_hand, cage_hand, grasp_at
 
-from test_evaluate import box_hand, cage_hand, grasp_at  # noqa: E402
+try:
+    import coacd  # noqa: F401
+    import mujoco
+except ImportError:  # the [mujoco] extra is missing: only the error test runs
+    mujoco = None
+needs_mujoco = pytest.mark.skipif(mujoco is None, reason="needs the mujoco extra (mujoco, coacd)")
 
 DATA = Path(__file__).parent / "data"
 BOX = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
@@ -37,6 +41,7 @@ def three_finger():
     return graspd.Hand.from_urdf(DATA / "three_finger_hand.urdf", n_points=0)
 
 
+@needs_mujoco
 @pytest.mark.parametrize("which", ["allegro", "three_finger"])
 def test_scene_is_the_hand(which, allegro, three_finger):
     hand = allegro if which == "allegro" else three_finger
@@ -88,6 +93,7 @@ def test_scene_is_the_hand(which, allegro, three_finger):
         assert np.max(np.abs(d.efc_pos[:d.nefc][eq_rows])) == pytest.approx(0.1, abs=1e-9)
 
 
+@needs_mujoco
 def test_object_mass_and_scene_parameters(three_finger):
     m = MjJudge(three_finger, BOX.vertices, BOX.faces, hand_meshes="hull").model
     assert m.body_mass[m.body("object").id] == pytest.approx(SCENE_PARAMS["object_mass"], rel=1e-12)
@@ -100,6 +106,7 @@ def test_object_mass_and_scene_parameters(three_finger):
     np.testing.assert_allclose(m.geom_solimp[hand_geoms, :3], [[0.5, 0.99, 1e-4]] * int(hand_geoms.sum()))
 
 
+@needs_mujoco
 def test_convex_parts_are_cached_and_convex_meshes_are_their_hull(tmp_path, monkeypatch):
     monkeypatch.setenv("GRASPD_CACHE", str(tmp_path))
     assert len(convex_parts(BOX.vertices, BOX.faces)) == 1
@@ -118,6 +125,7 @@ def test_convex_parts_are_cached_and_convex_meshes_are_their_hull(tmp_path, monk
     assert vol == pytest.approx(L.volume, rel=0.1)
 
 
+@needs_mujoco
 def test_caged_box_holds_in_all_six_directions():
     hand, off = cage_hand(0.02)
     r = graspd.evaluate(grasp_at([off, 0, 0]), hand, BOX, metrics=("mj_hold",))
@@ -128,6 +136,7 @@ def test_caged_box_holds_in_all_six_directions():
     assert r["mj_hold_moved_cm"] < 0.5 and r["mj_hold_turned_deg"] < 5.0 and r["mj_penetration_mm"] == 0.0
 
 
+@needs_mujoco
 def test_hand_ten_cm_away_fails():
     hand = box_hand([("plate", (0.05, 0.05, 0.01), (0, 0, 0))])
     r = graspd.evaluate(grasp_at([0, 0, 0.12]), hand, BOX, metrics=("mj_hold",))
@@ -140,6 +149,8 @@ def test_hand_ten_cm_away_fails():
 
 @pytest.fixture(scope="module")
 def vice():
+    if mujoco is None:
+        pytest.skip("needs the mujoco extra")
     """Two 5 x 5 cm plates, 6 cm apart at q = 0, the second sliding 0..5 cm toward the first:
     on the 4 cm box at the origin it touches at q = 15 mm."""
     xml = ("<robot name='vice'>"
@@ -151,6 +162,7 @@ def vice():
     return hand, MjJudge(hand, BOX.vertices, BOX.faces)
 
 
+@needs_mujoco
 def test_squeezing_grasp_holds_and_the_same_grasp_opened_by_half_fails(vice):
     hand, judge = vice
     base = np.array([0.0225, 0, 0, 0, 0, 0, 1.0])  # plate a's inner face on the box's +x face
@@ -171,6 +183,7 @@ def test_squeezing_grasp_holds_and_the_same_grasp_opened_by_half_fails(vice):
     assert again["mj_hold_by_direction"] == r["mj_hold_by_direction"]
 
 
+@needs_mujoco
 def test_deep_pre_grasp_is_rejected(vice):
     hand, judge = vice
     r = judge.hold(np.array([0.0225, 0, 0, 0, 0, 0, 1.0]), [0.03], [0.03], [0.03])  # 15 mm into the box
@@ -178,13 +191,15 @@ def test_deep_pre_grasp_is_rejected(vice):
     assert r["mj_hold_passed"] == 0 and r["mj_hold_rejected"] == "pre-grasp penetration"
 
 
-def test_missing_mujoco_is_a_graspd_error(monkeypatch):
-    monkeypatch.setitem(sys.modules, "mujoco", None)  # import mujoco raises ImportError
+@pytest.mark.parametrize("module", ["mujoco", "coacd"])
+def test_missing_mujoco_is_a_graspd_error(monkeypatch, module):
+    monkeypatch.setitem(sys.modules, module, None)  # import <module> raises ImportError
     hand, off = cage_hand(0.02)
     with pytest.raises(graspd.GraspdError, match=r"pip install 'graspd\[mujoco\]'"):
         graspd.evaluate(grasp_at([off, 0, 0]), hand, BOX, metrics=("mj_hold",))
 
 
+@needs_mujoco
 def test_cli_eval_metrics_mj_hold(tmp_path, plates_urdf):
     import json
     import subprocess
@@ -208,6 +223,7 @@ def test_cli_eval_metrics_mj_hold(tmp_path, plates_urdf):
     assert "mj_hold_passed,mj_hold" in (out / "grasps.csv").read_text().splitlines()[0]
 
 
+@needs_mujoco
 def test_one_approach_restored_per_direction_equals_six_separate_runs(vice, monkeypatch):
     hand, judge = vice
     monkeypatch.setitem(HOLD_PROTOCOL, "settle_stop", False)
