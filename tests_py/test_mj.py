@@ -55,7 +55,8 @@ def test_scene_is_the_hand(which, allegro, three_finger):
         if j["type"] == "fixed":
             continue
         mj_j = m.joint(f"joint_{i}")
-        assert mj_j.type[0] == (mujoco.mjtJoint.mjJNT_SLIDE if j["type"] == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE)
+        kind = mujoco.mjtJoint.mjJNT_SLIDE if j["type"] == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
+        assert mj_j.type[0] == kind
         np.testing.assert_allclose(mj_j.axis, j["axis"] / np.linalg.norm(j["axis"]), atol=1e-12)
         if j["type"] == "continuous":
             assert not m.jnt_limited[mj_j.id]
@@ -81,6 +82,17 @@ def test_scene_is_the_hand(which, allegro, three_finger):
         T = hand.link_poses_batch(base, q)
         np.testing.assert_allclose(d.xpos[judge.link_body], T[:, :3, 3], atol=1e-9, rtol=0)
         np.testing.assert_allclose(d.xmat[judge.link_body].reshape(-1, 3, 3), T[:, :3, :3], atol=1e-9, rtol=0)
+        # The primitives sit where graspd puts them: centre and axes of each box, cylinder, sphere.
+        for li in range(hand.num_links):
+            for k, sh in enumerate(hand.link_shapes(li)):
+                if sh["type"] != "mesh":
+                    G = T[li] @ sh["pose"]
+                    g = m.geom(f"g{li}_{k}").id
+                    np.testing.assert_allclose(d.geom_xpos[g], G[:3, 3], atol=1e-9, rtol=0)
+                    np.testing.assert_allclose(d.geom_xmat[g].reshape(3, 3), G[:3, :3], atol=1e-9, rtol=0)
+                    size = {"box": np.asarray(sh["size"]) / 2, "cylinder": [sh["radius"], sh["length"] / 2],
+                            "sphere": [sh["radius"]]}[sh["type"]]
+                    np.testing.assert_allclose(m.geom_size[g][:len(size)], size, rtol=1e-12)
         # The mimic equalities hold there (graspd's mimic values satisfy MuJoCo's constraints).
         eq_rows = d.efc_type[:d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY
         assert np.all(np.abs(d.efc_pos[:d.nefc][eq_rows]) < 1e-9)

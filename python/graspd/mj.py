@@ -129,7 +129,8 @@ class MjJudge:
         self.reset(base, q_pre)
         dist, _ = self._contacts()
         pen = float(max(0.0, -dist.min())) if len(dist) else 0.0
-        out = dict(mj_penetration_mm=1e3 * pen, mj_hold_params=dict(SCENE_PARAMS, **P, hand_meshes=self.info["hand_meshes"]))
+        out = dict(mj_penetration_mm=1e3 * pen,
+                   mj_hold_params=dict(SCENE_PARAMS, **P, hand_meshes=self.info["hand_meshes"]))
         if pen > P["max_penetration"]:
             out.update(mj_hold_passed=0, mj_hold=False, mj_hold_first_failed=P["directions"][0], mj_contacts=0,
                        mj_hold_moved_cm=None, mj_hold_turned_deg=None, mj_hold_by_direction={},
@@ -162,8 +163,9 @@ class MjJudge:
                     break
                 drift, dturn = float(np.linalg.norm(c - prev[0])), abs(turned - prev[1])
                 left = P["hold_outer"] - 1 - k
-                if (P["settle_stop"] and k > 0 and drift < P["settle_translation"] and dturn < P["settle_rotation_deg"]
-                        and moved + left * drift < P["max_translation"] and turned + left * dturn < P["max_rotation_deg"]):
+                settled = k > 0 and drift < P["settle_translation"] and dturn < P["settle_rotation_deg"]
+                if (P["settle_stop"] and settled and moved + left * drift < P["max_translation"]
+                        and turned + left * dturn < P["max_rotation_deg"]):
                     break
                 prev = (c, turned)
             res[name] = dict(moved_cm=100.0 * moved, turned_deg=turned, passed=bool(passed), hold_steps=steps)

@@ -140,14 +140,14 @@ def _levers(hand, origins):
             children[p].append(i)
     verts = {i: hand.link_mesh(i)[0] @ T[i, :3, :3].T + T[i, :3, 3] for i in range(hand.num_links)}
     out = []
-    for j in hand.joints:
+    for ji, j in enumerate(hand.joints):
         stack, pts = [j["child"]], []
         while stack:
             k = stack.pop()
             pts.append(verts[k])
             stack += children[k]
         pts = np.concatenate(pts) if pts else np.zeros((0, 3))
-        o = (T[j["parent"]] @ origins[hand.joints.index(j)])[:3, 3]
+        o = (T[j["parent"]] @ origins[ji])[:3, 3]
         out.append(float(np.max(np.linalg.norm(pts - o, axis=1))) if len(pts) else 0.0)
     return out
 
