@@ -159,18 +159,20 @@ def test_hand_ten_cm_away_fails():
         assert d["moved_cm"] > 5.0 and not d["passed"]
 
 
+VICE = ("<robot name='vice'>"
+        "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+        "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
+        "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
+        "<axis xyz='1 0 0'/><limit lower='0' upper='0.05'/></joint></robot>")
+
+
 @pytest.fixture(scope="module")
 def vice():
     if mujoco is None:
         pytest.skip("needs the mujoco extra")
     """Two 5 x 5 cm plates, 6 cm apart at q = 0, the second sliding 0..5 cm toward the first:
     on the 4 cm box at the origin it touches at q = 15 mm."""
-    xml = ("<robot name='vice'>"
-           "<link name='a'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-           "<link name='b'><collision><geometry><box size='0.005 0.05 0.05'/></geometry></collision></link>"
-           "<joint name='slide' type='prismatic'><parent link='a'/><child link='b'/><origin xyz='-0.06 0 0'/>"
-           "<axis xyz='1 0 0'/><limit lower='0' upper='0.05'/></joint></robot>")
-    hand = graspd.Hand.from_urdf_string(xml, n_points=0)
+    hand = graspd.Hand.from_urdf_string(VICE, n_points=0)
     return hand, MjJudge(hand, BOX.vertices, BOX.faces)
 
 
@@ -254,3 +256,21 @@ def test_one_approach_restored_per_direction_equals_six_separate_runs(vice, monk
             if moved >= P["max_translation"]:
                 break
         assert r["mj_hold_by_direction"][name]["moved_cm"] == 100.0 * moved  # bit for bit
+
+
+@needs_mujoco
+def test_pre_grasp_and_squeeze_come_from_the_grasp_or_the_rule(vice):
+    hand = graspd.Hand.from_urdf_string(VICE, n_points=400)  # the rule needs contact points
+    assert graspd.InferredHand.of(hand).close_sign.tolist() == [1]
+    g = dict(base_position=[0.0225, 0, 0], base_quaternion_xyzw=[0, 0, 0, 1], joint_positions={"slide": 0.015})
+    # The grasp's own poses ("file"): 1 cm open, 15 mm squeeze: it holds.
+    own = dict(g, pregrasp_joint_positions={"slide": 0.005}, squeeze_joint_positions={"slide": 0.03})
+    r = graspd.evaluate(own, hand, BOX, metrics=("mj_hold",))
+    assert r["mj_approach"] == "file" and r["mj_hold"]
+    # Without them, the rule on the evaluation's grid: 10% of the 15 mm way out and in, 1.5 mm of
+    # squeeze, 0.18 N a plate, too little against the 1 N push sideways.
+    r = graspd.evaluate(g, hand, BOX, metrics=("mj_hold",))
+    assert r["mj_approach"] == "computed" and r["mj_penetration_mm"] == 0.0 and not r["mj_hold"]
+    # The rule with the whole way as squeeze (15 mm, as the file's) holds, even over the file's poses.
+    r = graspd.evaluate(own, hand, BOX, metrics=("mj_hold",), approach="compute", squeeze=1.0)
+    assert r["mj_approach"] == "computed" and r["mj_hold"]

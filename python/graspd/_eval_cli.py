@@ -27,6 +27,13 @@ def eval_main(argv) -> int:
                          "(mj_hold: the MuJoCo judge, needs pip install 'graspd[mujoco]')")
     ap.add_argument("--voxel-size", type=float, default=None, help="voxel size of CA and IV [m] (1e-3)")
     ap.add_argument("--mu", type=float, default=None, help="friction coefficient of the wrench space (0.8)")
+    ap.add_argument("--approach", choices=("file", "compute"), default=None,
+                    help="mj_hold's pre-grasp and squeeze: the grasps' own where they carry them (file, the "
+                         "default) or always derived by the rule (compute)")
+    ap.add_argument("--pregrasp-open", type=float, default=None, metavar="F",
+                    help="the rule's smallest share of a finger's way to its opening limits (0.1)")
+    ap.add_argument("--squeeze", type=float, default=None, metavar="F",
+                    help="the rule's share of that way the squeeze closes past the grasp (0.1)")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--export", default=None, metavar="EXT",
@@ -43,6 +50,9 @@ def eval_main(argv) -> int:
         params["voxel_size"] = args.voxel_size
     if args.mu is not None:
         params["mu"] = args.mu
+    for k in ("approach", "pregrasp_open", "squeeze"):
+        if getattr(args, k) is not None:
+            params[k] = getattr(args, k)
     t0 = time.perf_counter()
     records = []
     try:

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._capi import GraspdError
+from .approach import ApproachOptions
 from .hand import Hand
 from .mesh import ExactMesh
 from .self_penetration import SelfPenetration
@@ -34,6 +35,12 @@ DEFAULTS = dict(
     friction_edges=8,         # edges of the pyramid approximating the friction cone
     surface_density=9.0,      # hand surface samples per voxel face area (for CA and contacts)
     seed=0,
+    # Pre-grasp and squeeze of the MuJoCo judge (docs/method.md#pre-grasp-and-squeeze): "file"
+    # uses a grasp's own poses where it carries them, "compute" always derives them by the rule
+    # with these two shares (graspd.ApproachOptions open_min and squeeze).
+    approach="file",
+    pregrasp_open=ApproachOptions().open_min,
+    squeeze=ApproachOptions().squeeze,
 )
 
 METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold", "self_penetration")

@@ -179,22 +179,35 @@ class MjJudge:
         return out
 
 
-def _approach_joint_arrays(ctx, grasp, q):
-    """(q_pre, q_grasp, q_squeeze) (num_dofs each) [rad or m] of a grasp: its pre-grasp and squeeze
-    poses where it carries them (Grasp.pregrasp_joint_positions / squeeze_joint_positions, dicts by
-    joint name), else q for all three (no approach, no squeeze)."""
+def _approach_joint_arrays(ctx, grasp, q, base):
+    """(q_pre, q_grasp, q_squeeze) (num_dofs each) [rad or m] and where they came from: the
+    grasp's own pre-grasp and squeeze poses (Grasp.pregrasp_joint_positions /
+    squeeze_joint_positions) when it carries them and the evaluation's `approach` parameter is
+    "file", else the rule of graspd.approach_poses (docs/method.md#pre-grasp-and-squeeze) on the
+    evaluation's object grid with the parameters pregrasp_open and squeeze; q for all three
+    when there is no grid (a mesh the grid refused)."""
+    from .approach import ApproachOptions, approach_poses
+
+    P = ctx.params
     pre = getattr(grasp, "pregrasp_joint_positions", None)
     sq = getattr(grasp, "squeeze_joint_positions", None)
-    q_pre = ctx.hand.q_from_dict(pre, default=q) if pre else q
-    q_sq = ctx.hand.q_from_dict(sq, default=q) if sq else q
-    return q_pre, q, q_sq
+    if P.get("approach", "file") == "file" and pre is not None and sq is not None:
+        return ctx.hand.q_from_dict(pre, default=q), q, ctx.hand.q_from_dict(sq, default=q), "file"
+    if ctx.grid is None:
+        return q, q, q, "none"
+    a = approach_poses(ctx.hand, ctx.grid, base, q,
+                       ApproachOptions(open_min=P["pregrasp_open"], squeeze=P["squeeze"]))
+    return a.pregrasp[0], q, a.squeeze[0], "computed"
 
 
 def mj_hold(ctx, grasp, q, base):
     """The metrics hook: the judge of this evaluation context (built on first use), one grasp."""
     if getattr(ctx, "mj", None) is None:
         ctx.mj = MjJudge(ctx.hand, ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
-    return ctx.mj.hold(base, *_approach_joint_arrays(ctx, grasp, q))
+    q_pre, q_grasp, q_sq, source = _approach_joint_arrays(ctx, grasp, q, base)
+    out = ctx.mj.hold(base, q_pre, q_grasp, q_sq)
+    out["mj_approach"] = source
+    return out
 
 
 def prepare_object(vertices, faces):
