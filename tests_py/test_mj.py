@@ -259,7 +259,7 @@ def test_one_approach_restored_per_direction_equals_six_separate_runs(vice, monk
 
 
 @needs_mujoco
-def test_pre_grasp_and_squeeze_come_from_the_grasp_or_the_rule(vice):
+def test_pre_grasp_and_squeeze_come_from_the_grasp_or_the_rule(vice, tmp_path):
     hand = graspd.Hand.from_urdf_string(VICE, n_points=400)  # the rule needs contact points
     assert graspd.InferredHand.of(hand).close_sign.tolist() == [1]
     g = dict(base_position=[0.0225, 0, 0], base_quaternion_xyzw=[0, 0, 0, 1], joint_positions={"slide": 0.015})
@@ -273,4 +273,11 @@ def test_pre_grasp_and_squeeze_come_from_the_grasp_or_the_rule(vice):
     assert r["mj_approach"] == "computed" and r["mj_penetration_mm"] == 0.0 and not r["mj_hold"]
     # The rule with the whole way as squeeze (15 mm, as the file's) holds, even over the file's poses.
     r = graspd.evaluate(own, hand, BOX, metrics=("mj_hold",), approach="compute", squeeze=1.0)
+    assert r["mj_approach"] == "computed" and r["mj_hold"]
+    # A hand loaded without contact points (as evaluate_file loads hands) is reloaded with them for
+    # the rule: the same verdict.
+    path = tmp_path / "vice.urdf"
+    path.write_text(VICE)
+    bare = graspd.Hand.from_urdf(str(path), n_points=0)
+    r = graspd.evaluate(g, bare, BOX, metrics=("mj_hold",), approach="compute", squeeze=1.0)
     assert r["mj_approach"] == "computed" and r["mj_hold"]

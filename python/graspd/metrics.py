@@ -66,6 +66,7 @@ class _Context:
     self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
     hold_world: object = None  # graspd.sim.HoldWorld of this object (client, hulls), built on first use
     mj: object = None  # graspd.mj.MjJudge of this hand and object, built on first use
+    approach_hand: object = None  # the hand with contact points, for graspd.approach_poses (graspd.mj)
 
 
 def _make_context(hand, obj_mesh, obj_name, params):

@@ -179,6 +179,23 @@ class MjJudge:
         return out
 
 
+def _approach_hand(ctx):
+    """The hand the rule needs: with contact points (the evaluation loads hands without them),
+    as synthesis loads it (Hand.from_urdf's default points); None when it cannot be reloaded."""
+    if ctx.hand.num_points > 0:
+        return ctx.hand
+    if getattr(ctx, "approach_hand", None) is None:
+        spec = getattr(ctx.hand, "spec", None)
+        if spec is None:
+            return None
+        from .hand import Hand
+
+        kw = dict(spec)
+        kw.pop("n_points", None)
+        ctx.approach_hand = Hand.from_urdf(**kw)
+    return ctx.approach_hand
+
+
 def _approach_joint_arrays(ctx, grasp, q, base):
     """(q_pre, q_grasp, q_squeeze) (num_dofs each) [rad or m] and where they came from: the
     grasp's own pre-grasp and squeeze poses (Grasp.pregrasp_joint_positions /
@@ -193,9 +210,10 @@ def _approach_joint_arrays(ctx, grasp, q, base):
     sq = getattr(grasp, "squeeze_joint_positions", None)
     if P.get("approach", "file") == "file" and pre is not None and sq is not None:
         return ctx.hand.q_from_dict(pre, default=q), q, ctx.hand.q_from_dict(sq, default=q), "file"
-    if ctx.grid is None:
+    hand = _approach_hand(ctx)
+    if ctx.grid is None or hand is None:
         return q, q, q, "none"
-    a = approach_poses(ctx.hand, ctx.grid, base, q,
+    a = approach_poses(hand, ctx.grid, base, q,
                        ApproachOptions(open_min=P["pregrasp_open"], squeeze=P["squeeze"]))
     return a.pregrasp[0], q, a.squeeze[0], "computed"
 
