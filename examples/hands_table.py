@@ -139,7 +139,7 @@ def run_pair(hname, spec, oname, opath, scale, args, outdir):
             r.pop(k, None)
     rec_path.parent.mkdir(parents=True, exist_ok=True)
     graspd.save_grasps(str(outdir / hname / f"{oname}.grasps.json"),
-                       dict(urdf=urdf, base_link=base_link, geometry="collision"), dict(mesh=opath, scale=scale), grasps)
+                       dict(urdf=urdf, base_link=base_link, geometry="collision"), dict(mesh=os.path.abspath(opath), scale=scale), grasps)
     rec_path.write_text(json.dumps(recs, indent=1))
     return recs
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import graspd
 
-KEEP = ("id", "object", "sd_cm", "hold", "hold_passed", "hold_by_direction", "mj_hold", "mj_hold_passed",
+KEEP = ("id", "object", "pybullet", "sd_cm", "hold", "hold_passed", "hold_by_direction", "mj_hold", "mj_hold_passed",
         "mj_hold_first_failed", "mj_hold_moved_cm", "mj_hold_turned_deg", "mj_penetration_mm", "mj_contacts",
         "mj_hold_rejected", "mj_approach", "mj_seconds", "seconds")
 
@@ -46,10 +46,17 @@ def judge(sets, args, po, sq):
             if out.exists() and not args.fresh:
                 continue
             t0 = time.time()
+            stored = f.with_name(f.name.replace(".grasps", "")) if name in args.stored_pybullet else None
+            m = tuple(k for k in metrics if not (stored and k in ("sd", "hold")))
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                recs = graspd.evaluate_file(str(f), metrics=metrics, workers=args.workers, **params)
+                recs = graspd.evaluate_file(str(f), metrics=m, workers=args.workers, **params)
             recs = [{k: r[k] for k in KEEP if k in r} for r in recs]
+            if stored:  # the PyBullet verdicts of the records stored beside the grasp file
+                old = {r["id"]: r for r in json.loads(stored.read_text())}
+                for r in recs:
+                    r.update({k: old[r["id"]][k] for k in ("sd_cm", "hold", "hold_passed") if k in old[r["id"]]},
+                             pybullet="stored")
             out.parent.mkdir(parents=True, exist_ok=True)
             out.write_text(json.dumps(recs, indent=1))
             print(f"{tag} {name} {f.name}: {len(recs)} grasps, {time.time() - t0:.1f} s", flush=True)
@@ -94,13 +101,26 @@ def load(out, tag, name):
     return recs
 
 
-def agreement_table(out, tag, names):
+def join_pybullet(recs, folder, tag, name):
+    """Records with sd_cm / hold / hold_passed from a run of --metrics sd,hold in another OUT."""
+    pb = {(r["object"], r["id"]): r for r in load(folder, tag, name)}
+    for r in recs:
+        o = pb.get((r["object"], r["id"]))
+        if o is not None:
+            r.update({k: o[k] for k in ("sd_cm", "hold", "hold_passed", "pybullet") if k in o})
+    return recs
+
+
+def agreement_table(out, tag, names, pybullet_from=None):
     rows = ["| hand | grasps | PyBullet hold | MuJoCo hold | SD < 1 cm | both hold | both fail | PyBullet only | "
             "MuJoCo only | agree | MuJoCo rejected (pre-grasp) | MuJoCo s/grasp |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     tot = dict(n=0, pb=0, mj=0, sd=0, bb=0, ff=0, po=0, mo=0, rej=0)
     for name in names:
-        recs = [r for r in load(out, tag, name) if "hold" in r and "mj_hold" in r]
+        recs = load(out, tag, name)
+        if pybullet_from:
+            recs = join_pybullet(recs, pybullet_from, tag, name)
+        recs = [r for r in recs if "hold" in r and "mj_hold" in r]
         if not recs:
             continue
         c = dict(n=len(recs), pb=sum(r["hold"] for r in recs), mj=sum(r["mj_hold"] for r in recs),
@@ -146,9 +166,15 @@ def main():
     ap.add_argument("--out", default="out/judges")
     ap.add_argument("-j", "--workers", type=int, default=1)
     ap.add_argument("--fresh", action="store_true")
+    ap.add_argument("--pybullet-from", default=None, metavar="OUT2",
+                    help="take SD and PyBullet hold from the records of a --metrics sd,hold run in OUT2")
+    ap.add_argument("--stored-pybullet", default="", help="comma-separated sets whose SD and PyBullet hold are "
+                    "taken from the records stored beside their grasp files (FILE.json for FILE.grasps.json: "
+                    "examples/hands_table.py writes them) instead of judged again")
     ap.add_argument("--collect", action="store_true", help="only print the tables from OUT")
     args = ap.parse_args()
     sets = [tuple(s.split("=", 1)) for s in args.sets]
+    args.stored_pybullet = set(filter(None, args.stored_pybullet.split(",")))
     if any(len(s) != 2 for s in sets):
         sys.exit("a set is NAME=FOLDER")
     d = graspd.ApproachOptions()
@@ -166,7 +192,7 @@ def main():
     if len(grid) > 1:
         print(sensitivity_table(args.out, args, names, opens, squeezes))
     else:
-        print(agreement_table(args.out, setting_tag(args, *grid[0]), names))
+        print(agreement_table(args.out, setting_tag(args, *grid[0]), names, args.pybullet_from))
 
 
 if __name__ == "__main__":

@@ -5,7 +5,8 @@ and top-5 grasps of each object.
 
     python examples/results_table.py [--num 10] [--steps 7000] [--variants all] [--out docs/results.md]
 
-Takes about 2 minutes per object and variant on 2 cores (synthesis ~1 min, evaluation ~1 min).
+Takes about 2 minutes per object and variant on 2 cores (synthesis ~1 min, evaluation ~1 min);
+the MuJoCo judge (mj_hold, docs/evaluation.md#mujoco-judge) needs the [mujoco] extra.
 Raw records go to out/results/<variant>.json, the grasps to out/results/grasps/<variant>_<object>.json
 (grasp files: `python -m graspd eval FILE` judges them again).
 """
@@ -21,6 +22,7 @@ import trimesh
 
 import graspd
 from graspd import assets
+from graspd.metrics import METRICS as DEFAULT_METRICS
 
 VARIANTS = {
     "Grasp'D": {},  # graspd's defaults: r = 0 throughout
@@ -28,6 +30,10 @@ VARIANTS = {
     "w/o relaxation": {"relaxed": False},
     "w/o leaky gradient": {"leaky": False},
 }
+
+
+#: every default metric and the MuJoCo judge (docs/evaluation.md#mujoco-judge)
+METRICS = DEFAULT_METRICS + ("mj_hold",)
 
 
 def raw_name(variant):
@@ -56,7 +62,9 @@ def judge(records):
                 iv=float(np.mean([r["iv_cm3"] for r in records])),
                 ca=float(np.mean([r["ca_cm2"] for r in records])),
                 sd=float(np.mean([r["sd_cm"] for r in records])),
-                hold=float(np.mean([bool(r["hold"]) for r in records])))
+                hold=float(np.mean([bool(r["hold"]) for r in records])),
+                mj_hold=float(np.mean([bool(r["mj_hold"]) for r in records])) if all("mj_hold" in r for r in records)
+                else float("nan"))
 
 
 def main():
@@ -99,7 +107,7 @@ def main():
             graspd.save_grasps(os.path.join(args.raw, "grasps", raw_name(vname)[:-5] + f"_{oname}.json"),
                                {"urdf": assets.allegro_right_hand_urdf(), "base_link": None, "geometry": "collision"},
                                {"mesh": os.path.abspath(mesh), "scale": 1.0}, gs)
-            recs = graspd.evaluate(gs, hand, mesh, workers=0, object_name=oname)
+            recs = graspd.evaluate(gs, hand, mesh, workers=0, object_name=oname, metrics=METRICS)
             for r in recs:
                 r["synth_s_per_grasp"] = ts / len(gs)
             recs_v += recs
@@ -117,19 +125,20 @@ def main():
              "", "Targets (issue): top-2 by SD mean SD <= 1.0 cm and hold >= 60%; epsilon > 0 for >= 80% of top-5; "
              "mean IV <= 5 cm^3.", "",
              "| variant | object | top-2 SD [cm] | top-2 hold | top-5 eps>0 | mean IV [cm^3] | mean CA [cm^2] | "
-             "mean SD [cm] | hold (all) | synth [s/grasp] |", "|---|---|---|---|---|---|---|---|---|---|"]
+             "mean SD [cm] | hold (all) | MuJoCo hold (all) | synth [s/grasp] |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for (vname, oname), t in table.items():
         lines.append(f"| {vname} | {oname} | {t['sd_top2']:.3f} | {t['hold_top2']:.2f} | {t['eps_top5']:.2f} | "
-                     f"{t['iv']:.3f} | {t['ca']:.2f} | {t['sd']:.3f} | {t['hold']:.2f} | {t['synth_s']:.2f} |")
+                     f"{t['iv']:.3f} | {t['ca']:.2f} | {t['sd']:.3f} | {t['hold']:.2f} | {t['mj_hold']:.2f} | "
+                     f"{t['synth_s']:.2f} |")
     lines += ["", "Over the four objects (mean of the per-object figures):", "",
               "| variant | top-2 SD [cm] | top-2 hold | top-5 eps>0 | mean IV [cm^3] | mean CA [cm^2] | mean SD [cm] | "
-              "hold (all) |",
-              "|---|---|---|---|---|---|---|---|"]
+              "hold (all) | MuJoCo hold (all) |",
+              "|---|---|---|---|---|---|---|---|---|"]
     for vname in dict.fromkeys(v for v, _ in table):
         rows = [t for (v, _), t in table.items() if v == vname]
         m = {k: float(np.mean([t[k] for t in rows])) for k in rows[0]}
         lines.append(f"| {vname} | {m['sd_top2']:.3f} | {m['hold_top2']:.2f} | {m['eps_top5']:.2f} | {m['iv']:.3f} | "
-                     f"{m['ca']:.2f} | {m['sd']:.3f} | {m['hold']:.2f} |")
+                     f"{m['ca']:.2f} | {m['sd']:.3f} | {m['hold']:.2f} | {m['mj_hold']:.2f} |")
     lines += ["", "top-2 / top-5: the grasps of each object with the lowest SD; hold: the share holding in all six "
               "hold-test directions (the hand as one body per URDF geometry element with separating-axis contacts, "
               "docs/evaluation.md); synth: wall seconds per grasp of a 10-grasp batch on 2 threads (clean timings: "

@@ -342,3 +342,18 @@ def test_constraint_warning_counts_each_constraint():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         warn_constraints(st[:1])  # all met: silent
+
+
+def test_grasp_files_find_an_object_given_by_a_relative_path(tmp_path, monkeypatch, allegro):
+    """synthesize records the object's path absolute: a grasp file elsewhere still finds it."""
+    import trimesh
+
+    monkeypatch.chdir(tmp_path)
+    trimesh.creation.icosphere(subdivisions=2, radius=0.04).export("ball.stl")
+    obj = graspd.Object.from_mesh("ball.stl", resolution=32)
+    with pytest.warns(graspd.GraspdWarning):
+        gs = graspd.synthesize(allegro, obj, num=1, steps=5, progress=False)
+    (tmp_path / "sub").mkdir()
+    graspd.save_grasps("sub/g.json", {"urdf": graspd.assets.allegro_right_hand_urdf()}, {"mesh": str(tmp_path / "ball.stl")}, gs)
+    g = graspd.load_grasps("sub/g.json").grasps[0]
+    assert g.object["mesh"] == str(tmp_path / "ball.stl")

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import contextlib
 import ctypes
+import os
 import signal
 import sys
 import threading
@@ -415,7 +416,7 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     out = []
     obj_spec = None
     if isinstance(getattr(obj, "source", None), str):
-        obj_spec = {"mesh": obj.source, "scale": obj.scale}
+        obj_spec = {"mesh": os.path.abspath(obj.source), "scale": obj.scale}  # a file resolves relative paths against its folder
     for k in range(N):
         extra = dict(seed=int(seeds[k]), losses={t: float(v) for t, v in zip(TERMS, terms[k])},
                      synthesis=dict(steps=o.steps, relaxed=bool(relaxed), coarse_to_fine=o.coarse_to_fine,
