@@ -193,6 +193,90 @@ def _add_link_geoms(spec, body, hand, link, mujoco, meshes, name):
             _set_contact(g, mujoco, True)
 
 
+def object_parts(vertices, faces):
+    """The object's convex pieces (convex_parts, cached) and their summed hull volume [m^3]
+    (overlaps counted twice, as MuJoCo's mass sum does)."""
+    import trimesh
+
+    parts = convex_parts(vertices, faces)
+    volume = sum(float(trimesh.Trimesh(pv, pf, process=True).convex_hull.volume) for pv, pf in parts)
+    if not volume > 0:
+        raise GraspdError("the object's convex decomposition has no volume", "INVALID_MESH")
+    return parts, volume
+
+
+def hand_meshes_fn(hand_meshes):
+    """The convex pieces of a link's mesh element: "coacd" (concave elements decomposed, cached)
+    or "hull" (each element as its one convex hull, MuJoCo's own treatment of a mesh)."""
+    if hand_meshes == "coacd":
+        return convex_parts
+    if hand_meshes == "hull":
+        def hull(v, f):
+            import trimesh
+            h = trimesh.Trimesh(v, f, process=True).convex_hull
+            return [(np.asarray(h.vertices), np.asarray(h.faces))]
+        return hull
+    raise GraspdError(f"hand_meshes must be 'coacd' or 'hull', got {hand_meshes!r}")
+
+
+def add_hand(spec, hand, meshes, names="index"):
+    """Add the hand to `spec` under its worldbody (the root link's body at the world origin, no
+    free joint): one body per link, hinge / slide joints with limits and damping, a position
+    actuator per driven dof, joint equalities for mimic joints. meshes: hand_meshes_fn(...).
+    names "index": bodies link_<i>, joints joint_<i>, actuators act_<dof> (the judge's);
+    "urdf": the URDF's link and joint names, each actuator named after the joint it drives.
+    Returns (bodies {link index: MjsBody}, levers (per joint) [m])."""
+    mujoco = _mj()
+    p = SCENE_PARAMS
+    origins = _origins(hand)
+    levers = _levers(hand, origins)
+    by_child = {j["child"]: (i, j) for i, j in enumerate(hand.joints)}
+    if names == "urdf":
+        link_name, joint_name = (lambda li: hand.link_names[li]), (lambda ji: hand.joints[ji]["name"])
+        act_name = lambda ji, j: j["name"]  # noqa: E731
+    elif names == "index":
+        link_name, joint_name = (lambda li: f"link_{li}"), (lambda ji: f"joint_{ji}")
+        act_name = lambda ji, j: f"act_{j['dof']}"  # noqa: E731
+    else:
+        raise GraspdError(f"names must be 'index' or 'urdf', got {names!r}")
+    bodies = {}
+    for li in range(hand.num_links):
+        parent = hand.link_parents[li]
+        if parent < 0:
+            b = spec.worldbody.add_body(name=link_name(li))
+        else:
+            ji, j = by_child[li]
+            b = bodies[parent].add_body(name=link_name(li), pos=origins[ji][:3, 3], quat=_quat_wxyz(origins[ji][:3, :3]))
+            if j["type"] != "fixed":
+                kind = mujoco.mjtJoint.mjJNT_SLIDE if j["type"] == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
+                jt = b.add_joint(name=joint_name(ji), type=kind, axis=np.asarray(j["axis"], dtype=np.float64))
+                if j["type"] != "continuous" and np.isfinite(j["lower"]) and np.isfinite(j["upper"]):
+                    jt.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+                    jt.range = [j["lower"], j["upper"]]
+                else:
+                    jt.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+                kp = p["tip_stiffness"] * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
+                jt.damping[0] = p["damping_time"] * kp
+                if not j["mimic"]:
+                    a = spec.add_actuator(name=act_name(ji, j), target=joint_name(ji),
+                                          trntype=mujoco.mjtTrn.mjTRN_JOINT)
+                    a.gaintype, a.biastype = mujoco.mjtGain.mjGAIN_FIXED, mujoco.mjtBias.mjBIAS_AFFINE
+                    a.gainprm[0] = kp
+                    a.biasprm[:3] = [0.0, -kp, 0.0]
+        bodies[li] = b
+        _add_link_geoms(spec, b, hand, li, mujoco, meshes, f"g{li}")
+        if not b.geoms:  # a link with no geometry still needs a mass to move
+            b.explicitinertial = True
+            b.mass, b.inertia = 1e-3, [1e-8, 1e-8, 1e-8]
+    for i, j in enumerate(hand.joints):
+        if j["mimic"] and j["type"] != "fixed":
+            driver = next(k for k, d in enumerate(hand.joints) if d["dof"] == j["dof"] and not d["mimic"])
+            e = spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=joint_name(i), name2=joint_name(driver),
+                                  objtype=mujoco.mjtObj.mjOBJ_JOINT)
+            e.data[:5] = [j["offset"], j["multiplier"], 0, 0, 0]
+    return bodies, levers
+
+
 def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd"):
     """The MjSpec of hand + object and its bookkeeping (a dict): hand_meshes "coacd" (concave
     link meshes decomposed) or "hull" (each mesh element as its one convex hull, MuJoCo's own
@@ -209,56 +293,12 @@ def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd"):
     o.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
     o.impratio = p["impratio"]
     o.noslip_iterations = p["noslip_iterations"]
-    if hand_meshes == "coacd":
-        meshes = convex_parts
-    elif hand_meshes == "hull":
-        def meshes(v, f):
-            import trimesh
-            h = trimesh.Trimesh(v, f, process=True).convex_hull
-            return [(np.asarray(h.vertices), np.asarray(h.faces))]
-    else:
-        raise GraspdError(f"hand_meshes must be 'coacd' or 'hull', got {hand_meshes!r}")
+    meshes = hand_meshes_fn(hand_meshes)
 
-    mocap = spec.worldbody.add_body(name="mocap", mocap=True)
-    origins = _origins(hand)
-    levers = _levers(hand, origins)
-    by_child = {j["child"]: (i, j) for i, j in enumerate(hand.joints)}
-    bodies = {}
-    for li, lname in enumerate(hand.link_names):
-        parent = hand.link_parents[li]
-        if parent < 0:
-            b = spec.worldbody.add_body(name=f"link_{li}")
-            b.add_freejoint(name="hand_root")
-        else:
-            ji, j = by_child[li]
-            b = bodies[parent].add_body(name=f"link_{li}", pos=origins[ji][:3, 3], quat=_quat_wxyz(origins[ji][:3, :3]))
-            if j["type"] != "fixed":
-                kind = mujoco.mjtJoint.mjJNT_SLIDE if j["type"] == "prismatic" else mujoco.mjtJoint.mjJNT_HINGE
-                jt = b.add_joint(name=f"joint_{ji}", type=kind, axis=np.asarray(j["axis"], dtype=np.float64))
-                if j["type"] != "continuous" and np.isfinite(j["lower"]) and np.isfinite(j["upper"]):
-                    jt.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-                    jt.range = [j["lower"], j["upper"]]
-                else:
-                    jt.limited = mujoco.mjtLimited.mjLIMITED_FALSE
-                kp = p["tip_stiffness"] * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
-                jt.damping[0] = p["damping_time"] * kp
-                if not j["mimic"]:
-                    a = spec.add_actuator(name=f"act_{j['dof']}", target=f"joint_{ji}",
-                                          trntype=mujoco.mjtTrn.mjTRN_JOINT)
-                    a.gaintype, a.biastype = mujoco.mjtGain.mjGAIN_FIXED, mujoco.mjtBias.mjBIAS_AFFINE
-                    a.gainprm[0] = kp
-                    a.biasprm[:3] = [0.0, -kp, 0.0]
-        bodies[li] = b
-        _add_link_geoms(spec, b, hand, li, mujoco, meshes, f"g{li}")
-        if not b.geoms:  # a link with no geometry still needs a mass to move
-            b.explicitinertial = True
-            b.mass, b.inertia = 1e-3, [1e-8, 1e-8, 1e-8]
-    for i, j in enumerate(hand.joints):
-        if j["mimic"] and j["type"] != "fixed":
-            driver = next(k for k, d in enumerate(hand.joints) if d["dof"] == j["dof"] and not d["mimic"])
-            e = spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=f"joint_{i}", name2=f"joint_{driver}",
-                                  objtype=mujoco.mjtObj.mjOBJ_JOINT)
-            e.data[:5] = [j["offset"], j["multiplier"], 0, 0, 0]
+    spec.worldbody.add_body(name="mocap", mocap=True)
+    bodies, levers = add_hand(spec, hand, meshes, names="index")
+    root = next(li for li in range(hand.num_links) if hand.link_parents[li] < 0)
+    bodies[root].add_freejoint(name="hand_root")
     # Root welded to the mocap body (identity relative pose; torquescale 1), their solimp.
     w = spec.add_equality(type=mujoco.mjtEq.mjEQ_WELD, name1="mocap", name2="link_0", objtype=mujoco.mjtObj.mjOBJ_BODY)
     w.solimp = list(p["weld_solimp"])
@@ -266,11 +306,7 @@ def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd"):
 
     obj = spec.worldbody.add_body(name="object")
     obj.add_freejoint(name="object_root")
-    parts = convex_parts(object_vertices, object_faces)
-    import trimesh
-    volume = sum(float(trimesh.Trimesh(pv, pf, process=True).convex_hull.volume) for pv, pf in parts)
-    if not volume > 0:
-        raise GraspdError("the object's convex decomposition has no volume", "INVALID_MESH")
+    parts, volume = object_parts(object_vertices, object_faces)
     for c, (pv, pf) in enumerate(parts):
         spec.add_mesh(name=f"object_{c}", uservert=np.asarray(pv, dtype=np.float64).ravel(),
                       userface=np.asarray(pf, dtype=np.int32).ravel())
