@@ -4,7 +4,7 @@
 // binary (a C++-only install has nothing else), so it is the front door that can list every
 // command and say what a missing piece needs. `python -m graspd` and the `graspd_cli` script
 // of the Python package start this binary; the commands the Python package implements (eval,
-// fuse: PyBullet, SciPy, image files) come back to it through run_python_command.
+// fuse, export: PyBullet, SciPy, image files, MuJoCo) come back to it through run_python_command.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -48,6 +48,11 @@ const Command kCommands[] = {
      "  eval FILE... [--top-k K] [-o DIR] [-j N]\n"
      "      evaluate grasp files (CA, IV, epsilon, Vol, SD in PyBullet, hold test) and write\n"
      "      the results table (runs in the Python package)\n",
+     nullptr},
+    {"export",
+     "  export FILE... --format dexgraspbench -o DIR [--mjcf HAND.xml]\n"
+     "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
+     "      grasp (runs in the Python package, needs the mujoco extra)\n",
      nullptr},
 };
 

@@ -13,6 +13,7 @@ from .approach import Approach, ApproachOptions, approach_poses
 from ._capi import GraspdError, GraspdWarning, lib as _lib, library_path
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
 from .evaluate import evaluate, evaluate_file, summarize, table_csv, table_markdown, top_k
+from .export import export_dexgraspbench
 from .grasps import Grasp, GraspFile, load_grasps, save_grasps
 from .hand import Hand
 from .mesh import ExactMesh
@@ -36,6 +37,7 @@ __all__ = [
     "wrench_adj",
     "evaluate",
     "evaluate_file",
+    "export_dexgraspbench",
     "summarize",
     "table_markdown",
     "table_csv",

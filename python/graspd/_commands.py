@@ -1,5 +1,5 @@
-"""The graspd_cli commands the Python package implements: `eval` (PyBullet, SciPy) and `fuse`
-(image files). The binary's command table (cpp/cli/graspd_cli.cpp) lists them and runs
+"""The graspd_cli commands the Python package implements: `eval` (PyBullet, SciPy), `fuse`
+(image files) and `export` (MuJoCo). The binary's command table (cpp/cli/graspd_cli.cpp) lists them and runs
 
     PYTHON -m graspd._commands NAME ARGS...
 
@@ -14,6 +14,7 @@ import sys
 COMMANDS = {
     "eval": "graspd._eval_cli:eval_main",
     "fuse": "graspd._fuse_cli:fuse_main",
+    "export": "graspd._export_cli:export_main",
 }
 
 
