@@ -284,6 +284,11 @@ def test_our_judge_and_their_loop_agree_on_the_exported_scene(tmp_path):
             assert ours["mj_hold"] is want and theirs is want, (name, ours["mj_hold_by_direction"], dp, da)
             if want:  # held: both see the object barely move (we at its centre of mass, they at its origin)
                 assert 100 * dp < 1.0 and ours["mj_hold_moved_cm"] < 1.0
+            else:  # they stop at the first failed direction: the same figures as ours there (the box's
+                # centre of mass is its origin; our one approach restored equals their rerun)
+                first = ours["mj_hold_by_direction"][ours["mj_hold_first_failed"]]
+                assert first["moved_cm"] == pytest.approx(100 * dp, abs=1e-7)
+                assert first["turned_deg"] == pytest.approx(da, abs=1e-5)
 
 
 def test_user_mjcf_with_an_offset_root_is_compensated(tmp_path, three_finger):
@@ -345,3 +350,46 @@ def test_cli_export(tmp_path, three_finger):
     assert res.returncode == 1 and "cannot open the hand MJCF" in res.stderr
     res = run(path, "-o", tmp_path / "out3")
     assert res.returncode == 2 and "--format" in res.stderr
+
+
+def test_mesh_links_are_files_their_loader_reads_and_the_scene_is_the_judges(tmp_path):
+    """The Panda gripper (a mesh palm, box fingers, a mimic finger): their MjHO builds the hand
+    from the written MJCF and its mesh files, and at an exported qpos every hand geom sits where
+    the judge's scene puts it, with the same size, mass and contact parameters."""
+    from graspd.mj import MjJudge
+
+    share = graspd.assets.example_robot_data_share()
+    urdf = Path(share) / "example-robot-data" / "robots" / "panda_description" / "urdf" / "panda.urdf"
+    spec = {"urdf": str(urdf), "base_link": "panda_hand", "geometry": "collision", "package_dirs": [str(share)]}
+    hand = graspd.Hand.from_urdf(urdf, base_link="panda_hand", n_points=0, package_dirs=[str(share)])
+    trimesh.creation.box(extents=[0.02, 0.02, 0.02]).export(tmp_path / "box.obj")
+    g = graspd.Grasp([0.01, -0.02, 0.15], [0.3, -0.2, 0.1, 0.9], {"panda_finger_joint1": 0.03}, id="p",
+                     pregrasp_joint_positions={"panda_finger_joint1": 0.04},
+                     squeeze_joint_positions={"panda_finger_joint1": 0.02})
+    graspd.save_grasps(tmp_path / "g.json", spec, {"mesh": "box.obj", "scale": 2.0}, [g])
+    r = graspd.export_dexgraspbench(tmp_path / "g.json", tmp_path / "out", hand_meshes="hull")
+    assert r["joint_names"] == ["panda_finger_joint1", "panda_finger_joint2"]
+    meshes = sorted(p.name for p in (tmp_path / "out" / "hand" / "meshes").iterdir())
+    assert meshes and all(n.endswith(".obj") for n in meshes)
+    model, data, M = _their_scene(r["hand_xml"], r["objects"]["box"], 2.0)
+    np.testing.assert_array_equal(M[:, 6:], [[1.0, 0.0]])  # one actuator, on the driven finger
+    box = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    judge = MjJudge(hand, box.vertices, box.faces, hand_meshes="hull")
+    jm, jd = judge.model, judge.data
+    data.qpos[:-7] = np.load(r["grasps"][0][0], allow_pickle=True).item()["grasp_qpos"]
+    mujoco.mj_kinematics(model, data)
+    judge.set_hand(g.base_pose(), hand.q_from_dict(g.joint_positions))
+    mujoco.mj_kinematics(jm, jd)
+    hand_geoms = [k for k in range(jm.ngeom) if jm.geom_bodyid[k] != judge.obj_body]
+    assert len(hand_geoms) == sum(model.geom(k).name.startswith("child-") for k in range(model.ngeom)) > 0
+    for k in hand_geoms:
+        t = model.geom("child-" + jm.geom(k).name).id
+        np.testing.assert_allclose(data.geom_xpos[t], jd.geom_xpos[k], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(data.geom_xmat[t], jd.geom_xmat[k], atol=1e-9, rtol=0)
+        np.testing.assert_allclose(model.geom_size[t], jm.geom_size[k], rtol=1e-6)
+        for f in ("geom_contype", "geom_conaffinity", "geom_condim", "geom_friction", "geom_solref", "geom_solimp"):
+            np.testing.assert_array_equal(getattr(model, f)[t], getattr(jm, f)[k])
+    np.testing.assert_allclose(model.body_subtreemass[model.body("child-world").id],
+                               jm.body_subtreemass[judge.link_body[0]], rtol=1e-9)
+    # The object: 0.1 kg from simplified.json's density at obj_scale (one convex piece: no overlaps).
+    assert model.body_mass[model.nbody - 1] == pytest.approx(0.1, rel=1e-6)

@@ -246,13 +246,13 @@ def test_one_approach_restored_per_direction_equals_six_separate_runs(vice, monk
     m, d, P = judge.model, judge.data, HOLD_PROTOCOL
     for name, direction in (("+y", (0, 1, 0)), ("-z", (0, 0, -1))):
         judge.reset(base, qs[0])
-        c0 = d.xipos[judge.obj_body].copy()
+        c0 = judge._object_state()[0]
         judge._drive(qs[0], qs[1])
         judge._drive(qs[1], qs[2])
         d.xfrc_applied[judge.obj_body, :3] = P["acceleration"] * m.body_mass[judge.obj_body] * np.array(direction)
         for _ in range(P["hold_outer"]):
             mujoco.mj_step(m, d, nstep=P["hold_inner"])
-            moved = np.linalg.norm(d.xipos[judge.obj_body] - c0)
+            moved = np.linalg.norm(judge._object_state()[0] - c0)
             if moved >= P["max_translation"]:
                 break
         assert r["mj_hold_by_direction"][name]["moved_cm"] == 100.0 * moved  # bit for bit

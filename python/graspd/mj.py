@@ -109,9 +109,12 @@ class MjJudge:
         return np.asarray(d.contact.dist[:n])[ho], self.geom_link[hand_geom]
 
     def _object_state(self):
-        d = self.data
-        qw = d.qpos[self.obj_qadr + 3]
-        return d.xipos[self.obj_body].copy(), float(np.degrees(2.0 * math.acos(min(1.0, abs(qw)))))
+        """(centre of mass (3) [m], rotation from the reset [deg]) of the object now, both from
+        qpos (d.xipos after mj_step is the pose before the step's integration, one step behind)."""
+        mj, d, a = self.mujoco, self.data, self.obj_qadr
+        com = np.empty(3)
+        mj.mju_rotVecQuat(com, self.model.body_ipos[self.obj_body], d.qpos[a + 3:a + 7])
+        return d.qpos[a:a + 3] + com, float(np.degrees(2.0 * math.acos(min(1.0, abs(d.qpos[a + 3])))))
 
     def _drive(self, q1, q2):
         mj, m, d, P = self.mujoco, self.model, self.data, HOLD_PROTOCOL
