@@ -285,9 +285,9 @@ def test_our_judge_and_their_loop_agree_on_the_exported_scene(tmp_path):
             if want:  # held: both see the object barely move (we at its centre of mass, they at its origin)
                 assert 100 * dp < 1.0 and ours["mj_hold_moved_cm"] < 1.0
             else:  # they stop at the first failed direction: the same figures as ours there (the box's
-                # centre of mass is its origin; our one approach restored equals their rerun)
+                # centre of mass is its origin up to float32 rounding; our restored approach is their rerun)
                 first = ours["mj_hold_by_direction"][ours["mj_hold_first_failed"]]
-                assert first["moved_cm"] == pytest.approx(100 * dp, abs=1e-7)
+                assert first["moved_cm"] == pytest.approx(100 * dp, abs=1e-4)  # 1 um: the mesh centre (float32)
                 assert first["turned_deg"] == pytest.approx(da, abs=1e-5)
 
 
