@@ -52,7 +52,7 @@ const Command kCommands[] = {
     {"export",
      "  export FILE... --format dexgraspbench -o DIR [--mjcf HAND.xml]\n"
      "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
-     "      grasp (runs in the Python package, needs the mujoco extra)\n",
+     "      grasp; needs the mujoco extra (runs in the Python package)\n",
      nullptr},
 };
 

@@ -1,4 +1,4 @@
-// graspd_cli eval / fuse: the commands the Python package implements, run with the interpreter
+// graspd_cli eval / fuse / export: the commands the Python package implements, run with the interpreter
 // that owns this binary's package (docs/cli.md#python-commands):
 //   1. $GRASPD_PYTHON (the Python front door, `python -m graspd`, sets it to itself);
 //   2. the binary sits in <prefix>/lib/pythonX.Y/{site,dist}-packages/graspd/: <prefix>/bin/pythonX.Y

@@ -71,7 +71,7 @@ def _approach_q(hand_spec, hand, mesh, grasps, cache):
     from .object import Object
 
     if "hand" not in cache:
-        cache["hand"] = Hand.from_urdf(**dict(_hand_kwargs(hand_spec), n_points=hand_spec.get("n_points", 3000)))
+        cache["hand"] = Hand.from_urdf(**dict(_hand_kwargs(hand_spec), n_points=3000))
     grid = Object.from_mesh(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False),
                             resolution=DEFAULTS["grid_resolution"], padding=0.01)
     base = np.array([g.base_pose() for g in grasps])
