@@ -38,7 +38,7 @@ def write_hand_mjcf(hand, path, hand_meshes="coacd", model="hand"):
     mesh_dir.mkdir(parents=True, exist_ok=True)
     spec = mujoco.MjSpec()
     spec.compiler.degree = False
-    bodies, _ = add_hand(spec, hand, hand_meshes_fn(hand_meshes), names="urdf")
+    add_hand(spec, hand, hand_meshes_fn(hand_meshes), names="urdf")
     J, G = mujoco.mjtJoint, mujoco.mjtGeom
 
     root = ET.Element("mujoco", model=model)
@@ -51,7 +51,6 @@ def write_hand_mjcf(hand, path, hand_meshes="coacd", model="hand"):
             _write_obj(mesh_dir / f"{m.name}.obj", v, f)
             ET.SubElement(asset, "mesh", name=m.name, file=f"{m.name}.obj")
     world = ET.SubElement(root, "worldbody")
-    by_body = {id(b): li for li, b in bodies.items()}
 
     def body_xml(parent_el, b):
         el = ET.SubElement(parent_el, "body", name=b.name, pos=_num(b.pos), quat=_num(b.quat))
@@ -78,8 +77,7 @@ def write_hand_mjcf(hand, path, hand_meshes="coacd", model="hand"):
         for c in b.bodies:
             body_xml(el, c)
 
-    for b in spec.worldbody.bodies:
-        assert id(b) in by_body
+    for b in spec.worldbody.bodies:  # the root link's body (add_hand adds nothing else there)
         body_xml(world, b)
     if spec.actuators:
         act = ET.SubElement(root, "actuator")
