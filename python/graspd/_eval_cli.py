@@ -31,9 +31,9 @@ def eval_main(argv) -> int:
                     help="mj_hold's pre-grasp and squeeze: the grasps' own where they carry them (file, the "
                          "default) or always derived by the rule (compute)")
     ap.add_argument("--pregrasp-open", type=float, default=None, metavar="F",
-                    help="the rule's smallest share of a finger's way to its opening limits (0.1)")
+                    help="the rule's smallest share of a finger's way to its opening limits (0.05)")
     ap.add_argument("--squeeze", type=float, default=None, metavar="F",
-                    help="the rule's share of that way the squeeze closes past the grasp (0.1)")
+                    help="the rule's share of that way the squeeze closes past the grasp (0.4)")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--export", default=None, metavar="EXT",

@@ -561,10 +561,10 @@ GRASPD_API graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* 
  * its way that leaves none of its contact points inside the object. Squeeze: every closing
  * dof moves squeeze x its way the other way. Both clamped into the joint limits. */
 typedef struct graspd_approach_options {
-  double open_min;  /* smallest share of the way a finger opens (0.1) */
+  double open_min;  /* smallest share of the way a finger opens (0.05) */
   double open_step; /* the shares tried step by this (0.05) */
   double clearance; /* [m] a finger's points' smallest signed distance must reach this (0) */
-  double squeeze;   /* share of the way the squeeze closes past the grasp (0.1) */
+  double squeeze;   /* share of the way the squeeze closes past the grasp (0.4) */
 } graspd_approach_options;
 
 GRASPD_API void graspd_approach_options_default(graspd_approach_options* o);

@@ -12,10 +12,10 @@
 namespace graspd {
 
 struct ApproachOptions {
-  double open_min = 0.1;    // smallest share of the way to the opening limits a finger opens
+  double open_min = 0.05;   // smallest share of the way to the opening limits a finger opens
   double open_step = 0.05;  // the shares tried: open_min, open_min + step, ..., 1
   double clearance = 0.0;   // [m] a finger's smallest signed distance must reach this
-  double squeeze = 0.1;     // squeeze = grasp - squeeze (way to the opening limits), clamped
+  double squeeze = 0.4;     // squeeze = grasp - squeeze (way to the opening limits), clamped
 };
 
 struct Approach {
