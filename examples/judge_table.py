@@ -111,11 +111,23 @@ def join_pybullet(recs, folder, tag, name):
     return recs
 
 
+def mj_failure(r):
+    """Why the MuJoCo judge failed a grasp: rejected (pre-grasp deeper than 1 cm), no contact (the
+    hand touches nothing after the squeeze), turn (the worst direction turned past 15 degrees),
+    slip (it moved 5 cm first)."""
+    if r.get("mj_hold_rejected"):
+        return "rejected"
+    if r.get("mj_contacts", 0) == 0:
+        return "no contact"
+    return "turn" if (r.get("mj_hold_turned_deg") or 0) >= 15.0 else "slip"
+
+
 def agreement_table(out, tag, names, pybullet_from=None):
     rows = ["| hand | grasps | PyBullet hold | MuJoCo hold | SD < 1 cm | both hold | both fail | PyBullet only | "
-            "MuJoCo only | agree | MuJoCo rejected (pre-grasp) | MuJoCo s/grasp |",
+            "MuJoCo only | agree | why MuJoCo failed the PyBullet-only ones | MuJoCo s/grasp |",
             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     tot = dict(n=0, pb=0, mj=0, sd=0, bb=0, ff=0, po=0, mo=0, rej=0)
+    tot_why = {}
     for name in names:
         recs = load(out, tag, name)
         if pybullet_from:
@@ -129,13 +141,20 @@ def agreement_table(out, tag, names, pybullet_from=None):
                  po=sum(r["hold"] and not r["mj_hold"] for r in recs), mo=sum(not r["hold"] and r["mj_hold"] for r in recs),
                  rej=sum(bool(r.get("mj_hold_rejected")) for r in recs))
         s = sum(r.get("mj_seconds", 0) for r in recs) / len(recs)
+        why = {}
+        for r in recs:
+            if r["hold"] and not r["mj_hold"]:
+                why[mj_failure(r)] = why.get(mj_failure(r), 0) + 1
+                tot_why[mj_failure(r)] = tot_why.get(mj_failure(r), 0) + 1
+        why_s = ", ".join(f"{k} {v}" for k, v in sorted(why.items())) or "-"
         rows.append(f"| {name} | {c['n']} | {c['pb']} | {c['mj']} | {c['sd']} | {c['bb']} | {c['ff']} | {c['po']} | "
-                    f"{c['mo']} | {(c['bb'] + c['ff']) / c['n']:.2f} | {c['rej']} | {s:.3f} |")
+                    f"{c['mo']} | {(c['bb'] + c['ff']) / c['n']:.2f} | {why_s} | {s:.3f} |")
         for k in tot:
             tot[k] += c[k]
     if tot["n"]:
         rows.append(f"| all | {tot['n']} | {tot['pb']} | {tot['mj']} | {tot['sd']} | {tot['bb']} | {tot['ff']} | "
-                    f"{tot['po']} | {tot['mo']} | {(tot['bb'] + tot['ff']) / tot['n']:.2f} | {tot['rej']} | |")
+                    f"{tot['po']} | {tot['mo']} | {(tot['bb'] + tot['ff']) / tot['n']:.2f} | "
+                    f"{', '.join(f'{k} {v}' for k, v in sorted(tot_why.items()))} | |")
     return "\n".join(rows)
 
 
