@@ -10,6 +10,13 @@ Without files it synthesises 2 grasps (--steps steps each, one thread) for each 
 Allegro right hand on the pybullet_data mug, the Panda gripper on a 4 x 10 cm cylinder and
 Romeo's right hand (71 box elements) on a 5 cm cube. Prints per grasp the hold counts
 (which must agree) and both times.
+
+    python benchmarks/bench_hold.py --hand [GRASPS.json ...]
+
+compares instead, in the evaluation's world (reused, early stop), the hand as triangle meshes
+(hold_hand "mesh", the default) with the hand as convex pieces (hold_hand "convex") and as
+convex pieces at 50 solver iterations: per grasp the hold counts, the directions whose verdict
+equals the mesh run's, and the times.
 """
 
 import argparse
@@ -82,14 +89,77 @@ def bench(path):
     return rows
 
 
+HAND_RUNS = (("mesh", None), ("convex", None), ("convex", 50))  # (hold_hand, solver iterations)
+
+
+def bench_hand(path):
+    """Per grasp: the evaluation's hold test (reused world, early stop) with the hand as meshes
+    (the default), as convex pieces, and as convex pieces with 50 solver iterations."""
+    gf = load_grasps(path)
+    hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"), n_points=0)
+    mesh = ExactMesh.from_file(gf.object["mesh"], gf.object["scale"])
+    ctx = metrics._make_context(hand, mesh, os.path.basename(gf.object["mesh"]), dict(metrics.DEFAULTS))
+    sim.vhacd_decomposition(mesh.vertices, mesh.faces)
+    worlds = [sim.HoldWorld(mesh.vertices, mesh.faces, solver_iterations=it) for _, it in HAND_RUNS]
+    rows = []
+    try:
+        for g in gf.grasps:
+            T = metrics._posed(ctx, g.base_pose(), hand.q_from_dict(g.joint_positions))[0]
+            t = time.perf_counter()
+            metrics._hold_parts(ctx, T, "convex")  # CoACD (cached on disk) once, outside the timings
+            t_pieces = time.perf_counter() - t
+            rec, secs, nparts = [], [], []
+            for (kind, _), world in zip(HAND_RUNS, worlds):
+                parts = metrics._hold_parts(ctx, T, kind)
+                t = time.perf_counter()
+                rec.append(world.test(parts))
+                secs.append(time.perf_counter() - t)
+                nparts.append(len(parts))
+            dirs = [{d: r["passed"] for d, r in x["hold_by_direction"].items()} for x in rec]
+            rows.append(dict(hand=os.path.basename(gf.hand["urdf"]), obj=ctx.obj_name, id=g.id, bodies=nparts[:2],
+                             hold=[x["hold_passed"] for x in rec], secs=secs, pieces_s=t_pieces,
+                             equal=[sum(dirs[0][d] == x[d] for d in dirs[0]) for x in dirs[1:]]))
+    finally:
+        for w in worlds:
+            w.close()
+    return rows
+
+
+def main_hand(files):
+    rows = [r for f in files for r in bench_hand(f)]
+    print(f"{cpu_model()}, {os.cpu_count()} cores, one used\n")
+    print("| hand | object | grasp | bodies mesh / convex | hold mesh | hold convex | hold convex, 50 it "
+          "| dirs equal convex | dirs equal convex 50 | mesh [s] | convex [s] | convex 50 [s] |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['hand']} | {r['obj']} | {r['id']} | {r['bodies'][0]} / {r['bodies'][1]} | "
+              + " | ".join(str(h) for h in r["hold"]) + " | " + " | ".join(f"{e}/6" for e in r["equal"]) + " | "
+              + " | ".join(f"{s:.2f}" for s in r["secs"]) + " |")
+    for hand in sorted({r["hand"] for r in rows}) + [None]:
+        sel = [r for r in rows if hand is None or r["hand"] == hand]
+        n, t = len(sel), [sum(r["secs"][k] for r in sel) for k in range(3)]
+        full = [sum((r["hold"][0] == 6) == (r["hold"][k] == 6) for r in sel) for k in (1, 2)]
+        dirs = [sum(r["equal"][k] for r in sel) for k in (0, 1)]
+        held = [sum(r["hold"][k] == 6 for r in sel) for k in range(3)]
+        print(f"\n{hand or 'all'}: {n} grasps; s/grasp mesh {t[0] / n:.2f}, convex {t[1] / n:.2f} "
+              f"({t[0] / t[1]:.1f}x), convex 50 it {t[2] / n:.2f} ({t[0] / t[2]:.1f}x); hold (6/6) "
+              f"{held[0]} / {held[1]} / {held[2]}; verdicts equal convex {full[0]}/{n}, convex 50 {full[1]}/{n}; "
+              f"directions equal convex {dirs[0]}/{6 * n}, convex 50 {dirs[1]}/{6 * n}; "
+              f"CoACD/hulls (first use) {sum(r['pieces_s'] for r in sel):.1f} s")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("files", nargs="*")
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--hand", action="store_true",
+                    help="compare hold_hand 'mesh' with 'convex' (and convex at 50 solver iterations) instead")
     args = ap.parse_args()
     graspd.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
         files = args.files or synthesise(tmp, args.steps)
+        if args.hand:
+            return main_hand(files)
         rows = [r for f in files for r in bench(f)]
     print(f"{cpu_model()}, {os.cpu_count()} cores, one used\n")
     print("| hand | object | grasp | bodies | hold (per-grasp world) | hold (reused, early stop) | steps run (of 1440) "

@@ -90,3 +90,24 @@ def test_a_new_client_past_the_shape_budget(monkeypatch):
         assert world.world.connections == 2 and again == first
     finally:
         world.close()
+
+
+def test_convex_hand_keeps_the_box_verdicts():
+    # hold_hand="convex": every box element as its hull (PyBullet convex shapes). The caged box
+    # holds in all six directions, a plate under it holds along -z only, a hand away holds none.
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    cage, off = cage_hand(0.02)
+    plate = box_hand([("plate", (0.06, 0.06, 0.005), (0, 0, 0))])
+    recs = graspd.evaluate([grasp_at([off, 0, 0]), grasp_at([0, 0, 0.12])], cage, obj, metrics=("hold",),
+                           hold_hand="convex")
+    assert [r["hold_passed"] for r in recs] == [6, 0] and [r["hold"] for r in recs] == [True, False]
+    assert recs[0]["hold_params"]["hand_bodies"] == metrics.HOLD_BODIES["convex"]
+    assert recs[0]["params"]["hold_hand"] == "convex"
+    (r,) = graspd.evaluate([grasp_at([0, 0, -0.02 - 0.0025 - 0.0005])], plate, obj, metrics=("hold",),
+                           hold_hand="convex")
+    assert r["hold_passed"] == 1 and r["hold_by_direction"]["-z"]["passed"] and not r["hold"]
+    ctx = metrics._make_context(cage, ExactMesh(obj.vertices, obj.faces), "box", dict(metrics.DEFAULTS))
+    T = cage.link_poses_batch(grasp_at([off, 0, 0]).base_pose(), np.zeros(cage.num_dofs))
+    parts = metrics._hold_parts(ctx, T, "convex")
+    assert parts and all("convex" in p and len(p["convex"]) == 8 for p in parts)  # a box is its own hull
+    assert len(parts) == len(metrics._hold_parts(ctx, T, "mesh"))

@@ -41,6 +41,10 @@ DEFAULTS = dict(
     approach="file",
     pregrasp_open=ApproachOptions().open_min,
     squeeze=ApproachOptions().squeeze,
+    # The PyBullet hold test's hand bodies (docs/evaluation.md): "mesh" each non-sphere element
+    # as its concave triangle mesh; "convex" as convex hulls (a convex element its own hull, a
+    # concave one its CoACD pieces, graspd.mj_scene.convex_parts; an experiment, not the default).
+    hold_hand="mesh",
 )
 
 METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold", "self_penetration")
@@ -65,6 +69,7 @@ class _Context:
     link_names: list = None  # (num_links) the hand's link names, for messages
     self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
     hold_world: object = None  # graspd.sim.HoldWorld of this object (client, hulls), built on first use
+    convex_pieces: dict = None  # (link, element) -> convex pieces' vertices, hold_hand "convex" (_convex_pieces)
     mj: object = None  # graspd.mj.MjJudge of this hand and object, built on first use
     approach_hand: object = None  # the hand with contact points, for graspd.approach_poses (graspd.mj)
 
@@ -128,21 +133,48 @@ def _object_signed_distance(ctx, pts):
     return phi
 
 
-def _hold_parts(ctx, T):
+#: hold_params["hand_bodies"] of each DEFAULTS["hold_hand"].
+HOLD_BODIES = {"mesh": "one per link geometry element",
+               "convex": "one per convex piece of each link geometry element (hulls; CoACD for concave meshes)"}
+
+
+def _hold_parts(ctx, T, hold_hand=None):
     """The hold test's hand bodies, one per URDF geometry element, in the object frame: spheres
     exact ({"sphere": (centre (3), radius)}), everything else its triangles
-    ({"mesh": (vertices (n, 3), faces (m, 3))})."""
+    ({"mesh": (vertices (n, 3), faces (m, 3))}) with hold_hand "mesh", or its convex pieces
+    ({"convex": vertices (n, 3)}, _convex_pieces) with "convex". hold_hand None: ctx.params'."""
+    hold_hand = hold_hand or ctx.params.get("hold_hand", "mesh")
+    if hold_hand not in ("mesh", "convex"):
+        raise GraspdError(f"hold_hand must be 'mesh' or 'convex', not {hold_hand!r}", "INVALID_ARGUMENT")
     parts = []
     for i, m in ctx.link_meshes.items():
         R, t = T[i, :3, :3], T[i, :3, 3]
-        for s in ctx.link_shapes[i]:
+        for k, s in enumerate(ctx.link_shapes[i]):
             if s["type"] == "sphere":
                 parts.append({"sphere": (R @ s["pose"][:3, 3] + t, s["radius"])})
             elif s["faces"].stop > s["faces"].start:
-                v = m.vertices[s["vertices"]] @ R.T + t
                 name = f"link '{ctx.link_names[i]}' ({s['type']})" if ctx.link_names else f"link {i}"
+                if hold_hand == "convex":
+                    parts += [{"convex": pv @ R.T + t, "name": name} for pv in _convex_pieces(ctx, i, k)]
+                    continue
+                v = m.vertices[s["vertices"]] @ R.T + t
                 parts.append({"mesh": (v, m.faces[s["faces"]] - s["vertices"].start), "name": name})
     return parts
+
+
+def _convex_pieces(ctx, i, k):
+    """Vertices (n, 3) [m, link frame] of each convex piece of link i's geometry element k: the
+    element's hull when it is convex (boxes, cylinders, convex meshes), else its CoACD
+    decomposition (graspd.mj_scene.convex_parts, cached on disk; memoised in ctx)."""
+    if ctx.convex_pieces is None:
+        ctx.convex_pieces = {}
+    if (i, k) not in ctx.convex_pieces:
+        from .mj_scene import convex_parts
+
+        m, s = ctx.link_meshes[i], ctx.link_shapes[i][k]
+        pieces = convex_parts(m.vertices[s["vertices"]], m.faces[s["faces"]] - s["vertices"].start)
+        ctx.convex_pieces[(i, k)] = [np.asarray(pv, dtype=np.float64) for pv, _ in pieces]
+    return ctx.convex_pieces[(i, k)]
 
 
 def _posed(ctx, base, q):
@@ -384,7 +416,8 @@ def _evaluate_one(ctx, grasp, metrics):
 
         if ctx.hold_world is None:  # one world per context: bodies and hulls built once
             ctx.hold_world = HoldWorld(ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
-        rec.update(ctx.hold_world.test(_hold_parts(ctx, T)))
+        parts = _hold_parts(ctx, T)
+        rec.update(ctx.hold_world.test(parts, hand_bodies=HOLD_BODIES[ctx.params.get("hold_hand", "mesh")]))
     if "mj_hold" in metrics:
         from .mj import mj_hold
 

@@ -121,17 +121,20 @@ class _World:
     """A PyBullet DIRECT client with static hand bodies and the dynamic object.
 
     hand_parts: the static hand bodies, each {"mesh": (vertices (n, 3) [m], faces (m, 3))} (a
-    concave triangle mesh) or {"sphere": (centre (3) [m], radius [m])}, in the object frame,
-    with an optional "name" for error messages.
+    concave triangle mesh), {"convex": vertices (n, 3) [m]} (their convex hull) or
+    {"sphere": (centre (3) [m], radius [m])}, in the object frame, with an optional "name" for
+    error messages.
     sat: separating-axis contact clipping (PyBullet's enableSAT, the object's hulls with their
     polyhedral features), which gives a face contact its full set of points at once instead
     of one new point per step.
     fresh_runs: every run in bodies made for it (place), not a restored state.
+    solver_iterations: numSolverIterations (None: SD_PARAMS').
     The client and the object's collision shape (its V-HACD hulls, with their polyhedral
     features) are made once; place() puts another grasp's hand in the same world."""
 
-    def __init__(self, hand_parts, object_vhacd, com, mass, sat=False, fresh_runs=False):
+    def __init__(self, hand_parts, object_vhacd, com, mass, sat=False, fresh_runs=False, solver_iterations=None):
         self.vhacd, self.sat, self.cid, self.connections = object_vhacd, sat, None, 0
+        self.solver_iterations = int(solver_iterations or SD_PARAMS["solver_iterations"])
         self.fresh_runs = fresh_runs
         self.com, self.mass = np.asarray(com, dtype=np.float64), float(mass)
         try:
@@ -157,7 +160,7 @@ class _World:
         self.hand, self.obj, self.state, self.leaked_triangles = [], None, None, 0
         c = self.cid
         p.setPhysicsEngineParameter(fixedTimeStep=SD_PARAMS["time_step"],
-                                    numSolverIterations=SD_PARAMS["solver_iterations"],
+                                    numSolverIterations=self.solver_iterations,
                                     enableSAT=int(self.sat), physicsClientId=c)
         self.object_shape = p.createCollisionShape(p.GEOM_MESH, fileName=self.vhacd,
                                                    flags=p.URDF_INITIALIZE_SAT_FEATURES if self.sat else 0,
@@ -189,6 +192,12 @@ class _World:
                 centre, radius = part["sphere"]
                 hs = p.createCollisionShape(p.GEOM_SPHERE, radius=float(radius), physicsClientId=c)
                 where = np.asarray(centre, dtype=np.float64).tolist()
+            elif "convex" in part:  # PyBullet's hull of the points, with its polyhedral features for SAT
+                hv = np.ascontiguousarray(part["convex"], dtype=np.float64).reshape(-1, 3)
+                self.leaked_triangles += 2 * len(hv)  # a hull of n points has at most 2n - 4 faces
+                hs = p.createCollisionShape(p.GEOM_MESH, vertices=hv.tolist(),
+                                            flags=p.URDF_INITIALIZE_SAT_FEATURES if self.sat else 0,
+                                            physicsClientId=c)
             else:
                 hv, hf = _fit_mesh(part["mesh"][0], part["mesh"][1], part.get("name", "a hand mesh"))
                 self.leaked_triangles += len(hf)
@@ -304,19 +313,26 @@ class HoldWorld:
     hulls with their polyhedral features, loaded once); each grasp gets its hand bodies (one
     per geometry element, in the object frame, as _World.place) and a new object body.
 
-    object_vertices (n, 3) [m], object_faces (m, 3): the object mesh (object frame)."""
+    object_vertices (n, 3) [m], object_faces (m, 3): the object mesh (object frame);
+    solver_iterations: PyBullet's numSolverIterations (None: SD_PARAMS', 150), for experiments
+    (benchmarks/bench_hold.py); the evaluation uses the default."""
 
-    def __init__(self, object_vertices, object_faces, object_vhacd=None):
+    def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None):
         vh = object_vhacd or vhacd_decomposition(object_vertices, object_faces)
         com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
-        self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=True)
+        self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=True,
+                            solver_iterations=solver_iterations)
 
-    def test(self, hand_parts, early_stop=True):
+    def test(self, hand_parts, early_stop=True, hand_bodies=HOLD_PARAMS["hand_bodies"]):
         """The six directions with the hand bodies hand_parts (as _World's, object frame: the
         evaluation's are metrics._hold_parts); the record's hold_* fields. early_stop=False
-        runs every direction that has not left the bounds for the full duration."""
+        runs every direction that has not left the bounds for the full duration; hand_bodies:
+        what hold_params["hand_bodies"] records."""
         self.world.place(hand_parts)
-        return _hold_directions(self.world, "one per link geometry element", early_stop)
+        out = _hold_directions(self.world, hand_bodies, early_stop)
+        if self.world.solver_iterations != SD_PARAMS["solver_iterations"]:
+            out["hold_params"]["solver_iterations"] = self.world.solver_iterations
+        return out
 
     def close(self):
         self.world.close()
