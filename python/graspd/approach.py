@@ -74,6 +74,21 @@ def approach_poses(hand, obj, base, q, options: ApproachOptions | None = None) -
     return Approach(pre, sq, frac, depth)
 
 
+def hand_with_points(hand):
+    """`hand` when it has contact points, else the same hand loaded again from its URDF with the
+    default points (the rule needs them; evaluation loads hands without); None when the hand
+    was not loaded from a file (Hand.spec is None)."""
+    if hand.num_points > 0:
+        return hand
+    if getattr(hand, "spec", None) is None:
+        return None
+    from .hand import Hand
+
+    kw = dict(hand.spec)
+    kw.pop("n_points", None)
+    return Hand.from_urdf(**kw)
+
+
 def approach_record(a: Approach, k: int, options: ApproachOptions | None = None) -> dict:
     """The `approach` field synthesis writes for grasp k (docs/grasp_format.md)."""
     o = options or ApproachOptions()

@@ -58,22 +58,16 @@ def _export_object(obj, out_dir, taken):
     return d, mesh
 
 
-def _approach_q(hand_spec, hand, mesh, grasps, cache):
+def _approach_q(hand, mesh, grasps, cache):
     """(q_pre, q_squeeze) per grasp index for grasps without their own poses: graspd.approach_poses
-    on an object grid of the mesh (the evaluation's: 96 cells, 1 cm padding) with a hand that has
-    contact points (the rule needs them)."""
-    import trimesh
-
-    from .approach import ApproachOptions, approach_poses
-    from .evaluate import _hand_kwargs
-    from .hand import Hand
-    from .metrics import DEFAULTS
-    from .object import Object
+    on the evaluation's object grid of the mesh (metrics.object_grid) with a hand that has
+    contact points (approach.hand_with_points: the rule needs them)."""
+    from .approach import ApproachOptions, approach_poses, hand_with_points
+    from .metrics import DEFAULTS, object_grid
 
     if "hand" not in cache:
-        cache["hand"] = Hand.from_urdf(**dict(_hand_kwargs(hand_spec), n_points=3000))
-    grid = Object.from_mesh(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False),
-                            resolution=DEFAULTS["grid_resolution"], padding=0.01)
+        cache["hand"] = hand_with_points(hand)
+    grid = object_grid(mesh, DEFAULTS["grid_resolution"])
     base = np.array([g.base_pose() for g in grasps])
     q = np.array([hand.q_from_dict(g.joint_positions) for g in grasps])
     a = approach_poses(cache["hand"], grid, base, q,
@@ -130,7 +124,7 @@ def export_dexgraspbench(grasp_file_or_path, out_dir, mjcf=None, layout="qpos", 
         need = [k for k, g in enumerate(gs) if g.pregrasp_joint_positions is None or g.squeeze_joint_positions is None]
         pre_sq = {}
         if need:
-            P, S = _approach_q(gf.hand, hand, mesh, [gs[k] for k in need], cache)
+            P, S = _approach_q(hand, mesh, [gs[k] for k in need], cache)
             pre_sq = {k: (P[i], S[i]) for i, k in enumerate(need)}
         gdir = out / "grasp" / d.name
         gdir.mkdir(parents=True, exist_ok=True)

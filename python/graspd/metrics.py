@@ -74,6 +74,17 @@ class _Context:
     approach_hand: object = None  # the hand with contact points, for graspd.approach_poses (graspd.mj)
 
 
+def object_grid(obj_mesh, resolution):
+    """The evaluation's graspd.Object of an ExactMesh: `resolution` cells, 1 cm padding (it
+    decides where exact queries are needed, and the pre-grasp rule runs on it)."""
+    import trimesh
+
+    from .object import Object
+
+    return Object.from_mesh(trimesh.Trimesh(obj_mesh.vertices, obj_mesh.faces, process=False),
+                            resolution=resolution, padding=0.01)
+
+
 def _make_context(hand, obj_mesh, obj_name, params):
     if not isinstance(obj_mesh, ExactMesh):
         raise GraspdError(f"internal: expected ExactMesh, got {type(obj_mesh).__name__}")
@@ -86,15 +97,10 @@ def _make_context(hand, obj_mesh, obj_name, params):
             links[i] = ExactMesh(v, f)
             shapes[i] = hand.link_shapes(i)
     lo, hi = obj_mesh.bounds
-    import trimesh
-
-    from .object import Object
-
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # holes: the exact queries decide near the surface
-            grid = Object.from_mesh(trimesh.Trimesh(obj_mesh.vertices, obj_mesh.faces, process=False),
-                                    resolution=params["grid_resolution"], padding=0.01)
+            grid = object_grid(obj_mesh, params["grid_resolution"])
     except GraspdError:
         # A mesh the grid refuses (thinner than a cell, mostly open): exact queries everywhere.
         return _Context(hand, obj_mesh, obj_name, com, L, lo, hi, links, params, None, math.inf, shapes,

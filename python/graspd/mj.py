@@ -185,17 +185,10 @@ class MjJudge:
 def _approach_hand(ctx):
     """The hand the rule needs: with contact points (the evaluation loads hands without them),
     as synthesis loads it (Hand.from_urdf's default points); None when it cannot be reloaded."""
-    if ctx.hand.num_points > 0:
-        return ctx.hand
     if getattr(ctx, "approach_hand", None) is None:
-        spec = getattr(ctx.hand, "spec", None)
-        if spec is None:
-            return None
-        from .hand import Hand
+        from .approach import hand_with_points
 
-        kw = dict(spec)
-        kw.pop("n_points", None)
-        ctx.approach_hand = Hand.from_urdf(**kw)
+        ctx.approach_hand = hand_with_points(ctx.hand)
     return ctx.approach_hand
 
 
