@@ -54,6 +54,13 @@ const Command kCommands[] = {
      "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
      "      grasp; needs the mujoco extra (runs in the Python package)\n",
      nullptr},
+    {"dataset",
+     "  dataset run SPEC.toml -o DIR [-j N] [--retry-failed] [--quiet]\n"
+     "      synthesise, judge and filter grasps of many objects and scales, resumable\n"
+     "      (runs in the Python package; docs/dataset.md)\n"
+     "  dataset status DIR\n"
+     "      units done, failed and pending of a dataset, with the failures\n",
+     nullptr},
 };
 
 std::string usage() {
