@@ -14,7 +14,7 @@ dataset_run, dataset_status."""
 
 from __future__ import annotations
 
-from .dataset_exec import DaskExecutor, LocalPool, make_executor
+from .dataset_exec import DaskExecutor, Inline, LocalPool, make_executor
 from .dataset_io import read_manifest
 from .dataset_rule import Rule
 from .dataset_run import run
@@ -24,5 +24,5 @@ from .dataset_unit import prepare_object, run_unit
 from .dataset_units import grasp_seed, plan_units
 
 __all__ = ["run", "status", "format_status", "load_spec", "Spec", "Rule", "plan_units", "grasp_seed", "run_unit",
-           "prepare_object", "read_manifest", "LocalPool", "DaskExecutor", "make_executor", "METRIC_FIELDS",
+           "prepare_object", "read_manifest", "LocalPool", "Inline", "DaskExecutor", "make_executor", "METRIC_FIELDS",
            "metric_names"]

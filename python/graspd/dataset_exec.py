@@ -6,7 +6,7 @@
 `result` is what graspd.dataset_unit.run_unit returns ({"ok": True, "shard": ...} or {"ok":
 False, "error": ...}). A worker process that dies is retried (up to MAX_ATTEMPTS runs of a
 unit), then reported as the unit's failure. LocalPool: a process pool on this machine (the
-default); DaskExecutor: a Dask distributed cluster (the `dataset` extra)."""
+default); Inline: the calling process; DaskExecutor: a Dask distributed cluster (the `dataset` extra)."""
 
 from __future__ import annotations
 
@@ -47,6 +47,23 @@ def _pool_run(job, unit):
 def _died(unit, attempts, why):
     return dict(ok=False, error=f"the worker process died while running the unit ({why}; {attempts} attempts)",
                 traceback="", attempts=attempts)
+
+
+class Inline:
+    """Units run one after the other in the calling process (no isolation: a crash ends the
+    run; for debugging and tests)."""
+
+    name = "inline"
+
+    def describe(self):
+        return "this process"
+
+    def run(self, job, units):
+        for u in units:
+            yield u, dict(run_unit(job, u), attempts=1)
+
+    def close(self):
+        pass
 
 
 class LocalPool:
