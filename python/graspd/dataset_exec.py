@@ -147,12 +147,12 @@ class LocalPool:
 class DaskExecutor:
     """Units as tasks of a Dask distributed cluster: scheduler="tcp://HOST:8786" (workers started
     with `dask worker`, dask-jobqueue, ...) or local=N (a LocalCluster of N worker processes on
-    loopback, one thread each). Dask reschedules the task of a worker that dies on another
+    loopback, one thread each); timeout [s]: how long to try to reach the scheduler. Dask reschedules the task of a worker that dies on another
     worker (distributed.scheduler.allowed-failures); a unit that keeps killing workers fails."""
 
     name = "dask"
 
-    def __init__(self, scheduler: str | None = None, local: int | None = None):
+    def __init__(self, scheduler: str | None = None, local: int | None = None, timeout: float = 30.0):
         try:
             from distributed import Client, LocalCluster
         except ModuleNotFoundError:
@@ -167,7 +167,7 @@ class DaskExecutor:
         if not scheduler:
             raise GraspdError("the Dask executor needs a scheduler address or a local cluster")
         try:
-            self.client = Client(scheduler, timeout="20s")
+            self.client = Client(scheduler, timeout=f"{float(timeout)}s")
         except OSError as e:
             if self.cluster is not None:
                 self.cluster.close()
