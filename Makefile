@@ -9,6 +9,7 @@ DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev lib
                python3-venv
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja mujoco coacd
+PY_DEPS     += pyarrow rich dask distributed  # graspd.dataset (the dataset extra)
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all setup deps-debian venv build build-asan install-py test test-cpp test-asan test-py \

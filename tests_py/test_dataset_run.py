@@ -96,9 +96,13 @@ def test_failures_are_recorded_and_retried(tmp_path):
     (tmp_path / "bad.obj").write_text("this is not a mesh\n")
     (tmp_path / "gone.urdf").write_text("<robot name='g'><link name='l'><collision><geometry>"
                                        "<mesh filename='missing.obj'/></geometry></collision></link></robot>")
-    spec = tiny_spec(tmp_path, objects='paths = ["good.obj", "bad.obj", "gone.urdf"]', scales="[0.04]")
+    (tmp_path / "open.obj").write_text(CUBE_OBJ.rsplit("f ", 1)[0])  # a face short: not watertight
+    spec = tiny_spec(tmp_path, objects='paths = ["good.obj", "bad.obj", "gone.urdf", "open.obj"]', scales="[0.04]")
     s = ds.run(spec, tmp_path / "out", executor=ds.Inline(), quiet=True)
-    assert s["completed"] == 1 and s["failed"] == 2
+    assert s["completed"] == 2 and s["failed"] == 2
+    m = read_manifest(tmp_path / "out")
+    assert any("not watertight" in w for w in m["completed"]["open.obj@0.04"]["warnings"])
+    assert m["completed"]["good.obj@0.04"]["warnings"] == [] and m["completed"]["good.obj@0.04"]["cpu_s"] > 0
     st = ds.status(tmp_path / "out")
     assert st["failed"] == 2 and st["pending"] == 0
     errs = {f["key"]: f["error"] for f in st["failures"]}

@@ -110,6 +110,9 @@ def run(spec, out_dir, workers=None, retry_failed=False, quiet=False, scheduler=
                 ran += 1
                 _record(out, m, u, res)
                 prog.update(u, res)
+                if not quiet:
+                    for w in res.get("warnings", []):
+                        prog.log(f"  {u['key']}: warning: {w}")
         finally:
             if executor is None:
                 ex.close()
@@ -133,11 +136,11 @@ def _record(out, m, u, res):
         data = res["shard"]
         write_atomic(out / u["shard"], data)
         m["completed"][key] = dict(shard_sha256=sha256_bytes(data), bytes=len(data), grasps=res["grasps"],
-                                   accepted=res["accepted"], timings_s=res["timings_s"], finished=_now(),
-                                   attempts=res.get("attempts", 1))
+                                   accepted=res["accepted"], timings_s=res["timings_s"], cpu_s=res.get("cpu_s"),
+                                   finished=_now(), attempts=res.get("attempts", 1), warnings=res.get("warnings", []))
         m["failed"].pop(key, None)
     else:
         prev = m["failed"].get(key, {}).get("attempts", 0)
         m["failed"][key] = dict(error=res["error"], traceback=res.get("traceback", ""),
-                                attempts=prev + res.get("attempts", 1), finished=_now())
+                                attempts=prev + res.get("attempts", 1), finished=_now(), warnings=res.get("warnings", []))
     write_manifest(out, m)

@@ -68,12 +68,19 @@ def rule_values(grasp_extra: dict, record: dict, names: dict) -> dict:
 
 def run_unit(job: dict, unit: dict) -> dict:
     """Run one unit. Returns {"ok": True, "shard": bytes, "grasps", "accepted", "timings_s"} or
-    {"ok": False, "error", "traceback"}: an error of the unit is data, never raised (a worker
-    that dies is the executor's business)."""
-    try:
-        return _run(job, unit)
-    except Exception as e:  # noqa: BLE001 - recorded as the unit's failure, the run goes on
-        return dict(ok=False, error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc())
+    {"ok": False, "error", "traceback"}, both with "cpu_s" (CPU seconds of this process) and
+    "warnings" (the unit's warnings, as text): an error of the unit is data, never raised (a
+    worker that dies is the executor's business)."""
+    c0 = time.process_time()
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            res = _run(job, unit)
+        except Exception as e:  # noqa: BLE001 - recorded as the unit's failure, the run goes on
+            res = dict(ok=False, error=f"{type(e).__name__}: {e}", traceback=traceback.format_exc())
+    res["cpu_s"] = time.process_time() - c0
+    res["warnings"] = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
+    return res
 
 
 def _run(job, unit):
