@@ -57,7 +57,7 @@ const Command kCommands[] = {
     {"dataset",
      "  dataset run SPEC.toml -o DIR [-j N] [--retry-failed] [--quiet]\n"
      "      synthesise, judge and filter grasps of many objects and scales, resumable\n"
-     "      (runs in the Python package; docs/dataset.md)\n"
+     "      (runs in the Python package)\n"
      "  dataset status DIR\n"
      "      units done, failed and pending of a dataset, with the failures\n",
      nullptr},
