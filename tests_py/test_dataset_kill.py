@@ -90,3 +90,55 @@ def test_kill_9_at_random_moments_then_resume(tmp_path_factory, tmp_path):
     assert sorted(m["completed"]) == sorted(read_manifest(ref)["completed"]) and not m["failed"]
     assert not (out / "run.lock").exists()
     assert not [p for p in list(out.iterdir()) + list((out / "shards").iterdir()) if ".tmp-" in p.name]
+
+
+def _pool_workers():
+    """pids of this process's spawned pool workers."""
+    me, out = os.getpid(), []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{d}/cmdline", "rb") as f:
+                cmd = f.read()
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == me and b"spawn_main" in cmd:
+            out.append(int(d))
+    return out
+
+
+def test_a_killed_pool_worker_costs_nothing(tmp_path_factory, tmp_path):
+    """kill -9 of one worker of the local pool while units run: the pool is rebuilt, the units
+    in flight run again (an attempt more), the dataset is the reference's, bit for bit."""
+    import threading
+
+    import graspd.dataset as ds
+
+    spec, ref = reference(tmp_path_factory)
+    out = tmp_path / "out"
+    killed = []
+
+    def killer():
+        t_end = time.monotonic() + 120
+        while time.monotonic() < t_end and not killed:
+            m = _manifest(out)
+            pids = _pool_workers()
+            if m is not None and m["completed"] and pids:  # a unit done: the workers are inside the next ones
+                time.sleep(0.05)
+                os.kill(pids[0], signal.SIGKILL)
+                killed.append(pids[0])
+            time.sleep(0.02)
+
+    t = threading.Thread(target=killer)
+    t.start()
+    try:
+        s = ds.run(spec, out, workers=2, quiet=True)
+    finally:
+        t.join()
+    assert killed and s["completed"] == 6 and s["failed"] == 0
+    assert files_of(out) == files_of(ref)
+    m = read_manifest(out)
+    assert max(d["attempts"] for d in m["completed"].values()) == 2  # the unit the dead worker ran

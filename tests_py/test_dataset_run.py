@@ -22,8 +22,8 @@ import pyarrow.parquet as pq  # noqa: E402
 
 
 def test_workers_do_not_change_a_bit(tmp_path_factory, tmp_path):
-    """A pool of 2 processes gives the bytes of the run in this process (and -j 1 in the CLI
-    test, test_cli_run_and_status)."""
+    """A pool of 2 processes gives the bytes of the run in this process (and so does -j 1:
+    test_cli_run_and_status)."""
     spec, ref = reference(tmp_path_factory)
     s = ds.run(spec, tmp_path / "out", workers=2, quiet=True)
     assert s["completed"] == s["units"] == 6 and s["failed"] == 0 and s["grasps"] == 12
@@ -169,19 +169,18 @@ def test_corrupt_shard_is_redone_and_other_spec_refused(tmp_path_factory, tmp_pa
 
 
 def test_cli_run_and_status(tmp_path_factory, tmp_path, capsys):
+    """graspd_cli dataset run -j 1 (the CLI's function, in this process): the bytes of the
+    reference run too; status and the CLI's errors."""
     from graspd._dataset_cli import dataset_main
 
-    spec = tiny_spec(tmp_path, objects='paths = ["pybullet_data:random_urdfs/002/002.urdf"]', scales="[1.0]")
+    spec, ref = reference(tmp_path_factory)
     assert dataset_main(["run", str(spec), "-o", str(tmp_path / "out"), "-j", "1", "--quiet"]) == 0
     err = capsys.readouterr().err
-    assert "1/1 units done, 0 failed" in err and "[1/1]" not in err  # quiet: the final line only
-    _, ref = reference(tmp_path_factory)  # -j 1 gives the unit the grasps of the reference run, to the bit
-    u = read_manifest(tmp_path / "out")["units"][0]
-    mine, theirs = (json.loads((d / u["shard"]).read_bytes()) for d in (tmp_path / "out", ref))
-    assert mine["grasps"] == theirs["grasps"] and mine["dataset"]["spec_sha256"] != theirs["dataset"]["spec_sha256"]
+    assert "6/6 units done, 0 failed" in err and "[1/6]" not in err  # quiet: the final line only
+    assert files_of(tmp_path / "out") == files_of(ref)
     assert dataset_main(["status", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
-    assert "units: 1 (1 done, 0 failed, 0 pending)" in out and "table: grasps.parquet, 2 rows of 1 units" in out
+    assert "units: 6 (6 done, 0 failed, 0 pending)" in out and "table: grasps.parquet, 12 rows of 6 units" in out
     assert dataset_main(["status", str(tmp_path / "nothing")]) == 1
     assert "no dataset here" in capsys.readouterr().err
     assert dataset_main(["run", str(tmp_path / "nope.toml"), "-o", str(tmp_path / "o2")]) == 1
