@@ -198,6 +198,23 @@ def test_squeezing_grasp_holds_and_the_same_grasp_opened_by_half_fails(vice):
 
 
 @needs_mujoco
+def test_tip_stiffness_sets_the_squeeze_force(vice):
+    hand, _ = vice
+    base = np.array([0.0225, 0, 0, 0, 0, 0, 1.0])
+    # A squeeze of 5 mm: 0.6 N a side at 120 N/m, friction 2 x 0.6 x 0.6 N < the 1 N push; four
+    # times stiffer, 2.4 N a side, it holds (docs/evaluation.md#grippers-and-the-gains).
+    soft = MjJudge(hand, BOX.vertices, BOX.faces).hold(base, [0.005], [0.015], [0.020])
+    stiff_judge = MjJudge(hand, BOX.vertices, BOX.faces, tip_stiffness=480.0)
+    stiff = stiff_judge.hold(base, [0.005], [0.015], [0.020])
+    assert not soft["mj_hold"] and stiff["mj_hold"]
+    assert stiff["mj_hold_params"]["tip_stiffness"] == 480.0 and soft["mj_hold_params"]["tip_stiffness"] == 120.0
+    assert stiff_judge.model.actuator_gainprm[0, 0] == 480.0  # prismatic: kp = the tip stiffness
+    for bad in (0.0, -1.0, float("nan"), "stiff"):
+        with pytest.raises(graspd.GraspdError, match="mj_tip_stiffness"):
+            MjJudge(hand, BOX.vertices, BOX.faces, tip_stiffness=bad)
+
+
+@needs_mujoco
 def test_deep_pre_grasp_is_rejected(vice):
     hand, judge = vice
     r = judge.hold(np.array([0.0225, 0, 0, 0, 0, 0, 1.0]), [0.03], [0.03], [0.03])  # 15 mm into the box
@@ -227,11 +244,12 @@ def test_cli_eval_metrics_mj_hold(tmp_path, plates_urdf):
                        {"mesh": "box.obj", "scale": 1.0}, grasps)
     out = tmp_path / "out"
     res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(path), "--metrics", "mj_hold", "-o", str(out),
-                          "-q", "-j", "2"], capture_output=True, text=True)
+                          "-q", "-j", "2", "--mj-tip-stiffness", "130"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     assert "MuJoCo hold rate" in res.stdout.splitlines()[1]
     recs = {r["id"]: r for r in json.loads((out / "records.json").read_text())}
-    # 0.6 mm of press at 120 N/m is 0.07 N: the pushes into a plate hold, the sideways ones slip.
+    assert all(r["mj_hold_params"]["tip_stiffness"] == 130.0 for r in recs.values())
+    # 0.6 mm of press at 130 N/m is 0.08 N: the pushes into a plate hold, the sideways ones slip.
     assert recs["squeeze"]["mj_hold_by_direction"]["+x"]["passed"] and not recs["squeeze"]["mj_hold"]
     assert recs["open"]["mj_hold_passed"] == 0 and recs["open"]["mj_contacts"] == 0
     assert "mj_hold_passed,mj_hold" in (out / "grasps.csv").read_text().splitlines()[0]

@@ -41,6 +41,9 @@ DEFAULTS = dict(
     approach="file",
     pregrasp_open=ApproachOptions().open_min,
     squeeze=ApproachOptions().squeeze,
+    # The MuJoCo judge's position gains: fingertip stiffness [N/m] (graspd.mj_scene.SCENE_PARAMS;
+    # 120 gives DexGraspBench's Allegro gains; docs/evaluation.md#grippers-and-the-gains).
+    mj_tip_stiffness=120.0,
     # The PyBullet hold test's hand bodies (docs/evaluation.md): "mesh" each non-sphere element
     # as its concave triangle mesh; "convex" as convex hulls (a convex element its own hull, a
     # concave one its CoACD pieces, graspd.mj_scene.convex_parts; an experiment, not the default).

@@ -50,12 +50,15 @@ class MjJudge:
     """Hand + object compiled once; hold() resets the state for every grasp and direction.
 
     hand: a graspd.Hand; object_vertices (n, 3) [m], object_faces (m, 3): the object mesh in
-    the grasps' frame; hand_meshes: "coacd" or "hull" (graspd.mj_scene.build_spec)."""
+    the grasps' frame; hand_meshes: "coacd" or "hull" (graspd.mj_scene.build_spec);
+    tip_stiffness [N/m]: the fingertip stiffness of the position gains (None: 120, the one that
+    gives DexGraspBench's Allegro gains; docs/evaluation.md#grippers-and-the-gains)."""
 
-    def __init__(self, hand, object_vertices, object_faces, hand_meshes="coacd"):
+    def __init__(self, hand, object_vertices, object_faces, hand_meshes="coacd", tip_stiffness=None):
         mujoco = _mj()
         self.mujoco, self.hand = mujoco, hand
-        spec, self.info = build_spec(hand, object_vertices, object_faces, hand_meshes)
+        spec, self.info = build_spec(hand, object_vertices, object_faces, hand_meshes, tip_stiffness)
+        self.tip_stiffness = SCENE_PARAMS["tip_stiffness"] if tip_stiffness is None else float(tip_stiffness)
         self.model = m = spec.compile()
         self.data = mujoco.MjData(m)
         self.obj_body = m.body("object").id
@@ -133,7 +136,8 @@ class MjJudge:
         dist, _ = self._contacts()
         pen = float(max(0.0, -dist.min())) if len(dist) else 0.0
         out = dict(mj_penetration_mm=1e3 * pen,
-                   mj_hold_params=dict(SCENE_PARAMS, **P, hand_meshes=self.info["hand_meshes"]))
+                   mj_hold_params=dict(SCENE_PARAMS, **P, hand_meshes=self.info["hand_meshes"],
+                                             tip_stiffness=self.tip_stiffness))
         if pen > P["max_penetration"]:
             out.update(mj_hold_passed=0, mj_hold=False, mj_hold_first_failed=P["directions"][0], mj_contacts=0,
                        mj_hold_moved_cm=None, mj_hold_turned_deg=None, mj_hold_by_direction={},
@@ -217,7 +221,8 @@ def _approach_joint_arrays(ctx, grasp, q, base):
 def mj_hold(ctx, grasp, q, base):
     """The metrics hook: the judge of this evaluation context (built on first use), one grasp."""
     if getattr(ctx, "mj", None) is None:
-        ctx.mj = MjJudge(ctx.hand, ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
+        ctx.mj = MjJudge(ctx.hand, ctx.obj_mesh.vertices, ctx.obj_mesh.faces,
+                         tip_stiffness=ctx.params.get("mj_tip_stiffness"))
     q_pre, q_grasp, q_sq, source = _approach_joint_arrays(ctx, grasp, q, base)
     out = ctx.mj.hold(base, q_pre, q_grasp, q_sq)
     out["mj_approach"] = source

@@ -219,15 +219,29 @@ def hand_meshes_fn(hand_meshes):
     raise GraspdError(f"hand_meshes must be 'coacd' or 'hull', got {hand_meshes!r}")
 
 
-def add_hand(spec, hand, meshes, names="index"):
+def _tip_stiffness(value):
+    v = SCENE_PARAMS["tip_stiffness"] if value is None else value
+    try:
+        v = float(v)
+    except (TypeError, ValueError):
+        raise GraspdError(f"mj_tip_stiffness must be a number [N/m], got {value!r}", "INVALID_ARGUMENT") from None
+    if not (np.isfinite(v) and v > 0):
+        raise GraspdError(f"mj_tip_stiffness must be a positive finite stiffness [N/m], got {value!r}",
+                          "INVALID_ARGUMENT")
+    return v
+
+
+def add_hand(spec, hand, meshes, names="index", tip_stiffness=None):
     """Add the hand to `spec` under its worldbody (the root link's body at the world origin, no
     free joint): one body per link, hinge / slide joints with limits and damping, a position
     actuator per driven dof, joint equalities for mimic joints. meshes: hand_meshes_fn(...).
     names "index": bodies link_<i>, joints joint_<i>, actuators act_<dof> (the judge's);
     "urdf": the URDF's link and joint names, each actuator named after the joint it drives.
+    tip_stiffness [N/m]: the position gains' fingertip stiffness (None: SCENE_PARAMS').
     Returns (bodies {link index: MjsBody}, levers (per joint) [m])."""
     mujoco = _mj()
     p = SCENE_PARAMS
+    tip = _tip_stiffness(tip_stiffness)
     origins = _origins(hand)
     levers = _levers(hand, origins)
     by_child = {j["child"]: (i, j) for i, j in enumerate(hand.joints)}
@@ -255,7 +269,7 @@ def add_hand(spec, hand, meshes, names="index"):
                     jt.range = [j["lower"], j["upper"]]
                 else:
                     jt.limited = mujoco.mjtLimited.mjLIMITED_FALSE
-                kp = p["tip_stiffness"] * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
+                kp = tip * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
                 jt.damping[0] = p["damping_time"] * kp
                 if not j["mimic"]:
                     a = spec.add_actuator(name=act_name(ji, j), target=joint_name(ji),
@@ -277,10 +291,10 @@ def add_hand(spec, hand, meshes, names="index"):
     return bodies, levers
 
 
-def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd"):
+def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd", tip_stiffness=None):
     """The MjSpec of hand + object and its bookkeeping (a dict): hand_meshes "coacd" (concave
     link meshes decomposed) or "hull" (each mesh element as its one convex hull, MuJoCo's own
-    treatment of a mesh). Bodies: world, mocap, the links (link i is body link_body[i]), object."""
+    treatment of a mesh); tip_stiffness [N/m] (None: SCENE_PARAMS'), see add_hand. Bodies: world, mocap, the links (link i is body link_body[i]), object."""
     mujoco = _mj()
     p = SCENE_PARAMS
     spec = mujoco.MjSpec()
@@ -296,7 +310,7 @@ def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd"):
     meshes = hand_meshes_fn(hand_meshes)
 
     spec.worldbody.add_body(name="mocap", mocap=True)
-    bodies, levers = add_hand(spec, hand, meshes, names="index")
+    bodies, levers = add_hand(spec, hand, meshes, names="index", tip_stiffness=tip_stiffness)
     root = next(li for li in range(hand.num_links) if hand.link_parents[li] < 0)
     bodies[root].add_freejoint(name="hand_root")
     # Root welded to the mocap body (identity relative pose; torquescale 1), their solimp.
