@@ -118,6 +118,8 @@ def test_rule_evaluates():
     ("hold == 6", "'hold' is true or false, it cannot be compared with a number"),
     ("hold == 6", "hold_passed == 6"),
     ("sd_cm", "is a number; compare it"),
+    ("sd_cm == true", "'sd_cm' (Name) is a number; compare it with a number, not true/false"),
+    ("6 == hold", "write `hold` or `hold_passed == 6`"),
     ("sd_cm + 1 < 2", "not allowed"),
     ("__import__('os').system('true')", "not allowed"),
     ("sd_cm.real < 1", "not allowed"),

@@ -79,11 +79,15 @@ class Rule:
                                       f"{self.text!r}")
             for (a, ka), (b, kb) in zip(zip(operands, kinds), zip(operands[1:], kinds[1:])):
                 if ka != kb:
-                    bname = a.id if ka == "bool" and isinstance(a, ast.Name) else getattr(b, "id", "?")
-                    hint = f"; write `{bname}` or `{bname}_passed == 6`" if bname in ("hold", "mj_hold") else \
-                        f"; write `{bname}` or `not {bname}`"
-                    raise GraspdError(f"{self._where}: {bname!r} is true or false, it cannot be compared with a "
-                                      f"number in {self.text!r}{hint}")
+                    metric = [o.id for o, k in ((a, ka), (b, kb)) if k == "bool" and isinstance(o, ast.Name)
+                              and o.id not in _CONSTANTS]
+                    if not metric:  # a number metric against true / false
+                        raise GraspdError(f"{self._where}: {self._what(a if ka == 'number' else b)} is a number; "
+                                          f"compare it with a number, not true/false, in {self.text!r}")
+                    m = metric[0]
+                    hint = f"write `{m}` or `{m}_passed == 6`" if m in ("hold", "mj_hold") else f"write `{m}` or `not {m}`"
+                    raise GraspdError(f"{self._where}: {m!r} is true or false, it cannot be compared with a number in "
+                                      f"{self.text!r}; {hint}")
         elif isinstance(node, (ast.Name, ast.Constant)):
             if self._kind(node) != "bool":
                 raise GraspdError(f"{self._where}: {self._what(node)} is a number; compare it (e.g. "
