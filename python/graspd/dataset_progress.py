@@ -82,6 +82,12 @@ class Progress:
         elif not self.quiet or not res["ok"]:
             self.log(line)
 
+    def stop(self):
+        """Stop the live bar (an interrupted run); close() stops it too."""
+        if self._bar is not None:
+            self._bar.stop()
+            self._bar = None
+
     def close(self, final: str):
         if self._bar is not None:
             self._bar.update(self._task, text=self._text())

@@ -16,7 +16,7 @@ from .dataset_io import FORMAT, VERSION, Lock, read_manifest, remove_temporaries
     write_atomic, write_manifest
 from .dataset_progress import Progress
 from .dataset_spec import Spec, load_spec, metric_names
-from .dataset_table import write_table
+from .dataset_table import _pyarrow, write_table
 from .dataset_unit import job_of
 from .dataset_units import plan_units, resolve_hand
 
@@ -74,6 +74,7 @@ def run(spec, out_dir, workers=None, retry_failed=False, quiet=False, scheduler=
     units) and close() (graspd.dataset_exec). retry_failed: run the units that failed before.
     Returns {"units", "completed", "failed", "ran", "accepted", "grasps", "table", "seconds"}."""
     spec = spec if isinstance(spec, Spec) else load_spec(spec)
+    _pyarrow()  # the table is written at the end: refuse before any work when pyarrow is missing
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     (out / "shards").mkdir(exist_ok=True)
@@ -113,6 +114,9 @@ def run(spec, out_dir, workers=None, retry_failed=False, quiet=False, scheduler=
                 if not quiet:
                     for w in res.get("warnings", []):
                         prog.log(f"  {u['key']}: warning: {w}")
+        except BaseException:
+            prog.stop()
+            raise
         finally:
             if executor is None:
                 ex.close()
