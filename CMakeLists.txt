@@ -31,6 +31,7 @@ if(GRASPD_SANITIZE)
 endif()
 
 set(GRASPD_SOURCES
+  cpp/src/common/crc32c.cpp
   cpp/src/common/parallel.cpp
   cpp/src/mesh/mesh.cpp
   cpp/src/mesh/mesh_query.cpp
@@ -175,7 +176,8 @@ endif()
 if(GRASPD_BUILD_TESTS AND NOT GRASPD_PYTHON)
   enable_testing()
   foreach(t test_sdf test_mesh_query test_kinematics test_contact test_contact_block test_hand_contact test_grasp_metric test_capi test_synth test_fusion test_wrench test_object_dynamics
-            test_hand_build test_sample_surface test_self_collision)
+            test_hand_build test_sample_surface test_self_collision
+            test_grid_io)
     add_executable(${t} tests_cpp/${t}.cpp)
     target_link_libraries(${t} PRIVATE graspd_objects)
     add_test(NAME ${t} COMMAND ${t} WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

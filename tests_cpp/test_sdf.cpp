@@ -209,7 +209,7 @@ TEST(sample_block_matches_scalar) {
 TEST(save_load_roundtrip) {
   const SdfGrid g = build_sdf(make_box(Vec3(0.03, 0.03, 0.03)), 16, 0.005);
   const std::string path = (std::filesystem::temp_directory_path() / "graspd_test_grid.sdf").string();
-  save_sdf(g, path);
+  save_sdf(g, make_box(Vec3(0.03, 0.03, 0.03)), path);
   const SdfGrid h = load_sdf(path);
   CHECK(h.dims[0] == g.dims[0] && h.dims[1] == g.dims[1] && h.dims[2] == g.dims[2]);
   CHECK(h.values == g.values);

@@ -58,7 +58,7 @@ graspd_status graspd_sdf_load(const char* path, graspd_sdf** out) {
     *out = nullptr;
     need(path, "path");
     auto s = std::make_unique<graspd_sdf>();
-    s->grid = graspd::load_sdf(path);
+    s->grid = graspd::load_sdf(path, &s->mesh);
     *out = s.release();
   });
 }
@@ -66,7 +66,8 @@ graspd_status graspd_sdf_load(const char* path, graspd_sdf** out) {
 graspd_status graspd_sdf_save(const graspd_sdf* sdf, const char* path) {
   return guard([&] {
     need(path, "path");
-    graspd::save_sdf(grid_of(sdf), path);
+    const graspd::SdfGrid& g = grid_of(sdf);  // checks sdf
+    graspd::save_sdf(g, sdf->mesh, path);
   });
 }
 

@@ -26,8 +26,12 @@ struct SdfGrid {
 // Build from a mesh (see docs/sdf.md for the method and its error bound).
 SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding);
 
-void save_sdf(const SdfGrid& g, const std::string& path);
-SdfGrid load_sdf(const std::string& path);
+// Grid files (docs/sdf.md#file-format): the grid, the mesh it was built from (may be empty) and
+// a CRC-32C of both. load_sdf refuses (GRASPD_ERR_PARSE, naming the file) a file that is
+// truncated, fails its checksum or has another version; mesh (may be null) receives the mesh.
+constexpr uint32_t kGridFileVersion = 2;
+void save_sdf(const SdfGrid& g, const TriMesh& mesh, const std::string& path);
+SdfGrid load_sdf(const std::string& path, TriMesh* mesh = nullptr);
 
 // One evaluation of the grid at a point: value, gradient, and what the Hessian
 // needs, so callers pay for second derivatives only where they use them.
