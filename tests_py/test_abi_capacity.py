@@ -11,6 +11,7 @@ import trimesh
 import graspd
 from graspd import _capi
 from graspd._capi import call, lib
+from grid_file import without_mesh
 
 TWO_JOINTS = """<robot name="h"><link name="a"><collision><geometry><box size="0.02 0.02 0.02"/></geometry></collision></link>
   <link name="b"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.01 0.01 0.04"/></geometry></collision></link>
@@ -95,9 +96,9 @@ def test_sim_params_from_object_calls_the_library(sphere_obj, tmp_path):
     m500 = sphere_obj.mass_properties(500.0)
     assert d.mass == m500["mass"] and d.gravity == (0, 0, -9.8)
     np.testing.assert_allclose(d.inertia, m500["inertia"], rtol=1e-14, atol=1e-20)
-    # A loaded grid has no mesh: the solid box of its bounds stands in, as in the CLI.
+    # A grid without a mesh (a file saved without one): the solid box of its bounds stands in.
     sphere_obj.save(tmp_path / "s.sdf")
-    loaded = graspd.Object.load(tmp_path / "s.sdf")
+    loaded = graspd.Object.load(without_mesh(tmp_path / "s.sdf", tmp_path / "bare.sdf"))
     b = graspd.SimParams.from_object(loaded, mass=mass)
     np.testing.assert_allclose(b.com, 0.5 * (loaded.bbox_min + loaded.bbox_max), atol=1e-15)
     with pytest.raises(graspd.GraspdError, match="no mesh for mass properties"):

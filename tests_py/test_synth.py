@@ -14,6 +14,7 @@ import trimesh
 
 import graspd
 from graspd import assets
+from grid_file import without_mesh
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +90,12 @@ def test_object_sim_params(ball, tmp_path):
     np.testing.assert_allclose(p.com, ref.com, atol=1e-15)
     np.testing.assert_allclose(p.inertia, ref.inertia, rtol=1e-12)
     assert abs(p.length - ref.length) < 1e-15
-    obj.save(tmp_path / "ball.sdf")  # a loaded grid has no mesh: a solid box of the mesh bounds
-    b = graspd.object_sim_params(graspd.Object.load(tmp_path / "ball.sdf"), mass=2.0, dt=2e-5)
+    obj.save(tmp_path / "ball.sdf")  # a loaded grid keeps its mesh: the same mass properties
+    q = graspd.object_sim_params(graspd.Object.load(tmp_path / "ball.sdf"), mass=2.0)
+    assert (q.mass, q.com, q.inertia, q.length) == (p.mass, p.com, p.inertia, p.length)
+    # A grid without a mesh (a file saved without one): a solid box of the mesh bounds.
+    bare = graspd.Object.load(without_mesh(tmp_path / "ball.sdf", tmp_path / "bare.sdf"))
+    b = graspd.object_sim_params(bare, mass=2.0, dt=2e-5)
     lo, hi = m.bounds
     e = hi - lo
     np.testing.assert_allclose(b.com, 0.5 * (lo + hi), atol=1e-12)

@@ -17,6 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ._cache import cache_dir
 from ._capi import GraspdError
 
 #: DexGraspBench's fc_mocap settings (src/util/hand_util.py) and ours where they give none.
@@ -47,9 +48,7 @@ def _mj():
 
 
 def _cache_dir() -> Path:
-    d = Path(os.environ.get("GRASPD_CACHE", Path.home() / ".cache" / "graspd")) / "coacd"
-    d.mkdir(parents=True, exist_ok=True)
-    return d
+    return cache_dir("coacd")
 
 
 def convex_parts(vertices, faces, settings=None):

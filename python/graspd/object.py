@@ -12,6 +12,11 @@ from ._arrays import as_array
 from ._capi import GraspdError, SdfInfo, call, encode, lib
 
 
+#: The grid file format version Object.save writes and Object.load reads (cpp/src/sdf/grid.hpp,
+#: kGridFileVersion; docs/sdf.md#file-format). Version 1 files are refused.
+GRID_FILE_VERSION = 2
+
+
 class Object:
     """An object as a discretised signed distance function (negative inside) [m].
 
@@ -64,10 +69,7 @@ class Object:
                  ctypes.byref(handle))
             source = path
         obj = cls(handle, scale=scale, source=source)
-        if obj.unreliable_line_fraction > 0:
-            warnings.warn(
-                f"object mesh is not watertight: {100 * obj.unreliable_line_fraction:.2f}% of sign rays cross it an "
-                "odd number of times; signs near the holes come from the remaining rays", stacklevel=2)
+        warn_unreliable(obj, stacklevel=2)
         return obj
 
     @classmethod
@@ -113,19 +115,23 @@ class Object:
 
     @classmethod
     def load(cls, path):
-        """Load a grid saved with :meth:`save`."""
+        """Load a grid saved with :meth:`save`, with the mesh it was built from. A file that is
+        truncated, fails its CRC-32C checksum or has another format version (version 1 files have
+        no checksum) raises GraspdError (status "PARSE") naming it; rebuild it with from_mesh.
+        The result's ``scale`` is 1 and ``source`` None (a file does not record them)."""
         handle = ctypes.c_void_p()
         call(lib.graspd_sdf_load, encode(os.fspath(path)), ctypes.byref(handle))
         return cls(handle)
 
     def save(self, path):
-        """Save the grid (binary, docs/sdf.md) so a mesh is processed once."""
+        """Save the grid and its mesh (binary, with a checksum: docs/sdf.md#file-format) so a mesh
+        is processed once. graspd.grid_cache.cached_object keeps such files for you."""
         call(lib.graspd_sdf_save, self._handle, encode(os.fspath(path)))
 
     # ---- data -----------------------------------------------------------
     def mesh_arrays(self):
         """(vertices (nv, 3) [m], faces (nf, 3)) exactly as the grid was built from them (scaled);
-        empty for grids loaded from a file."""
+        a loaded grid has the mesh its file holds (Object.save stores it)."""
         nv, nf = ctypes.c_int64(0), ctypes.c_int64(0)
         call(lib.graspd_sdf_get_mesh, self._handle, None, ctypes.byref(nv), None, ctypes.byref(nf))
         v, f = np.empty((nv.value, 3)), np.empty((nf.value, 3), dtype=np.int32)
@@ -136,7 +142,8 @@ class Object:
     @property
     def mesh(self):
         """The mesh the grid was built from (scaled) as a trimesh.Trimesh with duplicate vertices
-        merged; None for loaded grids. mesh_arrays() gives the arrays untouched."""
+        merged; None for a grid without one (a file saved without a mesh). mesh_arrays() gives
+        the arrays untouched."""
         if self._mesh is None:
             v, f = self.mesh_arrays()
             if len(f) == 0:
@@ -183,6 +190,14 @@ class Object:
         out = np.zeros_like(p)
         call(lib.graspd_sdf_query_adj, self._handle, p, p.shape[0], float(r), out, ap, ag)
         return out
+
+
+def warn_unreliable(obj, stacklevel):
+    """The warning Object.from_mesh gives for a mesh that is not watertight."""
+    if obj.unreliable_line_fraction > 0:
+        warnings.warn(
+            f"object mesh is not watertight: {100 * obj.unreliable_line_fraction:.2f}% of sign rays cross it an "
+            "odd number of times; signs near the holes come from the remaining rays", stacklevel=stacklevel + 1)
 
 
 def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing):

@@ -100,7 +100,7 @@ typedef struct graspd_sdf_info {
   double spacing;         /* node spacing h [m] (cubic cells) */
   double bbox_min[3];     /* bounding box of the source mesh [m] */
   double bbox_max[3];
-  int64_t num_vertices;   /* of the source mesh (0 for loaded grids without mesh) */
+  int64_t num_vertices;   /* of the source mesh the grid was built from */
   int64_t num_faces;
   double unreliable_line_fraction; /* share of sign rays that crossed the surface an odd
                                       number of times (holes); 0 for watertight meshes */
@@ -123,7 +123,7 @@ GRASPD_API graspd_status graspd_sdf_create_from_arrays(const double* vertices, i
 GRASPD_API graspd_status graspd_sdf_create_from_file(const char* path, double scale,
                                                      int64_t resolution, double padding,
                                                      graspd_sdf** out);
-GRASPD_API graspd_status graspd_sdf_load(const char* path, graspd_sdf** out);
+GRASPD_API graspd_status graspd_sdf_load(const char* path, graspd_sdf** out); /* damaged: PARSE, docs/sdf.md */
 GRASPD_API graspd_status graspd_sdf_save(const graspd_sdf* sdf, const char* path);
 GRASPD_API void graspd_sdf_destroy(graspd_sdf* sdf);
 GRASPD_API graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_info* out);
@@ -132,7 +132,7 @@ GRASPD_API graspd_status graspd_sdf_get_info(const graspd_sdf* sdf, graspd_sdf_i
  * with the buffers, *nv and *nf are in and out: in, each buffer's capacity in ROWS (vertices
  * holds *nv x 3 doubles, faces *nf x 3 int32s); out, the counts. A capacity below its count
  * fails with INVALID_ARGUMENT, nothing written (*nv, *nf included). Either buffer may be
- * NULL alone. Grids read with graspd_sdf_load have no mesh (0, 0). */
+ * NULL alone. A grid read with graspd_sdf_load has the mesh its file holds (docs/sdf.md). */
 GRASPD_API graspd_status graspd_sdf_get_mesh(const graspd_sdf* sdf, double* vertices, int64_t* nv,
                                              int32_t* faces, int64_t* nf);
 /* Copy grid values (dims[2] x dims[1] x dims[0], x fastest) [m] into out. */
@@ -462,7 +462,7 @@ GRASPD_API void graspd_sim_params_default(graspd_sim_params* p);
 /* The object dynamics synthesis uses: p->mass = mass [kg], and com, inertia and length (the
  * radius of gyration, sqrt(trace(inertia) / (2 mass))) of a uniform solid of that mass: the
  * mesh's mass properties (graspd_sdf_mass_properties) scaled to mass, else, where it refuses
- * the mesh or there is none (a grid loaded from a file), a solid box of the mesh bounds with
+ * the mesh or there is none (a file saved without one), a solid box of the mesh bounds with
  * its centre as com. *used_box (may be NULL) = 1 when the box stood in. p->dt and p->gravity
  * are left as they are. */
 GRASPD_API graspd_status graspd_sim_params_of_object(const graspd_sdf* sdf, double mass, graspd_sim_params* p,

@@ -16,7 +16,7 @@ graspd_status graspd_sdf_mass_properties(const graspd_sdf* sdf, double density, 
     need(sdf, "sdf");
     need(out, "out");
     if (sdf->mesh.faces.empty())
-      fail(GRASPD_ERR_INVALID_ARGUMENT, "this grid was loaded from a file and has no mesh for mass properties");
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "this grid has no mesh for mass properties (its file was saved without one)");
     const graspd::MassProperties mp = graspd::mass_properties(sdf->mesh, density);
     graspd_mass_properties r{};
     r.volume = mp.volume;

@@ -36,7 +36,7 @@ void sample_surface(const SdfGrid& g, const TriMesh& m, Rng& rng, Vec3& x, Vec3&
     n = gr.norm() > 1e-9 ? Vec3(gr.normalized()) : s.normal;
     return;
   }
-  // No mesh (a loaded grid): random points in the mesh box projected onto phi = 0.
+  // No mesh (a file saved without one): random points in the mesh box projected onto phi = 0.
   for (int attempt = 0; attempt < 1000; ++attempt) {
     Vec3 p;
     for (int k = 0; k < 3; ++k) p[k] = g.bbox_min[k] + rng.uniform() * (g.bbox_max[k] - g.bbox_min[k]);
