@@ -211,3 +211,23 @@ def test_progress_figures():
     p.update(dict(key="a@1.0"), dict(ok=True, accepted=1, grasps=2, timings_s={}))
     p.close("end")
     assert "1 grasps accepted" in buf.getvalue() and "/min" in buf.getvalue() and "ETA" in buf.getvalue()
+
+
+def test_grids_come_from_the_cache(tmp_path, monkeypatch):
+    """prepare_object is graspd.grid_cache: the first run builds the grid entry, the next loads
+    it (same shard bytes), a damaged entry is rebuilt with a warning in the unit's record."""
+    monkeypatch.setenv("GRASPD_CACHE", str(tmp_path / "cache"))
+    spec = tiny_spec(tmp_path, objects='paths = ["pybullet_data:random_urdfs/001/001.urdf"]', scales="[1.0]")
+    ds.run(spec, tmp_path / "a", executor=ds.Inline(), quiet=True)
+    entries = list((tmp_path / "cache" / "grids").glob("*.sdf"))
+    assert len(entries) == 1
+    stamp = entries[0].stat().st_mtime_ns
+    ds.run(spec, tmp_path / "b", executor=ds.Inline(), quiet=True)
+    assert entries[0].stat().st_mtime_ns == stamp and files_of(tmp_path / "b") == files_of(tmp_path / "a")
+    b = bytearray(entries[0].read_bytes())
+    b[len(b) // 2] ^= 0x40
+    entries[0].write_bytes(bytes(b))
+    ds.run(spec, tmp_path / "c", executor=ds.Inline(), quiet=True)
+    (key,) = read_manifest(tmp_path / "c")["completed"]
+    assert any("is unusable and is rebuilt" in w for w in read_manifest(tmp_path / "c")["completed"][key]["warnings"])
+    assert files_of(tmp_path / "c") == files_of(tmp_path / "a")

@@ -16,12 +16,15 @@ import warnings
 _HANDS = {}
 
 
-def prepare_object(mesh_path, scale, resolution, padding):
+def prepare_object(mesh_path, scale, resolution, padding, cache_dir=None):
     """The unit's graspd.Object: the SDF grid of the mesh at `scale` (the one place a dataset
-    turns a mesh into a grid)."""
-    from .object import Object
+    turns a mesh into a grid), from graspd.grid_cache: built once per mesh content and settings
+    and shared by every run and worker that sees the cache folder (default $GRASPD_CACHE/grids
+    or ~/.cache/graspd/grids); a damaged cache entry is rebuilt with a warning. The object is
+    the same, bit for bit, as a fresh Object.from_mesh."""
+    from .grid_cache import cached_object
 
-    return Object.from_mesh(mesh_path, scale=scale, resolution=resolution, padding=padding)
+    return cached_object(mesh_path, scale=scale, resolution=resolution, padding=padding, cache_dir=cache_dir)
 
 
 def _hand(h: dict):
