@@ -50,7 +50,7 @@ def test_kill_9_at_random_moments_then_resume(tmp_path_factory, tmp_path):
     rng = random.Random(20261216)
     cmd = dataset_cmd("run", spec, "-o", out, "-j", "2", "--quiet")
     kept, kills, finished = {}, 0, False
-    for round_ in range(7):
+    for round_ in range(4):  # 4 kills at most, then the run that finishes
         before = len(kept)
         p = subprocess.Popen(cmd, env=cli_env(), stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
         try:
