@@ -1,4 +1,4 @@
-"""`graspd_cli dataset run / status` (run by the binary through graspd._commands;
+"""`graspd_cli dataset run / status / summary / export` (run by the binary through graspd._commands;
 docs/dataset.md, docs/cli.md#dataset)."""
 
 from __future__ import annotations
@@ -71,6 +71,9 @@ SUBCOMMANDS = {
     "run": _run,
     "status": _status,
 }
+from ._dataset_report_cli import export_main, summary_main  # noqa: E402 - summary and export (own file)
+
+SUBCOMMANDS.update(summary=summary_main, export=export_main)
 
 
 def dataset_main(argv) -> int:

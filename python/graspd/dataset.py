@@ -10,10 +10,12 @@ rich for the live bar; dask distributed for the Dask executor).
 The pieces: dataset_spec (the TOML spec), dataset_rule (the acceptance rule), dataset_units
 (objects, units, seeds), dataset_unit (one unit in a worker), dataset_io (atomic files,
 manifest, lock), dataset_exec (executors), dataset_table (Parquet), dataset_progress,
-dataset_run, dataset_status."""
+dataset_run, dataset_status; dataset_read, dataset_summary (the report), dataset_export."""
 
 from __future__ import annotations
 
+from .dataset_export import FORMATS as EXPORT_FORMATS, export
+from .dataset_summary import summary
 from .dataset_exec import DaskExecutor, Inline, LocalPool, make_executor
 from .dataset_io import read_manifest
 from .dataset_rule import Rule
@@ -25,4 +27,4 @@ from .dataset_units import grasp_seed, plan_units
 
 __all__ = ["run", "status", "format_status", "load_spec", "Spec", "Rule", "plan_units", "grasp_seed", "run_unit",
            "prepare_object", "read_manifest", "LocalPool", "Inline", "DaskExecutor", "make_executor", "METRIC_FIELDS",
-           "metric_names"]
+           "metric_names", "summary", "export", "EXPORT_FORMATS"]
