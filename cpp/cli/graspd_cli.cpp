@@ -59,7 +59,11 @@ const Command kCommands[] = {
      "      synthesise, judge and filter grasps of many objects and scales, resumable\n"
      "      (runs in the Python package)\n"
      "  dataset status DIR\n"
-     "      units done, failed and pending of a dataset, with the failures\n",
+     "      units done, failed and pending of a dataset, with the failures\n"
+     "  dataset summary DIR [-o REPORT_DIR] [--gallery N]\n"
+     "      Markdown report: yield per object, metric plots, throughput, failures, renders\n"
+     "  dataset export DIR --format dexgraspnet|npz -o OUT [--accepted-only | --all]\n"
+     "      the grasps in DexGraspNet's layout (one .npy per object) or one NPZ of arrays\n",
      nullptr},
 };
 
