@@ -82,7 +82,7 @@ def _compare_grasp_files(a, b):
         assert ga.extra["constraints"] == gb.extra["constraints"]
         assert ga.extra["seed"] == gb.extra["seed"]
         assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
-        for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances"):
+        for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances", "c2f_fraction"):
             assert ga.extra["synthesis"][k] == gb.extra["synthesis"][k], k
         for k in ("every", "terms", "values", "base_pose", "joint_positions"):
             assert ga.extra["history"][k] == gb.extra["history"][k], k

@@ -87,6 +87,7 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
            {"synthesis",
             {{"steps", a.steps}, {"relaxed", a.relaxed}, {"coarse_to_fine", a.coarse_to_fine},
              {"leaky", a.alpha > 0}, {"disturbances", a.disturbances}, {"r0", r.r0[k]},
+             {"c2f_fraction", r.c2f_fraction},
              {"wall_s_batch", r.wall_s}}}};
     ConstraintStatus cs[kNumConstraints];
     constraint_status(r, int64_t(k), cs);

@@ -54,6 +54,11 @@ const Command kCommands[] = {
      "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
      "      grasp; needs the mujoco extra (runs in the Python package)\n",
      nullptr},
+    {"view",
+     "  view FILE... [--port P] [--host H] [--screenshot PNG]\n"
+     "      open grasp files, evaluation results or a dataset in a 3-D web viewer (viser):\n"
+     "      hand, object, contact forces, optimisation playback (runs in the Python package)\n",
+     nullptr},
 };
 
 std::string usage() {

@@ -63,6 +63,7 @@ struct SynthRun {
   std::vector<double> params;          // (N x n): base position [m], quaternion xyzw, joints, ...
   std::vector<double> terms;           // (N x GRASPD_NUM_TERMS)
   std::vector<double> r0;              // (N) [m]
+  double c2f_fraction = 0;             // share of the steps over which r falls from r0 to 0
   int64_t history_rows = 0;            // H
   std::vector<double> history;         // (N x H x (1 + GRASPD_NUM_TERMS + 7 + nd))
   double wall_s = 0;

@@ -90,6 +90,7 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   r.relaxed = a.relaxed;
   r.c_task = so.c_task;
   r.c_limit = so.c_limit;
+  r.c2f_fraction = so.c2f_fraction;
   if (graspd_energy_scales(&setup, &r.v_ref, nullptr) != GRASPD_OK) return fail("synth", "synthesis setup");
   if (graspd_energy_num_params(hand.get(), &setup, &r.n) != GRASPD_OK) return fail("synth", "synthesis setup");
   const long long num = a.num;

@@ -421,7 +421,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
         extra = dict(seed=int(seeds[k]), losses={t: float(v) for t, v in zip(TERMS, terms[k])},
                      synthesis=dict(steps=o.steps, relaxed=bool(relaxed), coarse_to_fine=o.coarse_to_fine,
                                     leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
-                                    else "custom", r0=float(r0[k]), wall_s_batch=wall, candidates=o.candidates,
+                                    else "custom", r0=float(r0[k]), c2f_fraction=float(o.c2f_fraction),
+                                    wall_s_batch=wall, candidates=o.candidates,
                                     candidate_fraction=o.candidate_fraction))
         extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:
