@@ -65,6 +65,7 @@ __all__ = [
     "assets",
     "depth",
     "library_path",
+    "view",
     "__version__",
 ]
 
@@ -82,3 +83,12 @@ def set_num_threads(n: int) -> None:
 def get_num_threads() -> int:
     """This thread's default thread count (the OpenMP default when none was set)."""
     return int(_lib.graspd_get_num_threads())
+
+
+def view(grasps_or_file, hand=None, obj=None, **kw):
+    """Open grasps in the 3-D web viewer (graspd.viewer.view, docs/viewer.md; needs the viewer
+    extra, imported only when called): a grasp file, an evaluation's records.json, a dataset
+    folder, or Grasps with hand= and obj=; port=, host=, block=."""
+    from .viewer import view as _view
+
+    return _view(grasps_or_file, hand, obj, **kw)
