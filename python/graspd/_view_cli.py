@@ -23,6 +23,9 @@ def view_main(argv) -> int:
     ap.add_argument("--points", type=int, default=3000, help="contact points of the hand, for the forces (3000)")
     ap.add_argument("--resolution", type=int, default=256,
                     help="SDF grid cells of the object along its longest axis, for the forces (256, as synthesis)")
+    ap.add_argument("--grasp", default=None, metavar="ID", help="show this grasp first (its id in the file)")
+    ap.add_argument("--step", type=int, default=None, metavar="K",
+                    help="show the grasp at its K-th recorded history step (0: the first; default: the final grasp)")
     ap.add_argument("--screenshot", default=None, metavar="PNG",
                     help="write a picture of the viewer from headless Chromium to PNG and exit")
     ap.add_argument("--size", default="1280x720", metavar="WxH", help="--screenshot's size in pixels (1280x720)")
@@ -39,7 +42,7 @@ def view_main(argv) -> int:
             except (ValueError, AssertionError):
                 ap.error(f"--size: expected WxH in pixels, got {args.size!r}")
             v = view(args.files, port=args.port, host=args.host, block=False, n_points=args.points,
-                     resolution=args.resolution, sort=args.sort)
+                     resolution=args.resolution, sort=args.sort, grasp=args.grasp, step=args.step)
             try:
                 v.screenshot(args.screenshot, size=size)
             finally:
@@ -47,7 +50,7 @@ def view_main(argv) -> int:
             print(f"wrote {args.screenshot}")
         else:
             view(args.files, port=args.port, host=args.host, block=True, n_points=args.points,
-                 resolution=args.resolution, sort=args.sort)
+                 resolution=args.resolution, sort=args.sort, grasp=args.grasp, step=args.step)
     except graspd.GraspdError as e:
         print(f"graspd_cli view: {e}", file=sys.stderr)
         return 1

@@ -26,7 +26,7 @@ METRIC_LABELS = [("sd_cm", "SD [cm]"), ("hold_passed", "hold [of 6]"), ("mj_hold
                  ("epsilon", "epsilon"), ("volume", "Vol"), ("self_penetration_mm", "self-penetration [mm]")]
 
 
-@dataclass
+@dataclass(eq=False)  # items are compared by identity (two files may hold equal grasps)
 class Item:
     """One grasp to show. hand: a grasp file's hand spec {urdf, base_link, geometry,
     package_dirs} or a graspd.Hand; obj: an object spec {mesh, scale, name} or what

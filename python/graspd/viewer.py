@@ -94,14 +94,19 @@ class Viewer:
         self._res = _Resources(n_points, resolution)
         self._lock = threading.RLock()
         self._hand_key = self._obj_key = None
+        self._shown = []
         self._links = []
         self._current = None
         self._playing = False
         self.server = viser.ViserServer(host=host, port=port, label="graspd", verbose=False)
         self.server.scene.set_up_direction("+z")
-        # No shadow maps: they hide contacts more than they help, and cost most of a frame in
-        # software WebGL (headless Chromium's SwiftShader).
+        # Plain lights, no shadow maps and no environment map: shadows hide contacts more than
+        # they help, and the environment map's prefiltering takes half the start-up in software
+        # WebGL (headless Chromium's SwiftShader: graspd_cli view --screenshot, the tests).
         self.server.scene.configure_default_lights(cast_shadow=False)
+        self.server.scene.configure_environment_map(None)
+        self.server.scene.add_light_hemisphere("/sky", sky_color=(255, 255, 255), ground_color=(110, 110, 120),
+                                               intensity=1.6)
         self.url = f"http://{host}:{self.server.get_port()}"
         self._build_gui(sort)
         self._refresh_list()
@@ -154,8 +159,10 @@ class Viewer:
             self._shown = self._visible_items()
             labels = [f"{k + 1}. {it.label()}" for k, it in enumerate(self._shown)] or ["(no grasps)"]
             self._grasp.options = labels
-            self._grasp.value = labels[0]
-            self._on_grasp()
+            if self._grasp.value != labels[0]:
+                self._grasp.value = labels[0]  # shows it, through _on_grasp
+            else:
+                self._on_grasp()
 
     def _advance(self, d):
         opts = list(self._grasp.options)
@@ -165,7 +172,8 @@ class Viewer:
         opts = list(self._grasp.options)
         if not self._shown or self._grasp.value not in opts:
             return
-        self.show(self.items.index(self._shown[opts.index(self._grasp.value)]))
+        with self._lock:
+            self._show(self.items.index(self._shown[opts.index(self._grasp.value)]))
 
     def _on_step(self):
         with self._lock:
@@ -195,25 +203,46 @@ class Viewer:
 
     # ---- scene -----------------------------------------------------------------------------
     def show(self, index, step=None):
-        """Show self.items[index]: its final pose, or history row `step` (0-based; None or
-        len(history): the final grasp)."""
+        """Show self.items[index] (selecting it in the grasp list when it is listed): its final
+        pose, or history row `step` (0-based; None or len(history): the final grasp)."""
         with self._lock:
             it = self.items[index]
-            hand, links = self._res.hand(it.hand)
-            obj, ov, of = self._res.object(it.obj)
-            self._set_hand(hand, links)
-            self._set_object(it, ov, of)
-            hist = history(it.grasp, hand.num_dofs)
-            self._current = (it, hist, hand, obj)
-            self._details.content = _details(it)
-            H = 0 if hist is None else len(hist.step)
-            self._step.disabled = H == 0
-            self._step.max = max(H, 1)
+            if it in self._shown:
+                label = list(self._grasp.options)[self._shown.index(it)]
+                if self._grasp.value != label:
+                    self._grasp.value = label  # shows it, through _on_grasp
+            if self._current is None or self._current[0] is not it:
+                self._show(index)
+            H = 0 if self._current[1] is None else len(self._current[1].step)
             k = H if step is None else int(step)
+            if not 0 <= k <= H:
+                raise GraspdError(f"grasp {it.grasp.id}: step {k} is not one of its {H} recorded steps (0..{H})")
             if int(self._step.value) != k:
                 self._step.value = k  # draws, through _on_step
-            else:
-                self._draw(k)
+
+    def find(self, grasp_id):
+        """Index in self.items of the grasp with this id (GraspdError when none has it)."""
+        ids = [str(it.grasp.id) for it in self.items]
+        if str(grasp_id) not in ids:
+            raise GraspdError(f"no grasp with id {grasp_id!r}; the ids are {ids[:20]}{' ...' if len(ids) > 20 else ''}")
+        return ids.index(str(grasp_id))
+
+    def _show(self, index):
+        it = self.items[index]
+        hand, links = self._res.hand(it.hand)
+        obj, ov, of = self._res.object(it.obj)
+        self._set_hand(hand, links)
+        self._set_object(it, ov, of)
+        hist = history(it.grasp, hand.num_dofs)
+        self._current = (it, hist, hand, obj)
+        self._details.content = _details(it)
+        H = 0 if hist is None else len(hist.step)
+        self._step.disabled = H == 0
+        self._step.max = max(H, 1)
+        if int(self._step.value) != H:
+            self._step.value = H  # draws, through _on_step
+        else:
+            self._draw(H)
 
     def _set_hand(self, hand, links):
         if self._hand_key is hand:
@@ -371,7 +400,7 @@ def _step_text(hist, k, it):
 
 
 def view(grasps_or_file, hand=None, obj=None, *, port=8080, host="127.0.0.1", block=True, n_points=3000,
-         resolution=256, sort="file order"):
+         resolution=256, sort="file order", grasp=None, step=None):
     """Open grasps in the 3-D web viewer (docs/viewer.md) and return the Viewer.
 
     grasps_or_file: a grasp file, an evaluation's records.json (or its folder), a dataset folder,
@@ -381,9 +410,17 @@ def view(grasps_or_file, hand=None, obj=None, *, port=8080, host="127.0.0.1", bl
     block: serve until Ctrl-C (then stop); False returns at once with the server running.
     n_points: contact points of hands loaded from files; resolution: cells of the objects' SDF
     grids along the longest axis (the contact forces: synthesis's defaults); sort: the initial
-    order (a key of graspd.view_data.SORTS: "file order", "SD", "hold", "IV", "epsilon")."""
+    order (a key of graspd.view_data.SORTS: "file order", "SD", "hold", "IV", "epsilon"); grasp:
+    the id of the grasp shown first (default: the first listed); step: show it at that recorded
+    history step (0-based; default: the final grasp)."""
     items = collect(grasps_or_file, hand, obj)
     v = Viewer(items, host=host, port=port, n_points=n_points, resolution=resolution, sort=sort)
+    if grasp is not None or step is not None:
+        try:
+            v.show(v.find(grasp) if grasp is not None else v.items.index(v._shown[0]), step)
+        except BaseException:
+            v.stop()
+            raise
     if not block:
         return v
     print(f"graspd viewer: {len(items)} grasps at {v.url} (Ctrl-C stops it)", flush=True)
