@@ -6,9 +6,9 @@ VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
 DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
-               python3-venv
+               python3-venv chromium
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
-               scikit-build-core ninja mujoco coacd
+               scikit-build-core ninja mujoco coacd viser
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all setup deps-debian venv build build-asan install-py test test-cpp test-asan test-py \

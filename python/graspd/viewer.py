@@ -294,7 +294,7 @@ class Viewer:
         right = right / np.linalg.norm(right) if np.linalg.norm(right) > 1e-6 else np.array([1.0, 0.0, 0.0])
         target = c + 0.45 * rad * right
         cam = self.server.initial_camera
-        cam.position = tuple(target + d * 3.0 * rad)
+        cam.position = tuple(target + d * 2.3 * rad)
         cam.look_at = tuple(target)
         cam.up = (0.0, 0.0, 1.0)
         for client in self.server.get_clients().values():
