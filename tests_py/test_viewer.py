@@ -76,6 +76,12 @@ def test_contact_view_is_the_contact_model(hand, box):
     # at rest the force is the normal penalty force, pressing into the object
     assert np.all(normal > 0)
     np.testing.assert_allclose(normal, np.linalg.norm(f, axis=1), rtol=1e-9)
+    # the colour scale: blue for the least normal force, red for the most
+    from graspd.view_panels import force_colors
+
+    c = force_colors(np.array([0.0, 1.0, 4.0]))
+    assert c[0, 2] > c[0, 0] + 100 and c[2, 0] > c[2, 2] + 100 and c.dtype == np.uint8
+    assert force_colors(np.zeros(0)).shape == (0, 3)
     # with a coarse-to-fine radius more points touch
     assert len(view_data.contact_view(hand, obj, base, q, r=0.01)[0]) > len(pts)
 

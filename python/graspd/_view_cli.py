@@ -17,7 +17,8 @@ def view_main(argv) -> int:
                     "optimisation history on a slider (docs/viewer.md). Open the printed address in a browser.")
     ap.add_argument("files", nargs="+", metavar="FILE",
                     help="grasp files, an evaluation's records.json (or its folder), dataset folders")
-    ap.add_argument("--port", type=int, default=8080, help="port to serve on (8080; 0: a free one; a busy one: the next)")
+    ap.add_argument("--port", type=int, default=8080,
+                    help="port to serve on (8080; 0: a free one; a busy one: the next)")
     ap.add_argument("--host", default="127.0.0.1", help="address to bind (127.0.0.1; 0.0.0.0 serves other machines)")
     ap.add_argument("--sort", choices=list(SORTS), default="file order", help="initial order of the grasp list")
     ap.add_argument("--points", type=int, default=3000, help="contact points of the hand, for the forces (3000)")

@@ -12,7 +12,8 @@ import warnings
 import numpy as np
 
 from ._capi import GraspdError
-from .view_data import METRIC_LABELS, SORTS, collect, contact_view, history, sort_items
+from .view_data import SORTS, collect, contact_view, history, sort_items
+from .view_panels import details_text, force_colors, step_text
 
 HAND_RGB = (60, 110, 230)  #: the hand's colour (the screenshot test looks for it)
 OBJECT_RGB = (240, 150, 60)
@@ -26,18 +27,6 @@ def _viser():
     except ImportError:
         raise GraspdError("the viewer needs viser: pip install 'graspd[viewer]' (or pip install viser)") from None
     return viser
-
-
-def force_colors(normal):
-    """RGB (k, 3) uint8 of normal forces [N] (k,): blue (the smallest) through green and yellow
-    to red (the largest of the grasp)."""
-    stops = np.array([[40, 60, 220], [40, 200, 120], [250, 220, 40], [220, 40, 30]], dtype=np.float64)
-    n = np.asarray(normal, dtype=np.float64)
-    t = n / n.max() if len(n) and n.max() > 0 else np.zeros_like(n)
-    x = np.clip(t, 0, 1) * (len(stops) - 1)
-    i = np.minimum(x.astype(int), len(stops) - 2)
-    w = (x - i)[:, None]
-    return ((1 - w) * stops[i] + w * stops[i + 1]).astype(np.uint8)
 
 
 class _Resources:
@@ -235,7 +224,7 @@ class Viewer:
         self._set_object(it, ov, of)
         hist = history(it.grasp, hand.num_dofs)
         self._current = (it, hist, hand, obj)
-        self._details.content = _details(it)
+        self._details.content = details_text(it)
         H = 0 if hist is None else len(hist.step)
         self._step.disabled = H == 0
         self._step.max = max(H, 1)
@@ -248,7 +237,8 @@ class Viewer:
         if self._hand_key is hand:
             return
         for h in self._links:
-            h.remove()
+            if h is not None:
+                h.remove()
         self._links = []
         for i, (v, f) in enumerate(links):
             if len(f):
@@ -319,7 +309,7 @@ class Viewer:
         if H and k < H:
             base, q = hist.base[k], hist.q[k]
             r = 0.0 if hist.r is None else float(hist.r[k])
-            self._step_md.content = _step_text(hist, k, it)
+            self._step_md.content = step_text(hist, k, it)
         else:
             base, q, r = it.grasp.base_pose(), hand.q_from_dict(it.grasp.joint_positions), 0.0
             self._step_md.content = (f"final grasp (r = 0); {H} recorded steps: move the slider or press play"
@@ -349,7 +339,7 @@ class Viewer:
         else:
             scene.add_arrows("/forces", np.zeros((0, 2, 3)), np.zeros((0, 3), np.uint8))
         fmax_n = float(fn.max()) if len(fn) else 0.0
-        self._details.content = _details(it) + (f"\n\n**contacts** {len(pts)} points, normal force up to "
+        self._details.content = details_text(it) + (f"\n\n**contacts** {len(pts)} points, normal force up to "
                                                 f"{fmax_n:.3g} N (blue: least, red: most), r = {r * 1e3:.3g} mm")
 
     # ---- lifetime --------------------------------------------------------------------------
@@ -362,41 +352,6 @@ class Viewer:
     def stop(self):
         self._playing = False
         self.server.stop()
-
-
-def _details(it):
-    g = it.grasp
-    lines = [f"**{it.object_name} / {g.id}**" + (f" (unit {it.unit})" if it.unit else "")]
-    r = it.record or {}
-    rows = [(label, r[k]) for k, label in METRIC_LABELS if r.get(k) is not None]
-    if "accepted" in r:
-        rows.append(("accepted", r["accepted"]))
-    losses = g.extra.get("losses") or {}
-    rows += [(f"loss {k}", v) for k, v in losses.items()]
-    for name, c in (g.extra.get("constraints") or {}).items():
-        if isinstance(c, dict) and "value" in c:
-            rows.append((f"{name} constraint", f"{c['value']:.3g} <= {c['bound']:.3g}: {'met' if c.get('met') else 'missed'}"))
-    if rows:
-        lines += ["", "| | |", "|---|---|"] + [f"| {a} | {_fmt(b)} |" for a, b in rows]
-    else:
-        lines.append("\nno metrics: evaluate with graspd_cli eval (records.json next to the file is read)")
-    return "\n".join(lines)
-
-
-def _fmt(v):
-    return f"{v:.4g}" if isinstance(v, float) else str(v)
-
-
-def _step_text(hist, k, it):
-    r = "not recorded" if hist.r is None else f"{hist.r[k] * 1e3:.4g} mm"
-    lines = [f"**step {hist.step[k]}** of {(it.grasp.extra.get('synthesis') or {}).get('steps', '?')}, "
-             f"coarse-to-fine r = {r}", "", "| term | value | bound |", "|---|---|---|"]
-    for j, t in enumerate(hist.names):
-        if t in hist.computed:
-            b = hist.bounds.get(t)
-            mark = "" if b is None else f"{b:.3g} ({'met' if hist.terms[k, j] <= b else 'missed'})"
-            lines.append(f"| {t} | {hist.terms[k, j]:.4g} | {mark} |")
-    return "\n".join(lines)
 
 
 def view(grasps_or_file, hand=None, obj=None, *, port=8080, host="127.0.0.1", block=True, n_points=3000,
