@@ -140,6 +140,11 @@ def test_collect_grasp_files_records_and_datasets(tmp_path, hand, box):
         "units": [{"key": "box.obj@1.0", "object": "box.obj", "scale": 1.0, "shard": "shards/box-s1.0.json"},
                   {"key": "box.obj@2.0", "object": "box.obj", "scale": 2.0, "shard": "shards/box-s2.0.json"}]}))
     assert [u["status"] for u in view_data.dataset_units(ds)] == ["completed", "failed"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    (empty / "manifest.json").write_text(json.dumps({"format": "graspd-dataset", "units": []}))
+    with pytest.raises(graspd.GraspdError, match="no completed unit"):
+        view_data.collect(empty)
     its = view_data.collect(ds)
     assert [(it.unit, it.grasp.id, it.record["accepted"]) for it in its] == [
         ("box.obj@1.0", "pressed", True), ("box.obj@1.0", "seed0", False)]

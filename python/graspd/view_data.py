@@ -162,7 +162,10 @@ def collect(sources, hand=None, obj=None):
         elif k == "dataset":
             items += dataset_items(p, given)
     if not items:
-        raise GraspdError("no grasps to view: records.json holds metrics, not grasps; give the grasp file too")
+        if all(k == "records" for _, k in kinds):
+            raise GraspdError("no grasps to view: records.json holds metrics, not grasps; give the grasp file too")
+        raise GraspdError("no grasps to view: the grasp files hold none and the dataset folders have no completed "
+                          "unit (graspd_cli dataset status DIR)")
     return items
 
 
