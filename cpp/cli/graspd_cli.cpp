@@ -54,6 +54,12 @@ const Command kCommands[] = {
      "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
      "      grasp; needs the mujoco extra (runs in the Python package)\n",
      nullptr},
+    {"plot",
+     "  plot FILE [-o OUT.png] [--animate OUT.gif|OUT.mp4] [--grasp ID]\n"
+     "      plot a grasp file's optimisation history (loss terms, constraints) or an evaluation's\n"
+     "      metrics (histograms); --animate: one grasp's optimisation as a GIF (MP4 with ffmpeg);\n"
+     "      needs the plot extra (runs in the Python package)\n",
+     nullptr},
 };
 
 std::string usage() {

@@ -19,6 +19,8 @@ from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
 from .render import render_grasp, render_meshes
+from .plot import plot_history, plot_metrics
+from .animate import animate_history
 from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, InferredHand, SynthOptions, object_sim_params, synthesize
 
 __version__ = _lib.graspd_version_string().decode()
@@ -49,6 +51,9 @@ __all__ = [
     "ExactMesh",
     "render_grasp",
     "render_meshes",
+    "plot_history",
+    "plot_metrics",
+    "animate_history",
     "synthesize",
     "Approach",
     "ApproachOptions",
@@ -82,3 +87,12 @@ def set_num_threads(n: int) -> None:
 def get_num_threads() -> int:
     """This thread's default thread count (the OpenMP default when none was set)."""
     return int(_lib.graspd_get_num_threads())
+
+
+def __getattr__(name):
+    # graspd.torch (PyTorch, the `torch` extra) is imported on first use: `import graspd` needs no torch.
+    if name == "torch":
+        import importlib
+
+        return importlib.import_module(".torch", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -15,6 +15,7 @@ COMMANDS = {
     "eval": "graspd._eval_cli:eval_main",
     "fuse": "graspd._fuse_cli:fuse_main",
     "export": "graspd._export_cli:export_main",
+    "plot": "graspd._plot_cli:plot_main",
 }
 
 

@@ -1,4 +1,7 @@
-"""Pictures of grasps, rendered headless with PyBullet's TinyRenderer (no screen, no GPU)."""
+"""Pictures of grasps, rendered in numpy (no screen, no GPU, no dependency beyond numpy and
+trimesh): smooth shading with a key light casting soft shadows, sky light with ambient occlusion,
+translucent surfaces composited in depth order, a floor that catches the shadows, and several
+views side by side (docs/plots.md)."""
 
 from __future__ import annotations
 
@@ -9,6 +12,16 @@ import zlib
 import numpy as np
 
 from ._capi import GraspdError
+from ._raster import Camera, LightMap, fibonacci_sphere, look_at, rasterize
+
+#: Colours (r, g, b, a) in [0, 1] of render_grasp's parts.
+HAND_RGBA = (0.62, 0.64, 0.70, 1.0)
+OBJECT_RGBA = (0.95, 0.55, 0.20, 0.45)
+CONTACT_RGBA = (0.10, 0.45, 0.95, 1.0)  # contact points within contact_tol of the surface
+PENETRATION_RGBA = (0.85, 0.10, 0.10, 1.0)  # contact points deeper inside the object than contact_tol
+
+_FLOOR = np.array([0.90, 0.90, 0.89])
+_CREASE_DEG = 35.0  # corners whose faces meet at a sharper angle keep apart normals
 
 
 def write_png(path, rgb):
@@ -26,62 +39,344 @@ def write_png(path, rgb):
         f.write(png)
 
 
-def render_meshes(meshes, path, size=(640, 480), view_dir=(1.0, -1.2, 0.8), distance_scale=2.2):
-    """Render [(vertices (n, 3), faces (m, 3), rgba (4))] to a PNG; returns the image (h, w, 3).
+def corner_normals(v, f, crease_deg=_CREASE_DEG):
+    """Unit normals (m, 3, 3) at each face's corners: the area-weighted mean of the normals of the
+    faces around the corner's vertex (vertices at one position count as one) that meet the
+    corner's face at less than crease_deg; flat faces and sharp edges stay sharp."""
+    fn = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])  # length: twice the area
+    un = fn / np.maximum(np.linalg.norm(fn, axis=1, keepdims=True), 1e-30)
+    span = float(np.ptp(v, axis=0).max()) if len(v) else 1.0
+    _, vid = np.unique(np.round(v / (span * 1e-7 + 1e-300)), axis=0, return_inverse=True)
+    cv = vid.reshape(-1)[f].reshape(-1)  # merged vertex of each corner (3m,)
+    cf = np.repeat(np.arange(len(f)), 3)
+    order = np.argsort(cv, kind="stable")
+    cnt = np.bincount(cv, minlength=vid.max() + 1 if len(vid) else 0)
+    start = np.cumsum(cnt) - cnt
+    size = cnt[cv]  # corners sharing each corner's vertex
+    rep = np.repeat(np.arange(len(cv)), size)
+    partner = order[np.repeat(start[cv], size) + (np.arange(len(rep)) - np.repeat(np.cumsum(size) - size, size))]
+    keep = np.einsum("ij,ij->i", un[cf[rep]], un[cf[partner]]) > np.cos(np.radians(crease_deg))
+    acc = np.zeros((len(cv), 3))
+    np.add.at(acc, rep[keep], fn[cf[partner[keep]]])
+    acc /= np.maximum(np.linalg.norm(acc, axis=1, keepdims=True), 1e-30)
+    return acc.reshape(-1, 3, 3)
 
-    The camera looks at the centre of all meshes from `view_dir`, far enough to see them all.
-    """
-    import pybullet as p
 
-    cid = p.connect(p.DIRECT)
-    if cid < 0:
-        raise GraspdError("PyBullet could not start a DIRECT client", "INTERNAL")
-    try:
-        allv = []
-        for v, f, rgba in meshes:
+class _Scene:
+    """The meshes of one picture, flattened: triangle corners (T, 3, 3) [m], corner normals,
+    colour and alpha per triangle."""
+
+    def __init__(self, meshes):
+        tris, norms, rgba = [], [], []
+        for k, item in enumerate(meshes):
+            try:
+                v, f, c = item
+            except (TypeError, ValueError):
+                raise GraspdError(f"render_meshes: meshes[{k}] is not (vertices, faces, rgba)") from None
             v = np.asarray(v, dtype=np.float64)
-            f = np.asarray(f, dtype=np.int32)
+            f = np.asarray(f, dtype=np.int64)
+            c = np.asarray(c, dtype=np.float64).reshape(-1)
             if len(f) == 0:
                 continue
-            # Flat shading: one copy of each vertex per face, with the face normal.
-            tri = v[f].reshape(-1, 3)
-            n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-            n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-12)
-            normals = np.repeat(n, 3, axis=0)
-            vs = p.createVisualShape(p.GEOM_MESH, vertices=tri.tolist(), indices=list(range(len(tri))),
-                                     normals=normals.tolist(), rgbaColor=list(rgba), physicsClientId=cid)
-            p.createMultiBody(baseMass=0, baseVisualShapeIndex=vs, physicsClientId=cid)
-            allv.append(v)
-        if not allv:
+            if v.ndim != 2 or v.shape[1] != 3 or f.ndim != 2 or f.shape[1] != 3 or c.shape not in ((3,), (4,)):
+                raise GraspdError(f"render_meshes: meshes[{k}] needs vertices (n, 3), faces (m, 3) and rgba (4); "
+                                  f"got {v.shape}, {f.shape}, {c.shape}")
+            if f.min() < 0 or f.max() >= len(v) or not np.all(np.isfinite(v)):
+                raise GraspdError(f"render_meshes: meshes[{k}] has a face index outside its {len(v)} vertices "
+                                  f"or a vertex that is not finite")
+            tris.append(v[f])
+            norms.append(corner_normals(v, f))
+            rgba.append(np.tile(np.r_[c[:3], c[3] if len(c) == 4 else 1.0].clip(0, 1), (len(f), 1)))
+        if not tris:
             raise GraspdError("nothing to render")
-        pts = np.concatenate(allv)
-        centre = 0.5 * (pts.min(0) + pts.max(0))
-        radius = float(np.linalg.norm(pts.max(0) - pts.min(0))) / 2
-        d = np.asarray(view_dir, dtype=float)
-        eye = centre + d / np.linalg.norm(d) * radius * distance_scale
-        w, h = size
-        view = p.computeViewMatrix(eye.tolist(), centre.tolist(), [0, 0, 1], physicsClientId=cid)
-        proj = p.computeProjectionMatrixFOV(fov=45, aspect=w / h, nearVal=radius * 0.05,
-                                            farVal=radius * 10, physicsClientId=cid)
-        img = p.getCameraImage(w, h, view, proj, renderer=p.ER_TINY_RENDERER, lightDirection=(eye - centre).tolist(),
-                               physicsClientId=cid)
-        rgb = np.reshape(np.asarray(img[2], dtype=np.uint8), (h, w, 4))[:, :, :3]
-    finally:
-        p.disconnect(cid)
+        self.tris, self.norms, self.rgba = np.concatenate(tris), np.concatenate(norms), np.concatenate(rgba)
+        self.opaque = self.rgba[:, 3] >= 0.999
+        pts = self.tris.reshape(-1, 3)
+        self.lo, self.hi = pts.min(0), pts.max(0)
+
+
+def render_meshes(meshes, path, size=(640, 480), view_dir=(1.0, -1.2, 0.8), distance_scale=2.2, *, views=None,
+                  up=(0.0, 0.0, 1.0), floor=True, shadows=True, ambient_occlusion=True, frame=None, quality=1.0):
+    """Render [(vertices (n, 3) [m], faces (m, 3), rgba (4))] to a PNG; returns the image
+    (h, w * len(views), 3) uint8. An alpha below 1 makes a mesh translucent.
+
+    size (w, h) [px] of each view. The camera looks at the centre of all meshes (or frame =
+    (centre (3), radius) [m], to keep one framing across pictures) from each view direction, far
+    enough to see them all (distance_scale radii). views: None (view_dir alone), an int n (n
+    views around `up`, the first from view_dir) or a list of directions. floor: a floor below the
+    meshes (along -up) that catches their shadows; shadows: the key light's soft shadows;
+    ambient_occlusion: sky light blocked by the meshes; quality scales the light maps' texels and
+    directions (below 1: faster, coarser). path None: write nothing."""
+    scene = _Scene(meshes)
+    up = np.asarray(up, dtype=np.float64)
+    up /= np.linalg.norm(up)
+    if frame is None:
+        centre, radius = 0.5 * (scene.lo + scene.hi), float(np.linalg.norm(scene.hi - scene.lo)) / 2
+    else:
+        centre, radius = np.asarray(frame[0], dtype=np.float64), float(frame[1])
+    radius = max(radius, 1e-6)
+    dirs = _view_dirs(view_dir, views, up)
+    w, h = (int(s) for s in size)
+    if w < 1 or h < 1:
+        raise GraspdError(f"render_meshes: size must be positive, got {size}")
+    floor_h = float(scene.tris.reshape(-1, 3).dot(up).min()) - 1e-3 * radius if floor else None
+    sky = _SkyLight(scene, up, radius, ambient_occlusion, quality)
+    images = []
+    for d in dirs:
+        eye = centre + d * radius * distance_scale
+        cam = Camera(look_at(eye, centre, up), 0.5 * h / np.tan(np.radians(22.5)), w, h)
+        key = _key_light(cam, up, d)
+        maps = _light_maps(scene, key, radius, quality) if shadows else None
+        images.append(_draw(scene, cam, up, key, maps, sky, floor_h, centre, radius))
+    rgb = np.concatenate(images, axis=1) if len(images) > 1 else images[0]
     if path is not None:
         os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
         write_png(path, rgb)
     return rgb
 
 
-def render_grasp(hand, object_mesh, grasp, path, size=(640, 480), **kw):
-    """Render the posed hand (grey) and the object (orange) of a grasp to a PNG.
+def _view_dirs(view_dir, views, up):
+    d0 = np.asarray(view_dir, dtype=np.float64)
+    if not np.linalg.norm(d0) > 0:
+        raise GraspdError("render_meshes: view_dir must not be zero")
+    if views is None:
+        views = [d0]
+    elif isinstance(views, (int, np.integer)):
+        if views < 1:
+            raise GraspdError(f"render_meshes: views must be at least 1, got {views}")
+        vert = d0.dot(up) * up
+        horiz = d0 - vert
+        side = np.cross(up, horiz)
+        ang = 2 * np.pi * np.arange(int(views)) / int(views)
+        views = [vert + np.cos(a) * horiz + np.sin(a) * side for a in ang]
+    out = [np.asarray(v, dtype=np.float64) for v in views]
+    if not out or any(not np.linalg.norm(v) > 0 or v.shape != (3,) for v in out):
+        raise GraspdError("render_meshes: views must be nonzero 3-vectors")
+    return [v / np.linalg.norm(v) for v in out]
+
+
+def _key_light(cam, up, d):
+    """The key light's direction: above the camera, to its left."""
+    left = -cam.pose[:3, 0]
+    k = 1.3 * up + 0.7 * d + 0.6 * left
+    return k / np.linalg.norm(k)
+
+
+def _light_maps(scene, direction, radius, quality):
+    """Light maps of a key light the size of a lamp: directions jittered over a few degrees
+    (soft shadows whose penumbra grows with the distance to the occluder), opaque meshes and
+    translucent meshes apart."""
+    res = max(64, int(320 * quality))
+    centre = 0.5 * (scene.lo + scene.hi)
+    rad = 1.05 * float(np.linalg.norm(scene.hi - scene.lo)) / 2 + 1e-9
+    helper = np.cross(direction, [0.0, 0.0, 1.0] if abs(direction[2]) < 0.9 else [1.0, 0.0, 0.0])
+    a = helper / np.linalg.norm(helper)
+    b = np.cross(direction, a)
+    n = max(1, int(round(7 * quality)))
+    out = []
+    for t in range(n):
+        rr = 0.09 * np.sqrt((t + 0.5) / n) if n > 1 else 0.0  # a disc of directions, evenly spread
+        ang = t * np.pi * (3 - np.sqrt(5))
+        jd = direction + rr * (np.cos(ang) * a + np.sin(ang) * b)
+        out.append(_map_pair(scene, jd, centre, rad, res))
+    return out
+
+
+def _map_pair(scene, direction, centre, rad, res):
+    m = LightMap(direction, centre, rad, res)
+    m.add(scene.tris[scene.opaque])
+    if (~scene.opaque).any():
+        m.add(scene.tris[~scene.opaque], translucent=True, alpha=float(scene.rgba[~scene.opaque, 3].mean()))
+    return m
+
+
+def _visibility(m, pts, normals, reach=2.5):
+    """m.lit of the points within reach map radii of the map's centre (the others: 1)."""
+    out = np.ones(len(pts))
+    near = np.einsum("ij,ij->i", pts - m.centre, pts - m.centre) < (reach * m.radius) ** 2
+    # Offset along the normal as well as toward the light: keeps curved surfaces out of their own shadow.
+    out[near] = m.lit(pts[near] + normals[near] * m.texel, 2.0 * m.texel)
+    return out
+
+
+class _SkyLight:
+    """Light from the whole sky, blocked by the meshes (ambient occlusion): light maps from
+    directions spread over the sphere, shared by every view."""
+
+    def __init__(self, scene, up, radius, enabled, quality):
+        self.up = up
+        n = max(8, int(32 * quality)) if enabled else 0
+        self.dirs = fibonacci_sphere(n) if n else np.zeros((0, 3))
+        res = max(48, int(112 * quality))
+        centre = 0.5 * (scene.lo + scene.hi)
+        rad = 1.05 * float(np.linalg.norm(scene.hi - scene.lo)) / 2 + 1e-9
+        self.maps = [_map_pair(scene, d, centre, rad, res) for d in self.dirs]
+
+    def irradiance(self, pts, normals):
+        """Sky light (n,) reaching each point: 1 for an unblocked surface facing up, 0.35 for one
+        facing down (the ground's light)."""
+        sky_of = lambda d: 0.35 + 0.65 * np.clip(0.5 + 0.5 * (d @ self.up), 0, 1)  # noqa: E731
+        if not len(self.dirs):
+            return sky_of(normals)
+        num = np.zeros(len(pts))
+        den = np.zeros(len(pts))
+        for d, pair in zip(self.dirs, self.maps):
+            cos = np.clip(normals @ d, 0, None)
+            sel = cos > 0
+            if not sel.any():
+                continue
+            vis = np.zeros(len(pts))
+            vis[sel] = _visibility(pair, pts[sel], normals[sel], reach=1.6)
+            num += cos * vis * sky_of(d)
+            den += cos
+        return np.where(den > 0, num / np.maximum(den, 1e-12), 0.0) * (0.55 + 0.45 * sky_of(normals))
+
+
+def _draw(scene, cam, up, key, maps, sky, floor_h, centre, radius):
+    W, H = cam.width, cam.height
+    xy, z = cam.project(scene.tris.reshape(-1, 3))
+    fr = rasterize(xy.reshape(-1, 3, 2), z.reshape(-1, 3), W, H, perspective=True)
+    tri, pix, depth, bary = fr.tri, fr.pix, fr.z, fr.bary
+    pos = np.einsum("kc,kcj->kj", bary, scene.tris[tri])
+    nrm = np.einsum("kc,kcj->kj", bary, scene.norms[tri])
+    rgba = scene.rgba[tri]
+    fade = np.ones(len(tri))  # 1: the meshes and the near floor; toward 0 the floor fades into the sky
+    # The floor: one fragment per pixel whose ray meets the plane below the meshes.
+    rays = _pixel_rays(cam)
+    if floor_h is not None:
+        denom = rays @ up
+        t = (floor_h - cam.eye @ up) / np.where(np.abs(denom) > 1e-12, denom, np.nan)
+        fp = np.nonzero(np.isfinite(t) & (t > 0))[0]
+        fpos = cam.eye + t[fp, None] * rays[fp]
+        fz = (fpos - cam.eye) @ cam.pose[:3, 2]
+        pix, depth = np.r_[pix, fp], np.r_[depth, fz]
+        pos, nrm = np.r_[pos, fpos], np.r_[nrm, np.tile(up, (len(fp), 1))]
+        fade = np.r_[fade, np.clip(1.6 - np.linalg.norm(fpos - centre, axis=1) / (2.2 * radius), 0, 1)]
+        rgba = np.r_[rgba, np.tile(np.r_[_FLOOR, 1.0], (len(fp), 1))]
+    is_mesh = np.r_[np.ones(len(tri), bool), np.zeros(len(pix) - len(tri), bool)]
+    # Front to back per pixel; nothing behind the first opaque fragment matters.
+    order = np.lexsort((depth, pix))
+    pix, depth, pos, nrm, rgba, fade, is_mesh = (a[order] for a in (pix, depth, pos, nrm, rgba, fade, is_mesh))
+    opq = rgba[:, 3] >= 0.999
+    first_opq = np.full(W * H, np.inf)
+    np.minimum.at(first_opq, pix[opq], depth[opq])
+    keep = depth <= first_opq[pix]
+    newpix = np.r_[True, pix[1:] != pix[:-1]]
+    # Of equal-depth opaque fragments (a shared edge) keep one.
+    dup = opq & ~newpix & np.r_[False, opq[:-1]] & np.r_[False, depth[1:] == depth[:-1]]
+    keep &= ~dup
+    pix, pos, nrm, rgba, fade, is_mesh = (a[keep] for a in (pix, pos, nrm, rgba, fade, is_mesh))
+    view = cam.eye - pos
+    view /= np.maximum(np.linalg.norm(view, axis=1, keepdims=True), 1e-30)
+    nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-30)
+    nrm = np.where((np.einsum("ij,ij->i", nrm, view) < 0)[:, None], -nrm, nrm)  # two-sided
+    colour, alpha = _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky)
+    bg = _sky_colour(rays, up)
+    colour = fade[:, None] * colour + (1 - fade[:, None]) * bg[pix]
+    return _composite(pix, colour, alpha, W, H, bg)
+
+
+def _pixel_rays(cam):
+    c, r = np.meshgrid(np.arange(cam.width), np.arange(cam.height))
+    d = np.stack([(c - (cam.width - 1) / 2) / cam.fy, (r - (cam.height - 1) / 2) / cam.fy, np.ones_like(c, float)], -1)
+    d = d.reshape(-1, 3) @ cam.pose[:3, :3].T
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def _sky_colour(rays, up):
+    """The background (W H, 3): white above the horizon, a light grey below."""
+    return 0.97 - 0.07 * np.clip(-(rays @ up), 0, 1)[:, None] + np.zeros(3)
+
+
+def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky):
+    ndl = np.clip(nrm @ key, 0, None)
+    vis = np.ones(len(pos))
+    if maps is not None:
+        lit = ndl > 0
+        acc = np.zeros(int(lit.sum()))
+        for pair in maps:
+            acc += _visibility(pair, pos[lit], nrm[lit])
+        vis[lit] = acc / len(maps)
+    amb = sky.irradiance(pos, nrm)
+    half = key + view
+    half /= np.maximum(np.linalg.norm(half, axis=1, keepdims=True), 1e-30)
+    spec = 0.22 * np.clip(np.einsum("ij,ij->i", nrm, half), 0, 1) ** 48 * vis * (ndl > 0) * is_mesh
+    fill = 0.12 * np.clip(np.einsum("ij,ij->i", nrm, view), 0, 1)
+    base = rgba[:, :3]
+    colour = base * (0.50 * amb + 0.72 * ndl * vis + fill)[:, None] + spec[:, None]
+    # Translucent surfaces grow denser toward their outline (as glass does), which keeps shape readable.
+    a = rgba[:, 3]
+    rim = (1 - np.abs(np.einsum("ij,ij->i", nrm, view))) ** 3
+    alpha = np.where(a < 0.999, a + (1 - a) * 0.55 * rim, 1.0)
+    return colour, alpha
+
+
+def _composite(pix, colour, alpha, W, H, bg):
+    """Front-to-back 'over' of each pixel's fragments onto a soft sky gradient."""
+    log_t = np.log(np.clip(1 - alpha, 1e-9, 1))
+    cs = np.cumsum(log_t)
+    start = np.r_[True, pix[1:] != pix[:-1]]
+    idx = np.nonzero(start)[0]
+    grp = np.cumsum(start) - 1
+    before = cs - log_t - (cs[idx] - log_t[idx])[grp]  # log transmittance in front of each fragment
+    wgt = alpha * np.exp(before)
+    img = np.zeros((W * H, 3))
+    for ch in range(3):
+        img[:, ch] = np.bincount(pix, weights=wgt * colour[:, ch], minlength=W * H)
+    trans = np.ones(W * H)
+    last = np.r_[idx[1:] - 1, len(pix) - 1] if len(idx) else idx
+    trans[pix[idx]] = np.exp(cs[last] - (cs[idx] - log_t[idx]))
+    img += trans[:, None] * bg
+    rgb = np.clip(img, 0, 1) ** (1 / 1.15)  # a slight lift of the mid-tones
+    return (rgb.reshape(H, W, 3) * 255 + 0.5).astype(np.uint8)
+
+
+def render_grasp(hand, object_mesh, grasp, path, size=(480, 400), *, views=3, object_rgba=OBJECT_RGBA,
+                 hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3, **kw):
+    """Render the posed hand (grey), the object (orange, translucent) and the hand's contact
+    points near the object's surface (blue within contact_tol [m], red deeper inside) to a PNG,
+    `views` views side by side (render_meshes' keywords apply). Returns the image (h, w * views, 3).
 
     object_mesh: a trimesh.Trimesh, an ExactMesh or a mesh path (scale 1)."""
     from .evaluate import _as_mesh
 
     mesh, _ = _as_mesh(object_mesh, 1.0)
-    q = hand.q_from_dict(grasp.joint_positions)
-    hm = hand.mesh(grasp.base_pose(), q)
-    return render_meshes([(mesh.vertices, mesh.faces, (0.95, 0.55, 0.2, 1.0)),
-                          (np.asarray(hm.vertices), np.asarray(hm.faces), (0.55, 0.57, 0.62, 1.0))], path, size, **kw)
+    base, q = grasp.base_pose(), hand.q_from_dict(grasp.joint_positions)
+    meshes = grasp_meshes(hand, mesh, base, q, object_rgba, hand_rgba, contacts, contact_tol)
+    return render_meshes(meshes, path, size, views=views, **kw)
+
+
+def grasp_meshes(hand, mesh, base, q, object_rgba=OBJECT_RGBA, hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3):
+    """The meshes render_grasp draws for a hand at (base (7), q (num_dofs)) on a trimesh `mesh`."""
+    hm = hand.mesh(base, q)
+    out = [(np.asarray(mesh.vertices), np.asarray(mesh.faces), object_rgba),
+           (np.asarray(hm.vertices), np.asarray(hm.faces), hand_rgba)]
+    if contacts:
+        if hand.num_points:
+            pts = hand.points_world(base, q)
+        else:  # a hand loaded without contact points (n_points=0): points spread over its surface
+            import trimesh
+
+            pts = trimesh.sample.sample_surface_even(hm, 3000, seed=0)[0]
+        out += _contact_dots(np.asarray(pts, dtype=np.float64), mesh, contact_tol)
+    return out
+
+
+def _contact_dots(pts, mesh, tol):
+    """Small spheres at the contact points within tol of the surface or inside the object."""
+    import trimesh
+
+    from .mesh import ExactMesh
+
+    em = mesh if isinstance(mesh, ExactMesh) else ExactMesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
+    phi = em.signed_distance(pts)
+    ext = np.ptp(np.asarray(mesh.vertices), axis=0).max()
+    ball = trimesh.creation.icosphere(subdivisions=1, radius=0.012 * ext)
+    out = []
+    for sel, rgba in ((np.abs(phi) <= tol, CONTACT_RGBA), (phi < -tol, PENETRATION_RGBA)):
+        p = pts[sel]
+        if len(p):
+            v = (ball.vertices[None] + p[:, None]).reshape(-1, 3)
+            f = (ball.faces[None] + len(ball.vertices) * np.arange(len(p))[:, None, None]).reshape(-1, 3)
+            out.append((v, f, rgba))
+    return out
