@@ -20,7 +20,7 @@ OBJECT_RGBA = (0.95, 0.55, 0.20, 0.45)
 CONTACT_RGBA = (0.10, 0.45, 0.95, 1.0)  # contact points within contact_tol of the surface
 PENETRATION_RGBA = (0.85, 0.10, 0.10, 1.0)  # contact points deeper inside the object than contact_tol
 
-_FLOOR = np.array([0.90, 0.90, 0.89])
+_FLOOR = np.array([0.80, 0.80, 0.79])
 _CREASE_DEG = 35.0  # corners whose faces meet at a sharper angle keep apart normals
 
 
@@ -332,21 +332,23 @@ def _composite(pix, colour, alpha, W, H, bg):
 
 
 def render_grasp(hand, object_mesh, grasp, path, size=(480, 400), *, views=3, object_rgba=OBJECT_RGBA,
-                 hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3, **kw):
+                 hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3, contact_radius=None, **kw):
     """Render the posed hand (grey), the object (orange, translucent) and the hand's contact
-    points near the object's surface (blue within contact_tol [m], red deeper inside) to a PNG,
-    `views` views side by side (render_meshes' keywords apply). Returns the image (h, w * views, 3).
+    points near the object's surface (blue within contact_tol [m], red deeper inside; dots of
+    contact_radius [m], default 0.7% of the largest extent of hand and object together) to a PNG, `views` views side by
+    side (render_meshes' keywords apply). Returns the image (h, w * views, 3).
 
     object_mesh: a trimesh.Trimesh, an ExactMesh or a mesh path (scale 1)."""
     from .evaluate import _as_mesh
 
     mesh, _ = _as_mesh(object_mesh, 1.0)
     base, q = grasp.base_pose(), hand.q_from_dict(grasp.joint_positions)
-    meshes = grasp_meshes(hand, mesh, base, q, object_rgba, hand_rgba, contacts, contact_tol)
+    meshes = grasp_meshes(hand, mesh, base, q, object_rgba, hand_rgba, contacts, contact_tol, contact_radius)
     return render_meshes(meshes, path, size, views=views, **kw)
 
 
-def grasp_meshes(hand, mesh, base, q, object_rgba=OBJECT_RGBA, hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3):
+def grasp_meshes(hand, mesh, base, q, object_rgba=OBJECT_RGBA, hand_rgba=HAND_RGBA, contacts=True, contact_tol=2e-3,
+                 contact_radius=None):
     """The meshes render_grasp draws for a hand at (base (7), q (num_dofs)) on a trimesh `mesh`."""
     hm = hand.mesh(base, q)
     out = [(np.asarray(mesh.vertices), np.asarray(mesh.faces), object_rgba),
@@ -358,11 +360,14 @@ def grasp_meshes(hand, mesh, base, q, object_rgba=OBJECT_RGBA, hand_rgba=HAND_RG
             import trimesh
 
             pts = trimesh.sample.sample_surface_even(hm, 3000, seed=0)[0]
-        out += _contact_dots(np.asarray(pts, dtype=np.float64), mesh, contact_tol)
+        if contact_radius is None:
+            allv = np.concatenate([np.asarray(mesh.vertices), np.asarray(hm.vertices)])
+            contact_radius = 0.007 * float(np.ptp(allv, axis=0).max())
+        out += _contact_dots(np.asarray(pts, dtype=np.float64), mesh, contact_tol, contact_radius)
     return out
 
 
-def _contact_dots(pts, mesh, tol):
+def _contact_dots(pts, mesh, tol, radius):
     """Small spheres at the contact points within tol of the surface or inside the object."""
     import trimesh
 
@@ -370,8 +375,7 @@ def _contact_dots(pts, mesh, tol):
 
     em = mesh if isinstance(mesh, ExactMesh) else ExactMesh(np.asarray(mesh.vertices), np.asarray(mesh.faces))
     phi = em.signed_distance(pts)
-    ext = np.ptp(np.asarray(mesh.vertices), axis=0).max()
-    ball = trimesh.creation.icosphere(subdivisions=1, radius=0.012 * ext)
+    ball = trimesh.creation.icosphere(subdivisions=1, radius=float(radius))
     out = []
     for sel, rgba in ((np.abs(phi) <= tol, CONTACT_RGBA), (phi < -tol, PENETRATION_RGBA)):
         p = pts[sel]
