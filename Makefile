@@ -9,6 +9,11 @@ DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev lib
                python3-venv
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja mujoco coacd
+# The plot and torch extras (tests_py/test_plot.py, test_torch.py). torch==2.13.0: on the project's machines
+# pip takes it from a CPU build on local disk (about 70 s, 0.9 GB in the venv); elsewhere PyPI's is a CUDA build
+# of several GB (make PY_TORCH= to leave it out: test_torch.py then skips).
+PY_TORCH    ?= torch==2.13.0
+PY_DEPS     += matplotlib $(PY_TORCH)
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 .PHONY: all setup deps-debian venv build build-asan install-py test test-cpp test-asan test-py \

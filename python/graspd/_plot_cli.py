@@ -29,7 +29,13 @@ def plot_main(argv) -> int:
                          "on the PATH")
     ap.add_argument("--frames", type=int, default=30, help="history records in the animation, at most (30)")
     ap.add_argument("--views", type=int, default=1, help="views side by side in each animation frame (1)")
+    ap.add_argument("--size", default="360x300", metavar="WxH", help="pixels of each view in the animation (360x300)")
     args = ap.parse_args(argv)
+    try:
+        args.size = tuple(int(v) for v in args.size.lower().split("x"))
+        assert len(args.size) == 2 and min(args.size) > 0
+    except (ValueError, AssertionError):
+        ap.error(f"--size: expected WxH in pixels (360x300), got {args.size!r}")
 
     import graspd
     from graspd.plot import load_records, plot_history, plot_metrics
@@ -94,4 +100,5 @@ def _animate(gf, g, args):
     if not obj or "mesh" not in obj:
         raise graspd.GraspdError(f"{args.file}: grasp {g.id!r} names no object mesh to draw")
     mesh = graspd.ExactMesh.from_file(obj["mesh"], obj.get("scale", 1.0))
-    return animate_history(g, hand, mesh, args.animate, frames=args.frames, views=args.views)
+    return animate_history(g, hand, mesh, args.animate, frames=args.frames, views=args.views,
+                           size=args.size)

@@ -270,7 +270,7 @@ def _draw(scene, cam, up, key, maps, sky, floor_h, centre, radius):
     view /= np.maximum(np.linalg.norm(view, axis=1, keepdims=True), 1e-30)
     nrm /= np.maximum(np.linalg.norm(nrm, axis=1, keepdims=True), 1e-30)
     nrm = np.where((np.einsum("ij,ij->i", nrm, view) < 0)[:, None], -nrm, nrm)  # two-sided
-    colour, alpha = _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky)
+    colour, alpha = _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky, pix, W, H)
     bg = _sky_colour(rays, up)
     colour = fade[:, None] * colour + (1 - fade[:, None]) * bg[pix]
     return _composite(pix, colour, alpha, W, H, bg)
@@ -288,7 +288,7 @@ def _sky_colour(rays, up):
     return 0.97 - 0.07 * np.clip(-(rays @ up), 0, 1)[:, None] + np.zeros(3)
 
 
-def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky):
+def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky, pix, W, H):
     ndl = np.clip(nrm @ key, 0, None)
     vis = np.ones(len(pos))
     if maps is not None:
@@ -298,6 +298,13 @@ def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky):
             acc += _visibility(pair, pos[lit], nrm[lit])
         vis[lit] = acc / len(maps)
     amb = sky.irradiance(pos, nrm)
+    # On the floor (one fragment per pixel) both are smooth: blur them there, which hides the steps
+    # between the light maps' directions.
+    fl = ~is_mesh
+    if fl.any():
+        r = max(1, int(round(0.012 * W)))
+        vis[fl] = _blur_on(vis[fl], pix[fl], W, H, r)
+        amb[fl] = _blur_on(amb[fl], pix[fl], W, H, 2 * r)
     half = key + view
     half /= np.maximum(np.linalg.norm(half, axis=1, keepdims=True), 1e-30)
     spec = 0.22 * np.clip(np.einsum("ij,ij->i", nrm, half), 0, 1) ** 48 * vis * (ndl > 0) * is_mesh
@@ -309,6 +316,28 @@ def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky):
     rim = (1 - np.abs(np.einsum("ij,ij->i", nrm, view))) ** 3
     alpha = np.where(a < 0.999, a + (1 - a) * 0.55 * rim, 1.0)
     return colour, alpha
+
+
+def _blur_on(values, pix, W, H, r):
+    """values (n,) at distinct pixels pix, box-blurred twice (about a Gaussian) over a (2 r + 1)
+    square among those pixels only (the others do not bleed in)."""
+    img, mask = np.zeros(W * H), np.zeros(W * H)
+    img[pix], mask[pix] = values, 1.0
+    img, mask = img.reshape(H, W), mask.reshape(H, W)
+    for _ in range(2):
+        img, mask = _box(img, r), _box(mask, r)
+    return (img / np.maximum(mask, 1e-12)).reshape(-1)[pix]
+
+
+def _box(a, r):
+    """Mean over a (2 r + 1) square (edges clamped), by cumulative sums along each axis."""
+    for axis in (0, 1):
+        n = a.shape[axis]
+        c = np.cumsum(np.pad(a, [(r + 1, r) if k == axis else (0, 0) for k in range(2)], mode="edge"), axis=axis)
+        hi = np.take(c, np.arange(2 * r + 1, n + 2 * r + 1), axis=axis)
+        lo = np.take(c, np.arange(0, n), axis=axis)
+        a = (hi - lo) / (2 * r + 1)
+    return a
 
 
 def _composite(pix, colour, alpha, W, H, bg):
@@ -359,7 +388,7 @@ def grasp_meshes(hand, mesh, base, q, object_rgba=OBJECT_RGBA, hand_rgba=HAND_RG
         else:  # a hand loaded without contact points (n_points=0): points spread over its surface
             import trimesh
 
-            pts = trimesh.sample.sample_surface_even(hm, 3000, seed=0)[0]
+            pts = trimesh.sample.sample_surface(hm, 3000, seed=0)[0]
         if contact_radius is None:
             allv = np.concatenate([np.asarray(mesh.vertices), np.asarray(hm.vertices)])
             contact_radius = 0.007 * float(np.ptp(allv, axis=0).max())
