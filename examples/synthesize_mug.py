@@ -4,7 +4,7 @@
     python examples/synthesize_mug.py [--num 10] [--steps 7000] [--out out/synth_mug]
 
 Writes OUT/grasps.json (grasp file format), OUT/results.md / results.csv / records.json and
-OUT/best_*.png (rendered headless with PyBullet's TinyRenderer).
+OUT/grasp_*.png (three views, rendered headless by graspd.render_grasp).
 """
 
 import argparse
