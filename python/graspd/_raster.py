@@ -23,9 +23,6 @@ class Fragments:
     def __len__(self):
         return len(self.pix)
 
-    def take(self, idx):
-        return Fragments(self.pix[idx], self.z[idx], self.tri[idx], self.bary[idx])
-
 
 def rasterize(xy, z, width, height, perspective=True):
     """Fragments of triangles given by their corners in screen space.

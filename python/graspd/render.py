@@ -12,7 +12,8 @@ import zlib
 import numpy as np
 
 from ._capi import GraspdError
-from ._raster import Camera, LightMap, fibonacci_sphere, look_at, rasterize
+from ._lighting import SkyLight, blur_on, key_light, key_light_maps, visibility
+from ._raster import Camera, look_at, rasterize
 
 #: Colours (r, g, b, a) in [0, 1] of render_grasp's parts.
 HAND_RGBA = (0.62, 0.64, 0.70, 1.0)
@@ -120,13 +121,13 @@ def render_meshes(meshes, path, size=(640, 480), view_dir=(1.0, -1.2, 0.8), dist
     if w < 1 or h < 1:
         raise GraspdError(f"render_meshes: size must be positive, got {size}")
     floor_h = float(scene.tris.reshape(-1, 3).dot(up).min()) - 1e-3 * radius if floor else None
-    sky = _SkyLight(scene, up, radius, ambient_occlusion, quality)
+    sky = SkyLight(scene, up, radius, ambient_occlusion, quality)
     images = []
     for d in dirs:
         eye = centre + d * radius * distance_scale
         cam = Camera(look_at(eye, centre, up), 0.5 * h / np.tan(np.radians(22.5)), w, h)
-        key = _key_light(cam, up, d)
-        maps = _light_maps(scene, key, radius, quality) if shadows else None
+        key = key_light(cam, up, d)
+        maps = key_light_maps(scene, key, radius, quality) if shadows else None
         images.append(_draw(scene, cam, up, key, maps, sky, floor_h, centre, radius))
     rgb = np.concatenate(images, axis=1) if len(images) > 1 else images[0]
     if path is not None:
@@ -153,83 +154,6 @@ def _view_dirs(view_dir, views, up):
     if not out or any(not np.linalg.norm(v) > 0 or v.shape != (3,) for v in out):
         raise GraspdError("render_meshes: views must be nonzero 3-vectors")
     return [v / np.linalg.norm(v) for v in out]
-
-
-def _key_light(cam, up, d):
-    """The key light's direction: above the camera, to its left."""
-    left = -cam.pose[:3, 0]
-    k = 1.3 * up + 0.7 * d + 0.6 * left
-    return k / np.linalg.norm(k)
-
-
-def _light_maps(scene, direction, radius, quality):
-    """Light maps of a key light the size of a lamp: directions jittered over a few degrees
-    (soft shadows whose penumbra grows with the distance to the occluder), opaque meshes and
-    translucent meshes apart."""
-    res = max(64, int(320 * quality))
-    centre = 0.5 * (scene.lo + scene.hi)
-    rad = 1.05 * float(np.linalg.norm(scene.hi - scene.lo)) / 2 + 1e-9
-    helper = np.cross(direction, [0.0, 0.0, 1.0] if abs(direction[2]) < 0.9 else [1.0, 0.0, 0.0])
-    a = helper / np.linalg.norm(helper)
-    b = np.cross(direction, a)
-    n = max(1, int(round(7 * quality)))
-    out = []
-    for t in range(n):
-        rr = 0.09 * np.sqrt((t + 0.5) / n) if n > 1 else 0.0  # a disc of directions, evenly spread
-        ang = t * np.pi * (3 - np.sqrt(5))
-        jd = direction + rr * (np.cos(ang) * a + np.sin(ang) * b)
-        out.append(_map_pair(scene, jd, centre, rad, res))
-    return out
-
-
-def _map_pair(scene, direction, centre, rad, res):
-    m = LightMap(direction, centre, rad, res)
-    m.add(scene.tris[scene.opaque])
-    if (~scene.opaque).any():
-        m.add(scene.tris[~scene.opaque], translucent=True, alpha=float(scene.rgba[~scene.opaque, 3].mean()))
-    return m
-
-
-def _visibility(m, pts, normals, reach=2.5):
-    """m.lit of the points within reach map radii of the map's centre (the others: 1)."""
-    out = np.ones(len(pts))
-    near = np.einsum("ij,ij->i", pts - m.centre, pts - m.centre) < (reach * m.radius) ** 2
-    # Offset along the normal as well as toward the light: keeps curved surfaces out of their own shadow.
-    out[near] = m.lit(pts[near] + normals[near] * m.texel, 2.0 * m.texel)
-    return out
-
-
-class _SkyLight:
-    """Light from the whole sky, blocked by the meshes (ambient occlusion): light maps from
-    directions spread over the sphere, shared by every view."""
-
-    def __init__(self, scene, up, radius, enabled, quality):
-        self.up = up
-        n = max(8, int(32 * quality)) if enabled else 0
-        self.dirs = fibonacci_sphere(n) if n else np.zeros((0, 3))
-        res = max(48, int(112 * quality))
-        centre = 0.5 * (scene.lo + scene.hi)
-        rad = 1.05 * float(np.linalg.norm(scene.hi - scene.lo)) / 2 + 1e-9
-        self.maps = [_map_pair(scene, d, centre, rad, res) for d in self.dirs]
-
-    def irradiance(self, pts, normals):
-        """Sky light (n,) reaching each point: 1 for an unblocked surface facing up, 0.35 for one
-        facing down (the ground's light)."""
-        sky_of = lambda d: 0.35 + 0.65 * np.clip(0.5 + 0.5 * (d @ self.up), 0, 1)  # noqa: E731
-        if not len(self.dirs):
-            return sky_of(normals)
-        num = np.zeros(len(pts))
-        den = np.zeros(len(pts))
-        for d, pair in zip(self.dirs, self.maps):
-            cos = np.clip(normals @ d, 0, None)
-            sel = cos > 0
-            if not sel.any():
-                continue
-            vis = np.zeros(len(pts))
-            vis[sel] = _visibility(pair, pts[sel], normals[sel], reach=1.6)
-            num += cos * vis * sky_of(d)
-            den += cos
-        return np.where(den > 0, num / np.maximum(den, 1e-12), 0.0) * (0.55 + 0.45 * sky_of(normals))
 
 
 def _draw(scene, cam, up, key, maps, sky, floor_h, centre, radius):
@@ -295,7 +219,7 @@ def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky, pix, W, H):
         lit = ndl > 0
         acc = np.zeros(int(lit.sum()))
         for pair in maps:
-            acc += _visibility(pair, pos[lit], nrm[lit])
+            acc += visibility(pair, pos[lit], nrm[lit])
         vis[lit] = acc / len(maps)
     amb = sky.irradiance(pos, nrm)
     # On the floor (one fragment per pixel) both are smooth: blur them there, which hides the steps
@@ -303,8 +227,8 @@ def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky, pix, W, H):
     fl = ~is_mesh
     if fl.any():
         r = max(1, int(round(0.012 * W)))
-        vis[fl] = _blur_on(vis[fl], pix[fl], W, H, r)
-        amb[fl] = _blur_on(amb[fl], pix[fl], W, H, 2 * r)
+        vis[fl] = blur_on(vis[fl], pix[fl], W, H, r)
+        amb[fl] = blur_on(amb[fl], pix[fl], W, H, 2 * r)
     half = key + view
     half /= np.maximum(np.linalg.norm(half, axis=1, keepdims=True), 1e-30)
     spec = 0.22 * np.clip(np.einsum("ij,ij->i", nrm, half), 0, 1) ** 48 * vis * (ndl > 0) * is_mesh
@@ -316,28 +240,6 @@ def _shade(pos, nrm, view, rgba, is_mesh, key, maps, sky, pix, W, H):
     rim = (1 - np.abs(np.einsum("ij,ij->i", nrm, view))) ** 3
     alpha = np.where(a < 0.999, a + (1 - a) * 0.55 * rim, 1.0)
     return colour, alpha
-
-
-def _blur_on(values, pix, W, H, r):
-    """values (n,) at distinct pixels pix, box-blurred twice (about a Gaussian) over a (2 r + 1)
-    square among those pixels only (the others do not bleed in)."""
-    img, mask = np.zeros(W * H), np.zeros(W * H)
-    img[pix], mask[pix] = values, 1.0
-    img, mask = img.reshape(H, W), mask.reshape(H, W)
-    for _ in range(2):
-        img, mask = _box(img, r), _box(mask, r)
-    return (img / np.maximum(mask, 1e-12)).reshape(-1)[pix]
-
-
-def _box(a, r):
-    """Mean over a (2 r + 1) square (edges clamped), by cumulative sums along each axis."""
-    for axis in (0, 1):
-        n = a.shape[axis]
-        c = np.cumsum(np.pad(a, [(r + 1, r) if k == axis else (0, 0) for k in range(2)], mode="edge"), axis=axis)
-        hi = np.take(c, np.arange(2 * r + 1, n + 2 * r + 1), axis=axis)
-        lo = np.take(c, np.arange(0, n), axis=axis)
-        a = (hi - lo) / (2 * r + 1)
-    return a
 
 
 def _composite(pix, colour, alpha, W, H, bg):
