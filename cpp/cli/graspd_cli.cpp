@@ -4,7 +4,8 @@
 // binary (a C++-only install has nothing else), so it is the front door that can list every
 // command and say what a missing piece needs. `python -m graspd` and the `graspd_cli` script
 // of the Python package start this binary; the commands the Python package implements (eval,
-// fuse, export: PyBullet, SciPy, image files, MuJoCo) come back to it through run_python_command.
+// fuse, export, plot: PyBullet, SciPy, image files, MuJoCo, matplotlib) come back to it through
+// run_python_command.
 #include <cstdio>
 #include <cstring>
 #include <string>

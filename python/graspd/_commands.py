@@ -1,5 +1,5 @@
 """The graspd_cli commands the Python package implements: `eval` (PyBullet, SciPy), `fuse`
-(image files) and `export` (MuJoCo). The binary's command table (cpp/cli/graspd_cli.cpp) lists them and runs
+(image files), `export` (MuJoCo) and `plot` (matplotlib). The binary's command table (cpp/cli/graspd_cli.cpp) lists them and runs
 
     PYTHON -m graspd._commands NAME ARGS...
 
