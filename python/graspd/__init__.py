@@ -20,6 +20,8 @@ from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
 from .render import render_grasp, render_meshes
+from .plot import plot_history, plot_metrics
+from .animate import animate_history
 from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, InferredHand, SynthOptions, object_sim_params, synthesize
 
 __version__ = _lib.graspd_version_string().decode()
@@ -50,6 +52,9 @@ __all__ = [
     "ExactMesh",
     "render_grasp",
     "render_meshes",
+    "plot_history",
+    "plot_metrics",
+    "animate_history",
     "synthesize",
     "Approach",
     "ApproachOptions",
@@ -94,3 +99,12 @@ def view(grasps_or_file, hand=None, obj=None, **kw):
     from .viewer import view as _view
 
     return _view(grasps_or_file, hand, obj, **kw)
+
+
+def __getattr__(name):
+    # graspd.torch (PyTorch, the `torch` extra) is imported on first use: `import graspd` needs no torch.
+    if name == "torch":
+        import importlib
+
+        return importlib.import_module(".torch", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
