@@ -59,6 +59,7 @@ const Command kCommands[] = {
      "  view FILE... [--port P] [--host H] [--screenshot PNG]\n"
      "      open grasp files, evaluation results or a dataset in a 3-D web viewer (viser):\n"
      "      hand, object, contact forces, optimisation playback (runs in the Python package)\n",
+     nullptr},
     {"plot",
      "  plot FILE [-o OUT.png] [--animate OUT.gif|OUT.mp4] [--grasp ID]\n"
      "      plot a grasp file's optimisation history (loss terms, constraints) or an evaluation's\n"
