@@ -4,7 +4,8 @@
 // binary (a C++-only install has nothing else), so it is the front door that can list every
 // command and say what a missing piece needs. `python -m graspd` and the `graspd_cli` script
 // of the Python package start this binary; the commands the Python package implements (eval,
-// fuse, export: PyBullet, SciPy, image files, MuJoCo) come back to it through run_python_command.
+// fuse, export, plot: PyBullet, SciPy, image files, MuJoCo, matplotlib) come back to it through
+// run_python_command.
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -53,6 +54,17 @@ const Command kCommands[] = {
      "  export FILE... --format dexgraspbench -o DIR [--mjcf HAND.xml]\n"
      "      write the grasps in DexGraspBench's layout: hand MJCF, object pieces, one .npy per\n"
      "      grasp; needs the mujoco extra (runs in the Python package)\n",
+     nullptr},
+    {"view",
+     "  view FILE... [--port P] [--host H] [--screenshot PNG]\n"
+     "      open grasp files, evaluation results or a dataset in a 3-D web viewer (viser):\n"
+     "      hand, object, contact forces, optimisation playback (runs in the Python package)\n",
+     nullptr},
+    {"plot",
+     "  plot FILE [-o OUT.png] [--animate OUT.gif|OUT.mp4] [--grasp ID]\n"
+     "      plot a grasp file's optimisation history (loss terms, constraints) or an evaluation's\n"
+     "      metrics (histograms); --animate: one grasp's optimisation as a GIF (MP4 with ffmpeg);\n"
+     "      needs the plot extra (runs in the Python package)\n",
      nullptr},
     {"dataset",
      "  dataset run SPEC.toml -o DIR [-j N] [--retry-failed] [--quiet]\n"

@@ -20,6 +20,8 @@ from .hand import Hand
 from .mesh import ExactMesh
 from .object import Object
 from .render import render_grasp, render_meshes
+from .plot import plot_history, plot_metrics
+from .animate import animate_history
 from .synth import DISTURBANCES, TERMS, GraspEnergy, HandFrame, InferredHand, SynthOptions, object_sim_params, synthesize
 
 __version__ = _lib.graspd_version_string().decode()
@@ -50,6 +52,9 @@ __all__ = [
     "ExactMesh",
     "render_grasp",
     "render_meshes",
+    "plot_history",
+    "plot_metrics",
+    "animate_history",
     "synthesize",
     "Approach",
     "ApproachOptions",
@@ -67,6 +72,7 @@ __all__ = [
     "depth",
     "grid_cache",
     "library_path",
+    "view",
     "__version__",
 ]
 
@@ -84,3 +90,21 @@ def set_num_threads(n: int) -> None:
 def get_num_threads() -> int:
     """This thread's default thread count (the OpenMP default when none was set)."""
     return int(_lib.graspd_get_num_threads())
+
+
+def view(grasps_or_file, hand=None, obj=None, **kw):
+    """Open grasps in the 3-D web viewer (graspd.viewer.view, docs/viewer.md; needs the viewer
+    extra, imported only when called): a grasp file, an evaluation's records.json, a dataset
+    folder, or Grasps with hand= and obj=; port=, host=, block=."""
+    from .viewer import view as _view
+
+    return _view(grasps_or_file, hand, obj, **kw)
+
+
+def __getattr__(name):
+    # graspd.torch (PyTorch, the `torch` extra) is imported on first use: `import graspd` needs no torch.
+    if name == "torch":
+        import importlib
+
+        return importlib.import_module(".torch", __name__)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
