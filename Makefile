@@ -6,9 +6,14 @@ VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
 DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
-               python3-venv
+               python3-venv chromium
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
-               scikit-build-core ninja mujoco coacd
+               scikit-build-core ninja mujoco coacd viser
+# The plot and torch extras (tests_py/test_plot.py, test_torch.py). torch==2.13.0: on the project's machines
+# pip takes it from a CPU build on local disk (about 70 s, 0.9 GB in the venv); elsewhere PyPI's is a CUDA build
+# of several GB (make PY_TORCH= to leave it out: test_torch.py then skips).
+PY_TORCH    ?= torch==2.13.0
+PY_DEPS     += matplotlib $(PY_TORCH)
 PY_DEPS     += pyarrow rich dask distributed  # graspd.dataset (the dataset extra)
 SUDO        := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
