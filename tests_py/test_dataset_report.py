@@ -50,7 +50,7 @@ def _png_pixels(path):
 def test_summary_counts_plots_and_gallery(dataset, tmp_path):
     out, rows = dataset
     m = read_manifest(out)
-    r = ds.summary(out, tmp_path / "rep", gallery=2, render_size=(160, 120))
+    r = ds.summary(out, tmp_path / "rep", gallery=2, render_size=(120, 100), views=1)
     text = (tmp_path / "rep" / "report.md").read_text()
     assert r["report"] == tmp_path / "rep" / "report.md"
     # Yield per object: the table's counts, the failed unit in its own row.

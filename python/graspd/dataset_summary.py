@@ -17,9 +17,10 @@ STEPS = ("prepare", "synthesize", "evaluate")
 REPORT = "report.md"
 
 
-def summary(out_dir, report_dir=None, gallery=12, render_size=(320, 240), plots=True) -> dict:
+def summary(out_dir, report_dir=None, gallery=12, render_size=(240, 200), views=3, plots=True) -> dict:
     """Write REPORT_DIR/report.md (default DIR/report), its plots (plots/<metric>.png) and the
-    gallery (gallery/NN-<object>.png: `gallery` accepted grasps, one per object in turn; 0: none).
+    gallery (gallery/NN-<object>.png: `gallery` accepted grasps, one per object in turn; 0: none;
+    each graspd.render_grasp's picture of `views` views of render_size (w, h) pixels each).
 
     Returns {"report": path, "objects": [{object, units, done, failed, grasps, accepted, rate}],
     "grasps", "accepted", "plots": [paths], "gallery": [paths], "throughput": {...}}."""
@@ -32,7 +33,7 @@ def summary(out_dir, report_dir=None, gallery=12, render_size=(320, 240), plots=
     objects = _yield(m, cols)
     thr = throughput(m)
     plot_paths = _plots(m, cols, rep / "plots") if plots and n else []
-    gal, gal_errors = _gallery(m, cols, joints, rep / "gallery", gallery, render_size) if gallery and n else ([], [])
+    gal, gal_errors = _gallery(m, cols, joints, rep / "gallery", gallery, render_size, views) if gallery and n else ([], [])
     lines = _header(m, out, n, sum(accepted))
     lines += _yield_md(objects)
     lines += _throughput_md(thr)
@@ -220,7 +221,7 @@ def _pick(m, cols, count):
     return picked
 
 
-def _gallery(m, cols, joints, folder, count, size):
+def _gallery(m, cols, joints, folder, count, size, views):
     from .grasps import Grasp
     from .hand import Hand
     from .mesh import ExactMesh
@@ -247,7 +248,7 @@ def _gallery(m, cols, joints, folder, count, size):
             g = Grasp(cols["base_position"][i], cols["base_quaternion_xyzw"][i],
                       dict(zip(joints, cols["joints"][i])), id=cols["id"][i])
             p = folder / f"{k:02d}-{_safe(Path(cols['object'][i]).stem)}.png"
-            render_grasp(hand, meshes[key], g, p, size=tuple(size))
+            render_grasp(hand, meshes[key], g, p, size=tuple(size), views=views)
         except (GraspdError, OSError, ValueError) as e:
             errors.append(f"{cols['unit'][i]} grasp {cols['grasp'][i]}: {e}")
             continue
