@@ -87,6 +87,7 @@ bench: install-py
 	$(VPY) benchmarks/bench_contact.py
 	$(VPY) benchmarks/bench_synth.py
 	$(VPY) benchmarks/bench_hold.py
+	$(VPY) benchmarks/bench_dataset.py
 
 # docs/results.md: Grasp'D and its ablations on four objects (about 30 minutes on 2 cores).
 results: install-py

@@ -203,6 +203,9 @@ def test_cli_and_clear_errors(dataset, tmp_path):
     p = subprocess.run(dataset_cmd("export", out, "--format", "mat", "-o", tmp_path / "x"), env=env,
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "invalid choice: 'mat'" in p.stderr
+    from graspd._dataset_report_cli import FORMATS
+
+    assert FORMATS == ds.EXPORT_FORMATS  # the CLI's --format choices are the function's
     with pytest.raises(graspd.GraspdError, match="unknown export format 'mat'; the formats are dexgraspnet, npz"):
         ds.export(out, tmp_path / "x", format="mat")
     # Not a dataset folder, a missing folder, and a table that does not match the manifest.
