@@ -236,3 +236,240 @@ def test_fuse_field(box_views):
     c = np.round((np.array([0, 0, 0.06]) - origin) / h).astype(int)
     assert vals[c[2], c[1], c[0]] < 0 and vals[0, 0, 0] > 0
     assert np.abs(vals).max() <= 3 * h + 1e-6
+
+
+# ---- visual-hull carving (issue 16) -------------------------------------------------------
+
+SW, SH = 160, 120  # small images: these tests only need the rule, not accuracy
+
+
+def _seen_through(p, imgs, K, poses, margin):
+    """Probe points (n, 3) some view sees through: in its image, on a background pixel (0 with no
+    valid depth within 1 pixel: dropout next to the object is protected) or more than margin in
+    front of the measured depth (nearest pixel, as the fusion projects)."""
+    from scipy.ndimage import maximum_filter
+
+    out = np.zeros(len(p), bool)
+    for d, T in zip(imgs, poses):
+        bg = maximum_filter(d, size=3, mode="constant") == 0
+        pc = (p - T[:3, 3]) @ T[:3, :3]
+        z = pc[:, 2]
+        u = np.floor(K[0] * pc[:, 0] / z + K[2] + 0.5).astype(int)
+        v = np.floor(K[1] * pc[:, 1] / z + K[3] + 0.5).astype(int)
+        ok = (z > 0) & (u >= 0) & (u < d.shape[1]) & (v >= 0) & (v < d.shape[0])
+        D_ = np.where(ok, d[np.clip(v, 0, d.shape[0] - 1), np.clip(u, 0, d.shape[1] - 1)], 0)
+        B = bg[np.clip(v, 0, d.shape[0] - 1), np.clip(u, 0, d.shape[1] - 1)]
+        out |= ok & (B | ((D_ > 0) & (D_ - z > margin)))
+    return out
+
+
+def test_floating_box_from_above_has_no_solid_below(tmp_path):
+    # A floating box (no table, no plane) seen only from above (15-65 degrees): the old vote
+    # kept nodes solid that the two low views see background through (a slab below the bottom).
+    m = trimesh.creation.box((0.06, 0.06, 0.12))
+    K = D.intrinsics(SW, SH, 45)
+    poses = D.turntable_poses((0, 0, 0), 0.45, elevations_deg=(15, 40, 65), azimuths=5)
+    imgs = np.stack([D.render_depth(m, K, T, SW, SH) for T in poses])
+    lo, hi = _bounds(m)
+    vals, origin, h = D.fuse_field(imgs, K, poses, resolution=64, bounds=(lo, hi))
+    p = np.random.default_rng(0).uniform(lo, hi, (20000, 3))
+    s_true = graspd.ExactMesh(m.vertices, m.faces).signed_distance(p)
+    g = np.clip(np.round((p - origin) / h).astype(int), 0, np.array(vals.shape[::-1]) - 1)
+    s_fused = vals[g[:, 2], g[:, 1], g[:, 0]]  # nearest node
+    far = np.abs(s_true) > 2 * h
+    judged = far & ((s_true < 0) | _seen_through(p, imgs, K, poses, 2 * h))  # inside, or seen by some view
+    agree = np.mean(np.sign(s_fused[judged]) == np.sign(s_true[judged]))
+    below = judged & (p[:, 2] < -0.06 - 2 * h)
+    assert judged.sum() > 10000 and below.sum() > 500
+    assert agree >= 0.995, agree
+    assert np.mean(s_fused[below] > 0) >= 0.995, np.mean(s_fused[below] > 0)  # the slab below the bottom is gone
+    obj = graspd.Object.from_depth(imgs, K, poses, resolution=64, bounds=(lo, hi), sdf_resolution=64)
+    assert obj.mesh.is_watertight and abs(obj.mesh.volume / m.volume - 1) < 0.1
+
+
+def _box_on_table_small():
+    m = _box()
+    K = D.intrinsics(SW, SH, 45)
+    poses = D.turntable_poses((0, 0, 0.06), 0.45)
+    scene = _on_table(m, 0.0)
+    imgs = np.stack([D.render_depth(scene, K, T, SW, SH) for T in poses])
+    masks = np.stack([D.render_depth(m, K, T, SW, SH) > 0 for T in poses])  # the object's own pixels
+    return m, imgs, masks, K, poses
+
+
+def test_dropout_protection(box_views):
+    # A patch of 0 depth on the box in one view: with missing="unknown" it tells nothing; with
+    # "free" (0 = background) it carves the box along those rays; a 2-pixel line of dropout
+    # stays protected either way (every pixel of it is next to valid depth).
+    m = _box()
+    K = D.intrinsics(SW, SH, 45)
+    poses = D.turntable_poses((0, 0, 0.06), 0.45)
+    imgs = np.stack([D.render_depth(m, K, T, SW, SH) for T in poses])
+    hole = imgs.copy()
+    v = 7  # 35 degrees elevation
+    hole[v, SH // 2 - 8:SH // 2 + 8, SW // 2 - 8:SW // 2 + 8] = 0
+    line = imgs.copy()
+    line[v, :, SW // 2:SW // 2 + 2] = 0
+    kw = dict(resolution=64, bounds=_bounds(m), plane=(0, 0, 1, 0))
+    T = poses[v]
+    ray = T[:3, 3] + np.outer(np.linspace(0.38, 0.5, 200), T[:3, :3] @ np.array([0.0, 0.0, 1.0]))
+    inside_box = graspd.ExactMesh(m.vertices, m.faces).signed_distance(ray) < -0.005
+    for d, missing, carved in [(hole, "unknown", False), (hole, "free", True), (line, "free", False),
+                               (line, "unknown", False)]:
+        vals, origin, h = D.fuse_field(d, K, poses, missing=missing, **kw)
+        g = np.round((ray[inside_box] - origin) / h).astype(int)
+        outside = vals[g[:, 2], g[:, 1], g[:, 0]] > 0
+        assert outside.all() if carved else not outside.any(), (missing, outside.mean())
+
+
+def test_masks_carve_background_and_keep_dropout():
+    m, imgs, masks, K, poses = _box_on_table_small()
+    assert (imgs[~masks] > 0).mean() > 0.5  # the table is in the depth images
+    # No bounds: with masks they come from the object's pixels alone, not the table's.
+    obj = graspd.Object.from_depth(imgs, K, poses, resolution=64, masks=masks, sdf_resolution=64)
+    assert np.all(obj.bbox_max - obj.bbox_min < 0.2)
+    assert obj.mesh.is_watertight and abs(obj.mesh.volume / m.volume - 1) < 0.08
+    assert obj.sdf(np.array([[0, 0, 0.06]]))[0][0] < -0.02
+    # Dropout inside the mask tells nothing, even with missing="free"; outside it is background.
+    hole = imgs.copy()
+    hole[7, SH // 2 - 8:SH // 2 + 8, SW // 2 - 8:SW // 2 + 8] = 0
+    kw = dict(resolution=64, bounds=_bounds(m), plane=(0, 0, 1, 0))
+    a, _, _ = D.fuse_field(hole, K, poses, masks=masks, **kw)
+    b, _, _ = D.fuse_field(imgs, K, poses, masks=masks, **kw)
+    c, _, _ = D.fuse_field(hole, K, poses, **kw)  # no masks: the patch is background and carves
+    assert ((a < 0) != (b < 0)).sum() <= 0.002 * a.size
+    assert (c < 0).sum() < (b < 0).sum() - 50
+    # A mask pixel 0 is background whatever its depth: mask out the box in one view and it carves.
+    cut = masks.copy()
+    cut[7] = False
+    e, _, _ = D.fuse_field(imgs, K, poses, masks=cut, **kw)
+    assert (e < 0).sum() < 0.2 * (b < 0).sum()
+
+
+def test_mask_errors():
+    m, imgs, masks, K, poses = _box_on_table_small()
+    with pytest.raises(graspd.GraspdError, match="masks must match the depth images"):
+        graspd.Object.from_depth(imgs, K, poses, masks=masks[:, :-1])
+    with pytest.raises(graspd.GraspdError, match="give a mask for every image or for none"):
+        graspd.Object.from_depth(imgs[:2], K, poses[:2], masks=[masks[0], None])
+    f = masks.astype(float)
+    f[0, 0, 0] = np.nan
+    with pytest.raises(graspd.GraspdError, match="non-finite"):
+        graspd.Object.from_depth(imgs, K, poses, masks=f)
+
+
+# ---- sensor files: 16-bit PNG depth with a depth scale, segmentation masks -----------------
+
+def _write_png(path, img, bits=8, ctype=0, palette=None):
+    """A PNG of 1/8-bit greyscale, 8-bit palette or 8-bit RGB(A) samples (filter 0, then Paeth),
+    written here so the reader is checked against files it did not write."""
+    import struct
+    import zlib
+
+    img = np.asarray(img)
+    H_, W_ = img.shape[:2]
+    if bits == 1:
+        rows = np.packbits(img.astype(np.uint8), axis=1, bitorder="big")
+    else:
+        rows = img.reshape(H_, -1).astype(np.uint8)
+    raw = b"".join(b"\x00" + r.tobytes() for r in rows)
+
+    def chunk(kind, body):
+        return struct.pack(">I", len(body)) + kind + body + struct.pack(">I", zlib.crc32(kind + body) & 0xFFFFFFFF)
+
+    body = chunk(b"IHDR", struct.pack(">IIBBBBB", W_, H_, bits, ctype, 0, 0, 0))
+    if palette is not None:
+        body += chunk(b"PLTE", bytes(np.asarray(palette, np.uint8).ravel()))
+    path.write_bytes(b"\x89PNG\r\n\x1a\n" + body + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+
+
+def test_png_reader_bit_depths_and_colour(tmp_path):
+    from graspd._png import read_png
+
+    rng = np.random.default_rng(1)
+    img16 = rng.integers(0, 65536, size=(13, 11)).astype(np.uint16)
+    img16[0, :3] = (0, 255, 65535)
+    _write_png16(tmp_path / "d.png", img16)  # every filter type
+    out = read_png(tmp_path / "d.png")
+    assert out.dtype == np.uint16 and np.array_equal(out, img16)  # exact, no 8-bit conversion
+    bits = rng.integers(0, 2, size=(9, 13)).astype(bool)  # a width that is no multiple of 8
+    _write_png(tmp_path / "b.png", bits, bits=1)
+    assert np.array_equal(read_png(tmp_path / "b.png"), bits.astype(np.uint8))
+    idx = rng.integers(0, 3, size=(5, 6))
+    _write_png(tmp_path / "p.png", idx, ctype=3, palette=[[0, 0, 0], [255, 0, 0], [0, 255, 0]])
+    assert np.array_equal(read_png(tmp_path / "p.png"), idx)
+    rgba = rng.integers(0, 256, size=(4, 5, 4))
+    _write_png(tmp_path / "c.png", rgba, ctype=6)
+    assert np.array_equal(read_png(tmp_path / "c.png"), rgba)
+    PIL = pytest.importorskip("PIL.Image")  # a file libpng-style encoders write (adaptive filters)
+    PIL.fromarray(img16).save(tmp_path / "pil.png")
+    assert np.array_equal(read_png(tmp_path / "pil.png"), img16)
+
+
+def _sensor_capture(tmp_path, masks=True, mask_kind="png8"):
+    """The box on a table as a depth camera writes it: 16-bit PNGs in millimetres (0 = invalid),
+    8-bit mask PNGs (255 = the object), a cameras JSON without bounds."""
+    import json
+
+    m, imgs, msk, K, poses = _box_on_table_small()
+    cams = {"intrinsics": K.tolist(), "plane": [0, 0, 1, 0], "images": []}
+    for i, (d, mk, T) in enumerate(zip(imgs, msk, poses)):
+        _write_png16(tmp_path / f"{i:04d}.png", np.round(d * 1000).astype(np.uint16), filters=(0, 1, 2, 3, 4))
+        im = {"file": f"{i:04d}.png", "pose": T.tolist()}
+        if masks:
+            if mask_kind == "png1" and i % 2:
+                _write_png(tmp_path / f"{i:04d}_mask.png", mk, bits=1)
+            else:
+                _write_png(tmp_path / f"{i:04d}_mask.png", mk.astype(np.uint8) * 255)
+            im["mask"] = f"{i:04d}_mask.png"
+        cams["images"].append(im)
+    (tmp_path / "cams.json").write_text(json.dumps(cams))
+    return m, cams
+
+
+def _fuse(tmp_path, *extra):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "graspd", "fuse", str(tmp_path / "cams.json"), "-o",
+                           str(tmp_path / "out.sdf"), "--mesh", str(tmp_path / "out.stl"), "--resolution", "64",
+                           "--sdf-resolution", "64", *extra], capture_output=True, text=True)
+
+
+def test_cli_fuse_sensor_files(tmp_path):
+    m, cams = _sensor_capture(tmp_path, mask_kind="png1")
+    r = _fuse(tmp_path, "--depth-scale", "1000")
+    assert r.returncode == 0, r.stderr
+    assert "masked" in r.stdout and "0.001 m per unit" in r.stdout
+    fused = trimesh.load(tmp_path / "out.stl")
+    assert fused.is_watertight and abs(fused.volume / m.volume - 1) < 0.08
+    assert np.all(fused.extents < 0.2)  # bounds from the masked pixels: the table is not fused
+    obj = graspd.Object.load(tmp_path / "out.sdf")
+    assert obj.sdf(np.array([[0, 0, 0.06]]))[0][0] < -0.02
+    # The same scale as metres per unit (the RealSense SDK's convention) gives the same file.
+    r = _fuse(tmp_path, "--depth-scale", "0.001")
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(graspd.Object.load(tmp_path / "out.sdf").values, obj.values)
+
+
+def test_cli_fuse_sensor_file_errors(tmp_path):
+    import json
+
+    _sensor_capture(tmp_path)
+    for bad in ("0", "-1000", "nan", "mm"):
+        r = _fuse(tmp_path, "--depth-scale", bad)
+        assert r.returncode == 1 and "depth scale must be a positive number" in r.stderr, (bad, r.stderr)
+    cams = json.loads((tmp_path / "cams.json").read_text())
+    del cams["images"][3]["mask"]
+    (tmp_path / "cams.json").write_text(json.dumps(cams))
+    r = _fuse(tmp_path)
+    assert r.returncode == 1 and "images 3 do not: give a mask for every image or for none" in r.stderr, r.stderr
+    cams["images"][3]["mask"] = "small.png"
+    _write_png(tmp_path / "small.png", np.ones((SH, SW - 1), np.uint8))
+    (tmp_path / "cams.json").write_text(json.dumps(cams))
+    r = _fuse(tmp_path)
+    assert r.returncode == 1 and f"mask 'small.png' is {SW - 1} x {SH}, its depth image '0003.png' {SW} x {SH}" \
+        in r.stderr, r.stderr
+    _write_png(tmp_path / "0003.png", np.zeros((SH, SW, 3), np.uint8), ctype=2)  # a colour "depth" image
+    r = _fuse(tmp_path)
+    assert r.returncode == 1 and "a depth PNG must be greyscale" in r.stderr, r.stderr

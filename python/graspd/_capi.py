@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 #: The C ABI version this package was written against (GRASPD_VERSION_NUMBER).
-ABI_VERSION = 400  # 0.4.0
+ABI_VERSION = 500  # 0.5.0
 
 STATUS_NAMES = {
     0: "OK",
@@ -169,6 +169,7 @@ PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)
 F_IN = _ndp(np.float32)
 F_OUT_OPT = _ndp(np.float32, nullable=True, writable=True)
 U64_IN = _ndp(np.uint64)
+U8_IN_OPT = _ndp(np.uint8, nullable=True)
 
 _P = c_void_p  # opaque handles
 _SIGNATURES = {
@@ -249,13 +250,13 @@ _SIGNATURES = {
     "graspd_hand_self_collision_link_pairs": (c_int, [_P, POINTER(c_int64), I32_OUT_OPT, c_int64]),
     # objects from depth
     "graspd_sdf_create_from_depth": (
-        c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int, c_int64,
-                c_double, POINTER(_P)]),
+        c_int, [F_IN, U8_IN_OPT, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int,
+                c_int64, c_double, POINTER(_P)]),
     "graspd_sdf_create_from_points": (
         c_int, [D_IN, D_IN, c_int64, D_IN, c_int64, c_double, D_IN_OPT, c_int64, c_double, POINTER(_P)]),
     "graspd_mesh_render_depth": (c_int, [_P, c_int64, c_int64, D_IN, D_IN, F_OUT, F_OUT_OPT]),
     "graspd_depth_fuse_field": (
-        c_int, [F_IN, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int,
+        c_int, [F_IN, U8_IN_OPT, c_int64, c_int64, c_int64, D_IN, D_IN, D_IN, c_int64, c_double, D_IN_OPT, c_int,
                 POINTER(c_int64 * 3), POINTER(c_double * 3), POINTER(c_double), F_OUT_OPT, c_int64]),
     # synthesis
     "graspd_hand_frame_default": (c_int, [_P, POINTER(HandFrameC), D_OUT_OPT, c_int64]),

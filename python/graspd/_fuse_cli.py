@@ -1,82 +1,78 @@
-"""`graspd_cli fuse`: depth images (16-bit PNG or NPY) + a JSON of cameras -> object grid + mesh."""
+"""`graspd_cli fuse`: depth images (16-bit PNG or NPY), optional segmentation masks and a JSON of cameras ->
+object grid + mesh."""
 
 from __future__ import annotations
 
 import argparse
 import json
-import struct
 import sys
 import time
-import zlib
 from pathlib import Path
 
 import numpy as np
 
+from ._png import read_png  # noqa: F401 (graspd._fuse_cli.read_png, as before)
+
 CAMERAS_HELP = """cameras JSON (docs/depth.md):
   {"intrinsics": [fx, fy, cx, cy],            (or per image)
-   "depth_scale": 0.001,                      (metres per PNG unit; NPY files are metres)
+   "depth_scale": 1000,                       (PNG units per metre, 1000 = millimetres; or metres
+                                               per unit if < 1, e.g. 0.001; --depth-scale wins)
    "bounds": [[x0, y0, z0], [x1, y1, z1]],    (optional region to fuse, object frame)
    "plane": [nx, ny, nz, d],                  (optional support plane n.x + d = 0)
-   "images": [{"file": "0000.png", "pose": [[...4x4 camera-to-object...]]}, ...]}"""
+   "images": [{"file": "0000.png",            (16-bit greyscale PNG, 0 = invalid; or .npy)
+               "mask": "0000_mask.png",       (optional, for every image or none: 0 = not the object)
+               "pose": [[...4x4 camera-to-object...]]}, ...]}"""
 
 
-def read_png(path):
-    """A non-interlaced 8- or 16-bit greyscale PNG as a (H, W) integer array."""
-    data = Path(path).read_bytes()
-    if data[:8] != b"\x89PNG\r\n\x1a\n":
-        raise ValueError(f"{path}: not a PNG file")
-    pos, idat, hdr = 8, [], None
-    while pos < len(data):
-        n, kind = struct.unpack(">I4s", data[pos:pos + 8])
-        body = data[pos + 8:pos + 8 + n]
-        pos += 12 + n
-        if kind == b"IHDR":
-            hdr = struct.unpack(">IIBBBBB", body)
-        elif kind == b"IDAT":
-            idat.append(body)
-        elif kind == b"IEND":
-            break
-    if hdr is None:
-        raise ValueError(f"{path}: no IHDR chunk")
-    W, H, depth, ctype, _, _, interlace = hdr
-    if ctype != 0 or depth not in (8, 16) or interlace:
-        raise ValueError(f"{path}: depth PNGs must be 8- or 16-bit greyscale, not interlaced "
-                         f"(got colour type {ctype}, {depth} bits)")
-    bpp = depth // 8
-    raw = zlib.decompress(b"".join(idat))
-    stride = W * bpp
-    out = np.zeros((H, stride), dtype=np.uint8)
-    prev = np.zeros(stride, dtype=np.int32)
-    for r in range(H):
-        f = raw[r * (stride + 1)]
-        line = np.frombuffer(raw, dtype=np.uint8, count=stride, offset=r * (stride + 1) + 1).astype(np.int32)
-        cur = np.zeros(stride, dtype=np.int32)
-        if f == 0:
-            cur = line
-        elif f == 1:  # Sub: a running sum along each byte lane
-            for j in range(bpp):
-                cur[j::bpp] = np.cumsum(line[j::bpp]) & 255
-        elif f == 2:
-            cur = (line + prev) & 255
-        else:
-            for i in range(stride):
-                a = cur[i - bpp] if i >= bpp else 0
-                b = prev[i]
-                c = prev[i - bpp] if i >= bpp else 0
-                if f == 3:
-                    cur[i] = (line[i] + (a + b) // 2) & 255
-                elif f == 4:
-                    p = a + b - c
-                    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
-                    pr = a if pa <= pb and pa <= pc else (b if pb <= pc else c)
-                    cur[i] = (line[i] + pr) & 255
-                else:
-                    raise ValueError(f"{path}: bad PNG filter {f}")
-        out[r] = cur
-        prev = cur
-    if bpp == 2:
-        return out.reshape(H, W, 2).astype(np.uint16) @ np.array([256, 1], dtype=np.uint16)
-    return out
+def metres_per_unit(scale, where):
+    """The depth scale as metres per PNG unit: a scale >= 1 is units per metre (1000 =
+    millimetres, Open3D's and Azure Kinect's convention), one below 1 metres per unit (0.001,
+    the RealSense SDK's get_depth_scale()); the two readings agree at 1."""
+    import graspd
+
+    try:
+        s = float(scale)
+    except (TypeError, ValueError):
+        s = float("nan")
+    if not (np.isfinite(s) and s > 0) or isinstance(scale, bool):
+        raise graspd.GraspdError(f"{where}: the depth scale must be a positive number, 1000 (PNG units per metre: "
+                                 f"millimetres) or 0.001 (metres per unit), got {scale!r}", "INVALID_ARGUMENT")
+    return 1.0 / s if s >= 1 else s
+
+
+def load_depth(f, scale_m):
+    """A depth image file as (H, W) float32 metres, 0 = invalid: a greyscale PNG (integer units
+    times scale_m), an .npy of floats (metres) or of integers (units times scale_m)."""
+    if f.suffix.lower() == ".npy":
+        d = np.load(f)
+        if d.ndim != 2 or d.dtype.kind not in "biuf":
+            raise ValueError(f"{f}: a depth .npy must hold one (H, W) array of numbers, got {d.dtype} {d.shape}")
+        return d.astype(np.float32) if d.dtype.kind == "f" else (d.astype(np.float64) * scale_m).astype(np.float32)
+    d = read_png(f)
+    if d.ndim != 2 or _png_type(f) == 3:
+        raise ValueError(f"{f}: a depth PNG must be greyscale (one channel, 16-bit as depth cameras write), got "
+                         f"{'a palette image' if d.ndim == 2 else f'{d.shape[2]} channels'}")
+    return (d.astype(np.float64) * scale_m).astype(np.float32)
+
+
+def load_mask(f):
+    """A segmentation mask file as (H, W) bool, True = the object: a PNG (greyscale, palette
+    index or colour; nonzero in any colour channel, alpha ignored) or an .npy (nonzero)."""
+    if f.suffix.lower() == ".npy":
+        m = np.load(f)
+        if m.ndim != 2 or m.dtype.kind not in "biuf":
+            raise ValueError(f"{f}: a mask .npy must hold one (H, W) array of numbers, got {m.dtype} {m.shape}")
+        return m != 0
+    m = read_png(f)
+    if m.ndim == 3:
+        m = m[..., :3] if m.shape[2] >= 3 else m[..., :1]  # drop alpha
+        return (m != 0).any(axis=2)
+    return m != 0
+
+
+def _png_type(f):
+    with open(f, "rb") as fh:
+        return fh.read(26)[25]
 
 
 def fuse_main(argv) -> int:
@@ -89,8 +85,12 @@ def fuse_main(argv) -> int:
     ap.add_argument("--resolution", type=int, default=128, help="fusion nodes along the longest side (128)")
     ap.add_argument("--sdf-resolution", type=int, default=256, help="cells of the final grid (256)")
     ap.add_argument("--trunc", type=float, default=0.0, help="truncation distance [m] (0: 3 node spacings)")
+    ap.add_argument("--depth-scale", default=None, metavar="S",
+                    help="PNG depth units per metre (1000 = millimetres, as RealSense and Azure Kinect write), or "
+                         "metres per unit if below 1 (0.001); overrides the cameras file's depth_scale (default 1000)")
     ap.add_argument("--missing", choices=("free", "unknown"), default="free",
-                    help="what a 0 pixel means: background (free, the default) or no information")
+                    help="without masks, what a 0 pixel away from valid depth means: background (free, the default) "
+                         "or no information")
     args = ap.parse_args(argv)
     import graspd
 
@@ -105,28 +105,59 @@ def fuse_main(argv) -> int:
         images = cfg.get("images")
         if not isinstance(images, list) or not images:
             raise graspd.GraspdError(f"{path}: 'images' must be a non-empty list", "PARSE")
-        scale = float(cfg.get("depth_scale", 0.001))
-        depth, poses, K = [], [], []
+        if args.depth_scale is not None:
+            scale = metres_per_unit(args.depth_scale, "--depth-scale")
+        else:
+            scale = metres_per_unit(cfg.get("depth_scale", 1000), f"{path}: depth_scale")
+        has_mask = [isinstance(im, dict) and im.get("mask") is not None for im in images]
+        if any(has_mask) and not all(has_mask):
+            raise graspd.GraspdError(
+                f"{path}: images {', '.join(str(i) for i, m in enumerate(has_mask) if m)} have a 'mask' and "
+                f"images {', '.join(str(i) for i, m in enumerate(has_mask) if not m)} do not: give a mask for every "
+                "image or for none", "INVALID_ARGUMENT")
+        depth, masks, poses, K = [], [], [], []
         for i, im in enumerate(images):
             f = path.parent / im["file"]
             if not f.exists():
                 raise graspd.GraspdError(f"{path}: images[{i}]: no such file '{f}'", "IO")
             try:
-                d = np.load(f).astype(np.float32) if f.suffix == ".npy" else read_png(f).astype(np.float32) * scale
+                d = load_depth(f, scale)
             except ValueError as e:
                 raise graspd.GraspdError(str(e), "PARSE") from None
+            if depth and d.shape != depth[0].shape:
+                raise graspd.GraspdError(f"{path}: images[{i}] '{f.name}' is {d.shape[1]} x {d.shape[0]}, images[0] "
+                                         f"{depth[0].shape[1]} x {depth[0].shape[0]}: the depth images differ in size",
+                                         "INVALID_ARGUMENT")
+            if has_mask[i]:
+                mf = path.parent / im["mask"]
+                if not mf.exists():
+                    raise graspd.GraspdError(f"{path}: images[{i}]: no such mask file '{mf}'", "IO")
+                try:
+                    m = load_mask(mf)
+                except ValueError as e:
+                    raise graspd.GraspdError(str(e), "PARSE") from None
+                if m.shape != d.shape:
+                    raise graspd.GraspdError(f"{path}: images[{i}]: mask '{mf.name}' is {m.shape[1]} x {m.shape[0]}, "
+                                             f"its depth image '{f.name}' {d.shape[1]} x {d.shape[0]}",
+                                             "INVALID_ARGUMENT")
+                masks.append(m)
             depth.append(d)
             poses.append(np.asarray(im["pose"], dtype=np.float64))
             K.append(np.asarray(im.get("intrinsics", cfg.get("intrinsics")), dtype=np.float64))
-        if len({d.shape for d in depth}) != 1:
-            raise graspd.GraspdError(f"{path}: the depth images differ in size", "INVALID_ARGUMENT")
+        depth = np.stack(depth)
+        masks = np.stack(masks) if masks else None
+        valid = depth[depth > 0] if masks is None else depth[(depth > 0) & masks]
+        if valid.size:
+            print(f"depth {valid.min():.3g} - {valid.max():.3g} m (median {np.median(valid):.3g} m) at "
+                  f"{scale:.6g} m per unit" + ("" if masks is None else f", {masks.mean():.1%} of pixels in the masks"))
         t0 = time.perf_counter()
-        obj = graspd.Object.from_depth(np.stack(depth), np.stack(K), np.stack(poses), resolution=args.resolution,
+        obj = graspd.Object.from_depth(depth, np.stack(K), np.stack(poses), resolution=args.resolution,
                                        bounds=cfg.get("bounds"), trunc=args.trunc, plane=cfg.get("plane"),
-                                       missing=args.missing, sdf_resolution=args.sdf_resolution)
+                                       missing=args.missing, sdf_resolution=args.sdf_resolution, masks=masks)
         secs = time.perf_counter() - t0
         obj.save(args.out)
-        print(f"fused {len(depth)} images ({depth[0].shape[1]} x {depth[0].shape[0]}) in {secs:.2f} s: {obj}")
+        print(f"fused {len(depth)} images ({depth.shape[2]} x {depth.shape[1]}"
+              f"{', masked' if masks is not None else ''}) in {secs:.2f} s: {obj}")
         print(f"wrote {args.out}")
         if args.mesh:
             obj.mesh.export(args.mesh)

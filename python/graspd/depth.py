@@ -96,14 +96,15 @@ def add_sensor_noise(depth, normals=None, intrinsics_=None, seed=0, sigma0=0.001
     return d.astype(np.float32)
 
 
-def fuse_field(depth, intrinsics_, poses, resolution=128, bounds=None, trunc=0.0, plane=None, missing="free"):
+def fuse_field(depth, intrinsics_, poses, resolution=128, bounds=None, trunc=0.0, plane=None, missing="free",
+               masks=None):
     """The fused truncated signed distance field alone (docs/depth.md, steps 1-2), same inputs
     as Object.from_depth: returns (values (nz, ny, nx) float32 [m], negative inside, origin (3)
     [m], spacing [m])."""
     from .object import fusion_args
 
     dims, origin, h = (ctypes.c_int64 * 3)(), (ctypes.c_double * 3)(), ctypes.c_double()
-    args = fusion_args(depth, intrinsics_, poses, resolution, bounds, trunc, plane, missing) + (
+    args = fusion_args(depth, intrinsics_, poses, resolution, bounds, trunc, plane, missing, masks) + (
         ctypes.byref(dims), ctypes.byref(origin), ctypes.byref(h))
     call(lib.graspd_depth_fuse_field, *args, None, 0)
     values = np.empty((dims[2], dims[1], dims[0]), dtype=np.float32)

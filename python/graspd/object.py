@@ -72,20 +72,23 @@ class Object:
 
     @classmethod
     def from_depth(cls, depth, intrinsics, poses, resolution: int = 128, bounds=None, trunc: float = 0.0, plane=None,
-                   missing="free", sdf_resolution: int = 256, padding: float = 0.01):
+                   missing="free", sdf_resolution: int = 256, padding: float = 0.01, masks=None):
         """Fuse depth images into an object (docs/depth.md).
 
         depth (N, H, W) z-depth [m], 0 = missing (only the object: mask the background to 0,
-        or give ``bounds``); intrinsics (N, 4) or (4,) = fx, fy, cx, cy [px] (OpenCV pinhole);
-        poses (N, 4, 4) camera-to-object transforms [m]; bounds ((3,), (3,)) region to fuse
-        (default: the back-projected points' box grown by 10%); resolution: fusion nodes along
-        its longest side; trunc [m] (0: 3 node spacings); plane (4,) = (n, d) support plane,
-        free where n . x + d < 0; missing: "free" (a 0 pixel shows background: the silhouette
-        carves) or "unknown" (0 = sensor dropout, no information). The result is the SDF grid
-        (sdf_resolution cells) of the fused watertight surface, whose mesh is ``obj.mesh``."""
+        or give ``masks``, or ``bounds``); intrinsics (N, 4) or (4,) = fx, fy, cx, cy [px] (OpenCV
+        pinhole); poses (N, 4, 4) camera-to-object transforms [m]; bounds ((3,), (3,)) region to
+        fuse (default: the back-projected object points' box grown by 10%); resolution: fusion
+        nodes along its longest side; trunc [m] (0: 3 node spacings); plane (4,) = (n, d)
+        support plane, free where n . x + d < 0; missing (without masks): "free" (a 0 pixel
+        away from valid depth shows background: the silhouette carves) or "unknown" (0 = sensor
+        dropout, no information); masks (N, H, W) segmentation, 0 = not the object (background,
+        carved whatever its depth), nonzero = the object (a 0 depth there is dropout), or None.
+        The result is the SDF grid (sdf_resolution cells) of the fused watertight surface, whose
+        mesh is ``obj.mesh``."""
         handle = ctypes.c_void_p()
         call(lib.graspd_sdf_create_from_depth, *fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane,
-                                                            missing), int(sdf_resolution), float(padding),
+                                                            missing, masks), int(sdf_resolution), float(padding),
              ctypes.byref(handle))
         return cls(handle)
 
@@ -185,17 +188,37 @@ class Object:
         return out
 
 
-def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing):
+def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing, masks=None):
     """The leading arguments of the C ABI's depth fusion calls (graspd_sdf_create_from_depth,
-    graspd_depth_fuse_field), checked: depth, N, H, W, intrinsics, poses, bounds, resolution,
-    trunc, plane, missing_is_free."""
+    graspd_depth_fuse_field), checked: depth, masks, N, H, W, intrinsics, poses, bounds,
+    resolution, trunc, plane, missing_is_free."""
     if missing not in ("free", "unknown"):
         raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
     d, K, P = depth_inputs(depth, intrinsics, poses)
     N, H, W = d.shape
-    b = depth_bounds(d, K, P, bounds)
+    m = depth_masks(masks, d.shape)
+    b = depth_bounds(d if m is None else np.where(m > 0, d, 0), K, P, bounds)
     pl = None if plane is None else as_array(plane, (4,), "plane")
-    return d, N, H, W, K, P, b, int(resolution), float(trunc), pl, int(missing == "free")
+    return d, m, N, H, W, K, P, b, int(resolution), float(trunc), pl, int(missing == "free")
+
+
+def depth_masks(masks, shape):
+    """Checked segmentation masks (N, H, W) uint8 (1 = the object, 0 = background), or None."""
+    if masks is None:
+        return None
+    if isinstance(masks, (list, tuple)) and any(x is None for x in masks):
+        raise GraspdError(f"masks: {sum(x is None for x in masks)} of {len(masks)} images have no mask; give a mask "
+                          "for every image or for none")
+    m = np.asarray(masks)
+    if m.ndim == 2:
+        m = m[None]
+    if m.shape != tuple(shape):
+        raise GraspdError(f"masks must match the depth images, (N, H, W) = {tuple(shape)}, got shape {m.shape}")
+    if m.dtype.kind not in "biuf":
+        raise GraspdError(f"masks must be numbers or booleans, got dtype {m.dtype}")
+    if m.dtype.kind == "f" and not np.isfinite(m).all():
+        raise GraspdError("masks hold a non-finite value")
+    return np.ascontiguousarray(m != 0, dtype=np.uint8)
 
 
 def depth_inputs(depth, intrinsics, poses):

@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 4
+#define GRASPD_VERSION_MINOR 5
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -677,19 +677,23 @@ GRASPD_API graspd_status graspd_synthesize(const graspd_hand* hand, const graspd
 /* ======================================================================== */
 /*
  * Fuse N depth images into an object: depth (N x H x W) float32 z-depth [m], 0 = missing;
+ * masks (N x H x W) uint8 segmentation or NULL: 0 = not the object (background, seen through
+ * whatever the depth says), else the object (a 0 depth there is dropout: no information);
  * intrinsics (N x 4) = fx, fy, cx, cy [px] (OpenCV pinhole: x right, y down, z forward,
  * pixel (row r, column c) looks along ((c - cx)/fx, (r - cy)/fy, 1)); poses (N x 16)
  * row-major 4x4 camera-to-object transforms [m]; bounds (6) = lo, hi [m] of the region to
  * fuse; resolution: nodes along its longest side; trunc [m] (0: 3 node spacings); plane (4,
  * or NULL) = (n, d): the support plane n . x + d = 0, free space where n . x + d < 0;
- * missing_is_free: 1 = a missing pixel shows free space (background masked to 0: the
- * silhouette carves), 0 = it tells nothing (sensor dropout).
- * Truncated signed distances with space carving, a watertight mesh of the fused surface,
+ * missing_is_free (without masks): 1 = a missing pixel with no valid depth within 1 pixel
+ * shows background (masked to 0: the silhouette carves), 0 = it tells nothing (dropout).
+ * Truncated signed distances with visual-hull carving (with masks or missing_is_free: a node
+ * any view sees through, in front of its depth by more than trunc or on background, is free;
+ * docs/depth.md), a watertight mesh of the fused surface,
  * then its SDF grid (sdf_resolution cells along the longest axis, 0 = resolution; padding
  * [m]) as graspd_sdf_create_from_arrays builds; graspd_sdf_get_mesh returns the fused mesh.
  */
-GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_t H, int64_t W,
-                                                      const double* intrinsics, const double* poses,
+GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, const uint8_t* masks, int64_t N, int64_t H,
+                                                      int64_t W, const double* intrinsics, const double* poses,
                                                       const double* bounds, int64_t resolution, double trunc,
                                                       const double* plane, int missing_is_free,
                                                       int64_t sdf_resolution, double padding, graspd_sdf** out);
@@ -697,11 +701,12 @@ GRASPD_API graspd_status graspd_sdf_create_from_depth(const float* depth, int64_
  * origin (3) [m] and spacing [m] of the node grid, values (dims[2] x dims[1] x dims[0], x
  * fastest) [m], negative inside, |value| <= trunc; values may be NULL to get the sizes first;
  * values_capacity: floats values holds (refused, nothing written, below the field's size). */
-GRASPD_API graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W,
-                                                 const double* intrinsics, const double* poses, const double* bounds,
-                                                 int64_t resolution, double trunc, const double* plane,
-                                                 int missing_is_free, int64_t* dims, double* origin, double* spacing,
-                                                 float* values, int64_t values_capacity);
+GRASPD_API graspd_status graspd_depth_fuse_field(const float* depth, const uint8_t* masks, int64_t N, int64_t H,
+                                                 int64_t W, const double* intrinsics, const double* poses,
+                                                 const double* bounds, int64_t resolution, double trunc,
+                                                 const double* plane, int missing_is_free, int64_t* dims,
+                                                 double* origin, double* spacing, float* values,
+                                                 int64_t values_capacity);
 /* The same from oriented points (n x 3) [m] and outward normals (n x 3); the inside is found
  * by a flood fill from the bounds that the fused surface stops (points closer than ~trunc). */
 GRASPD_API graspd_status graspd_sdf_create_from_points(const double* points, const double* normals, int64_t n,

@@ -53,8 +53,8 @@ void finish_sdf(graspd::TriMesh mesh, int64_t sdf_resolution, double padding, gr
 extern "C" {
 
 namespace {
-std::vector<graspd::DepthView> depth_views(const float* depth, int64_t N, int64_t H, int64_t W,
-                                           const double* intrinsics, const double* poses) {
+std::vector<graspd::DepthView> depth_views(const float* depth, const uint8_t* masks, int64_t N, int64_t H,
+                                           int64_t W, const double* intrinsics, const double* poses) {
   need_count(N, "N");
   if (N == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "fusion needs at least one depth image");
   if (H <= 0 || W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "image size must be positive, got ", H, " x ", W);
@@ -66,6 +66,7 @@ std::vector<graspd::DepthView> depth_views(const float* depth, int64_t N, int64_
   for (int64_t v = 0; v < N; ++v) {
     graspd::DepthView& c = views[size_t(v)];
     c.depth = depth + v * H * W;
+    c.mask = masks ? masks + v * H * W : nullptr;
     c.H = H;
     c.W = W;
     c.fx = intrinsics[4 * v];
@@ -78,15 +79,15 @@ std::vector<graspd::DepthView> depth_views(const float* depth, int64_t N, int64_
 }
 }  // namespace
 
-graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, int64_t W, const double* intrinsics,
-                                      const double* poses, const double* bounds, int64_t resolution, double trunc,
+graspd_status graspd_depth_fuse_field(const float* depth, const uint8_t* masks, int64_t N, int64_t H, int64_t W,
+                                      const double* intrinsics, const double* poses, const double* bounds, int64_t resolution, double trunc,
                                       const double* plane, int missing_is_free, int64_t* dims, double* origin,
                                       double* spacing, float* values, int64_t values_capacity) {
   return guard([&] {
     need(dims, "dims");
     graspd::FusionOptions o = fusion_options(bounds, resolution, trunc, plane);
     o.missing_is_free = missing_is_free != 0;
-    const std::vector<graspd::DepthView> views = depth_views(depth, N, H, W, intrinsics, poses);
+    const std::vector<graspd::DepthView> views = depth_views(depth, masks, N, H, W, intrinsics, poses);
     graspd::FusedField F;
     double tr;
     graspd::field_layout(o, F, tr);
@@ -102,8 +103,8 @@ graspd_status graspd_depth_fuse_field(const float* depth, int64_t N, int64_t H, 
   });
 }
 
-graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_t H, int64_t W, const double* intrinsics,
-                                           const double* poses, const double* bounds, int64_t resolution, double trunc,
+graspd_status graspd_sdf_create_from_depth(const float* depth, const uint8_t* masks, int64_t N, int64_t H, int64_t W,
+                                           const double* intrinsics, const double* poses, const double* bounds, int64_t resolution, double trunc,
                                            const double* plane, int missing_is_free, int64_t sdf_resolution,
                                            double padding, graspd_sdf** out) {
   return guard([&] {
@@ -111,7 +112,7 @@ graspd_status graspd_sdf_create_from_depth(const float* depth, int64_t N, int64_
     *out = nullptr;
     graspd::FusionOptions o = fusion_options(bounds, resolution, trunc, plane);
     o.missing_is_free = missing_is_free != 0;
-    const std::vector<graspd::DepthView> views = depth_views(depth, N, H, W, intrinsics, poses);
+    const std::vector<graspd::DepthView> views = depth_views(depth, masks, N, H, W, intrinsics, poses);
     const graspd::FusedField F = graspd::fuse_depth(views, o);
     finish_sdf(graspd::field_mesh(F), sdf_resolution > 0 ? sdf_resolution : resolution, padding, out);
   });

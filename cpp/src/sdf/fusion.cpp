@@ -62,6 +62,9 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
       valid += d > 0;
     }
     if (valid == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "depth image ", v, " has no valid depth (all zero)");
+    if ((c.mask != nullptr) != (views[0].mask != nullptr))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "image ", v, (c.mask ? " has" : " has no"), " mask but image 0",
+           (c.mask ? " has none" : " has one"), ": give a mask for every image or for none");
   }
   FusedField F;
   double trunc;
@@ -72,13 +75,19 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
   };
   std::vector<Cam> cams(views.size());
   for (size_t v = 0; v < views.size(); ++v) cams[v] = Cam{views[v].cam_to_obj.R.transpose(), views[v].cam_to_obj.p};
-  // Background: missing pixels with no valid depth within kEdge pixels. Missing pixels next
-  // to the object (sensor dropout at grazing angles) tell nothing.
+  // Background, seen through along the whole ray: the mask's 0 pixels; without masks (and
+  // missing_is_free) the missing pixels with no valid depth within kEdge pixels, as missing
+  // pixels next to the object (dropout at grazing angles) tell nothing.
+  const bool masked = views[0].mask != nullptr, carve = masked || o.missing_is_free;
   constexpr int64_t kEdge = 1;
   std::vector<std::vector<unsigned char>> background(views.size());
   for (size_t v = 0; v < views.size(); ++v) {
     const DepthView& c = views[v];
     background[v].assign(size_t(c.H * c.W), 0);
+    if (masked) {
+      for (int64_t p = 0; p < c.H * c.W; ++p) background[v][size_t(p)] = c.mask[p] == 0;
+      continue;
+    }
     if (!o.missing_is_free) continue;
     for (int64_t r = 0; r < c.H; ++r)
       for (int64_t q = 0; q < c.W; ++q) {
@@ -97,14 +106,14 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
 #pragma omp parallel
   {
     std::vector<double> sum(static_cast<size_t>(nx));
-    std::vector<int> cnt(static_cast<size_t>(nx)), hidden(static_cast<size_t>(nx)), silhouette(static_cast<size_t>(nx));
+    std::vector<int> cnt(static_cast<size_t>(nx)), hidden(static_cast<size_t>(nx)), through(static_cast<size_t>(nx));
 #pragma omp for schedule(dynamic, 1)
     for (int64_t k = 0; k < nz; ++k)
       for (int64_t j = 0; j < ny; ++j) {
         std::fill(sum.begin(), sum.end(), 0.0);
         std::fill(cnt.begin(), cnt.end(), 0);
         std::fill(hidden.begin(), hidden.end(), 0);
-        std::fill(silhouette.begin(), silhouette.end(), 0);
+        std::fill(through.begin(), through.end(), 0);
         const Vec3 x0 = F.origin + F.h * Vec3(0.0, double(j), double(k));
         for (size_t v = 0; v < views.size(); ++v) {
           const DepthView& c = views[v];
@@ -118,16 +127,18 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
             const double cu = c.fx * pc.x() * iz + c.cx + 0.5, rw = c.fy * pc.y() * iz + c.cy + 0.5;
             if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
             const int64_t px = int64_t(rw) * c.W + int64_t(cu);
-            const double D = c.depth[px];
-            if (!(D > 0)) {  // missing: background (free) or no information
-              silhouette[size_t(i)] += bg[px];
+            if (bg[px]) {  // background: this view sees through the node
+              ++through[size_t(i)];
               continue;
             }
+            const double D = c.depth[px];
+            if (!(D > 0)) continue;  // dropout: no information
             const double d = D - pc.z();
             if (d < -trunc) {
               ++hidden[size_t(i)];
               continue;
             }
+            through[size_t(i)] += d > trunc;
             sum[size_t(i)] += std::min(d, trunc);
             ++cnt[size_t(i)];
           }
@@ -136,10 +147,9 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
           const Vec3 x = x0 + F.h * Vec3(double(i), 0.0, 0.0);
           float& out = F.f[size_t((k * ny + j) * nx + i)];
           if (on_boundary(F, i, j, k) || below_plane(o, x)) out = float(trunc);
-          // Never observed: inside when more views hide it than see background through it (a
-          // patch of dropout on the object in one view does not carve it).
+          else if (carve && through[size_t(i)] > 0) out = float(trunc);  // the visual hull
           else if (cnt[size_t(i)] > 0) out = float(sum[size_t(i)] / cnt[size_t(i)]);
-          else out = float(hidden[size_t(i)] > silhouette[size_t(i)] ? -trunc : trunc);
+          else out = float(hidden[size_t(i)] > 0 ? -trunc : trunc);
         }
       }
   }

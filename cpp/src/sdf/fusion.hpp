@@ -15,6 +15,9 @@ namespace graspd {
 // looks along (c - cx) / fx, (r - cy) / fy, 1. cam_to_obj maps camera to object coordinates.
 struct DepthView {
   const float* depth = nullptr;  // (H x W) z-depth [m], 0 = missing
+  // (H x W) segmentation, 0 = not the object (background: free along the whole ray, whatever
+  // the depth says), else the object (a 0 depth there is dropout: no information); nullptr = none.
+  const unsigned char* mask = nullptr;
   int64_t H = 0, W = 0;
   double fx = 0, fy = 0, cx = 0, cy = 0;
   Pose cam_to_obj;
@@ -27,8 +30,9 @@ struct FusionOptions {
   bool has_plane = false;                     // support plane n . x + d = 0: below (< 0) is free
   Vec3 plane_n = Vec3::UnitZ();
   double plane_d = 0;
-  // A node seen through a missing pixel (depth 0): true = free space there (background masked
-  // out, the object's silhouette carves), false = no information (sensor dropout).
+  // Without masks, a missing pixel (depth 0) with no valid depth within 1 pixel: true =
+  // background (the object's silhouette carves), false = no information (sensor dropout).
+  // With masks the mask says what is background, and this flag does not apply.
   bool missing_is_free = true;
 };
 
@@ -43,13 +47,16 @@ struct FusedField {
 // The node grid of a fusion (dims, origin, h; f left empty) and its truncation distance.
 void field_layout(const FusionOptions& o, FusedField& F, double& trunc);
 
-// Every node projects into every view: d = depth(pixel) - z. d >= -trunc: the view observes
-// the node (free space or near the surface) and votes min(d, trunc) into a running mean; d <
-// -trunc: the node is hidden behind the surface. Nodes no view observes but some view hides
-// are inside (space carving: the unseen underside closes) when more views hide them than see
-// background through them (missing_is_free: a missing pixel with no valid depth within 1
-// pixel), so dropout on the object in a few views does not carve it; nodes no view sees are outside,
-// as are nodes below the support plane and the grid's boundary layer.
+// Every node projects into every view (nearest pixel): d = depth(pixel) - z. |d| <= trunc: the
+// view observes the node near the surface and votes d into a running mean (KinectFusion); d >
+// trunc: the view sees through the node (free space in front of the surface), d < -trunc: the
+// node is hidden behind the surface. Visual-hull carving (missing_is_free, or masks): a node
+// that any view sees through, by depth (d > trunc) or by a background pixel (mask 0, or without
+// masks a missing pixel with no valid depth within 1 pixel), is free; otherwise observed nodes
+// take the mean, and nodes only hidden are inside (the unseen underside and inside close).
+// Without carving (missing_is_free false, no masks) d > trunc votes trunc into the mean and a
+// node no view observes is inside when any view hides it. Nodes no view sees are outside, as
+// are nodes below the support plane and the grid's boundary layer.
 FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& o);
 
 // Oriented points (normals outward): every node within trunc of a point takes n . (x - p) of
