@@ -89,6 +89,82 @@ TEST(fuse_rendered_box) {
   CHECK(threw);
 }
 
+// Segmentation masks: a 0 depth inside the mask is dropout (the box stays whole), a mask 0 is
+// background whatever the depth says (masking the box out of one view carves it); and without
+// masks, a floating box seen from above only has no solid slab below its bottom.
+TEST(fuse_with_masks_and_carving) {
+  const TriMesh box = make_box(Vec3(0.06, 0.04, 0.05));
+  const MeshQuery mq(box);
+  const int64_t H = 48, W = 64;
+  std::vector<std::vector<float>> imgs;
+  std::vector<std::vector<unsigned char>> masks;
+  std::vector<DepthView> views;
+  for (int el = 0; el < 3; ++el)
+    for (int az = 0; az < 5; ++az) {
+      const double e = (15 + 25 * el) * M_PI / 180, a = az * 2 * M_PI / 5;
+      DepthView v;
+      v.H = H, v.W = W, v.fx = v.fy = 60, v.cx = (W - 1) / 2.0, v.cy = (H - 1) / 2.0;
+      v.cam_to_obj = look_at(0.3 * Vec3(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e)), Vec3::Zero());
+      imgs.emplace_back(size_t(H * W));
+      render_depth(mq, v, imgs.back().data(), nullptr);
+      masks.emplace_back(size_t(H * W));
+      for (int64_t p = 0; p < H * W; ++p) masks.back()[size_t(p)] = imgs.back()[size_t(p)] > 0;
+      views.push_back(v);
+    }
+  for (size_t k = 0; k < views.size(); ++k) views[k].depth = imgs[k].data();
+  FusionOptions o;
+  o.lo = Vec3(-0.05, -0.05, -0.05);
+  o.hi = Vec3(0.05, 0.05, 0.05);
+  o.resolution = 48;
+  const double truth = 0.06 * 0.04 * 0.05;
+  // Without masks, from 15-65 degrees: the low views see background below the bottom (1.5-2.2
+  // cm below it every node under the box is seen by one of them; nearer, the hull's wedge that
+  // no view sees may stay solid).
+  const FusedField plain = fuse_depth(views, o);
+  int64_t below = 0, solid_below = 0;
+  for (int64_t k = 0; k < plain.dims[2]; ++k) {
+    const double z = plain.origin.z() + plain.h * double(k);
+    if (z > -0.040 || z < -0.047) continue;
+    for (int64_t j = 0; j < plain.dims[1]; ++j)
+      for (int64_t i = 0; i < plain.dims[0]; ++i) {
+        const Vec3 x = plain.origin + plain.h * Vec3(double(i), double(j), double(k));
+        if (std::abs(x.x()) > 0.03 || std::abs(x.y()) > 0.02) continue;  // under the box
+        ++below;
+        solid_below += plain.f[size_t((k * plain.dims[1] + j) * plain.dims[0] + i)] < 0;
+      }
+  }
+  std::printf("    under the floating box: %lld of %lld nodes solid\n", (long long)solid_below, (long long)below);
+  CHECK(below > 100 && solid_below * 20 < below);
+  // A patch of dropout inside the mask of one view (a missing_is_free background without masks).
+  std::vector<float> hole = imgs[6];
+  for (int64_t r = H / 2 - 6; r < H / 2 + 6; ++r)
+    for (int64_t q = W / 2 - 6; q < W / 2 + 6; ++q) hole[size_t(r * W + q)] = 0;
+  std::vector<DepthView> dropped = views;
+  dropped[6].depth = hole.data();
+  const double vol_free = mass_properties(field_mesh(fuse_depth(dropped, o)), 1.0).volume;
+  for (size_t k = 0; k < views.size(); ++k) dropped[k].mask = masks[k].data();
+  const double vol_masked = mass_properties(field_mesh(fuse_depth(dropped, o)), 1.0).volume;
+  std::printf("    dropout patch: volume %.4g without masks, %.4g with (true %.4g)\n", vol_free, vol_masked, truth);
+  CHECK(std::abs(vol_masked - truth) < 0.1 * truth);
+  CHECK(vol_free < vol_masked - 0.05 * truth);
+  // Mask the box out of one view: background along every ray of it.
+  std::vector<unsigned char> none(size_t(H * W), 0);
+  std::vector<DepthView> cut = dropped;
+  cut[6].depth = imgs[6].data();
+  cut[6].mask = none.data();
+  const TriMesh carved = field_mesh(fuse_depth(cut, o));
+  CHECK(carved.faces.empty() || mass_properties(carved, 1.0).volume < 0.2 * truth);
+  // Masks for some views only are refused.
+  cut[3].mask = nullptr;
+  bool threw = false;
+  try {
+    fuse_depth(cut, o);
+  } catch (const Error& e) {
+    threw = std::string(e.what()).find("give a mask for every image or for none") != std::string::npos;
+  }
+  CHECK(threw);
+}
+
 TEST(fuse_oriented_points) {
   const TriMesh box = make_box(Vec3(0.06, 0.04, 0.05));
   std::vector<Vec3> pts, nrm;

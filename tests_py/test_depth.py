@@ -101,16 +101,22 @@ def test_fused_box_matches_the_true_mesh(box_views):
         assert np.allclose(adj[:, k], w * fd, rtol=1e-5, atol=1e-6)
 
 
-def test_fused_box_with_sensor_noise(box_views):
+@pytest.mark.parametrize("how", ["masks", "unknown"])
+def test_fused_box_with_sensor_noise(box_views, how):
+    # The noise model drops pixels on the object (grazing angles), so a 0 is no longer
+    # background: fuse with segmentation masks (the object's own pixels) or missing="unknown".
     m, _ = box_views
     imgs, K, poses = _views(m, (0, 0, 0.06), noise=True)
     assert (imgs == 0).sum() > 0 and not np.array_equal(imgs, box_views[1][0])
-    obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(m), plane=(0, 0, 1, 0))
+    kw = dict(masks=np.stack([D.render_depth(m, K, T, W, H) > 0 for T in poses])) if how == "masks" else \
+        dict(missing="unknown")
+    obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(m), plane=(0, 0, 1, 0), **kw)
     voxel = (obj.bbox_max - obj.bbox_min).max() / 127
     d = _surface_distances(obj.mesh, m)
-    assert np.percentile(d, 99) < 2 * voxel, (np.percentile(d, 99), voxel)
+    assert np.percentile(d, 99) < 2 * voxel, (np.percentile(d, 99), voxel)  # measured 0.97 (masks), 0.92 voxels
     agree, _ = _sign_agreement(obj, m, voxel)
     assert agree >= 0.99
+    assert abs(obj.mesh.volume / m.volume - 1) < 0.02  # measured -0.8% (masks), -1.1%
 
 
 @pytest.mark.parametrize("noise", [False, True])
@@ -118,7 +124,10 @@ def test_fused_mug(mug, noise):
     true = mug.mesh
     lo, hi = mug.bbox_min, mug.bbox_max
     imgs, K, poses = _views(true, 0.5 * (lo + hi), noise=noise, table_z=lo[2])
-    obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(true), plane=(0, 0, 1, -lo[2]))
+    # With noise, pixels dropped on the mug are not background: give its segmentation masks.
+    kw = dict(masks=np.stack([D.render_depth(true, K, T, W, H) > 0 for T in poses])) if noise else {}
+    obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(true), plane=(0, 0, 1, -lo[2]),
+                                   **kw)
     voxel = (obj.bbox_max - obj.bbox_min).max() / 127
     assert obj.mesh.is_watertight
     d = _surface_distances(obj.mesh, true)
@@ -243,15 +252,16 @@ def test_fuse_field(box_views):
 SW, SH = 160, 120  # small images: these tests only need the rule, not accuracy
 
 
-def _seen_through(p, imgs, K, poses, margin):
+def _seen_through(p, imgs, K, poses, margin, band=2):
     """Probe points (n, 3) some view sees through: in its image, on a background pixel (0 with no
-    valid depth within 1 pixel: dropout next to the object is protected) or more than margin in
-    front of the measured depth (nearest pixel, as the fusion projects)."""
+    valid depth within `band` pixels; the fusion protects the 1-pixel band next to valid depth,
+    one pixel more keeps a probe's nearest node out of it too) or more than margin in front of
+    the measured depth (nearest pixel, as the fusion projects)."""
     from scipy.ndimage import maximum_filter
 
     out = np.zeros(len(p), bool)
     for d, T in zip(imgs, poses):
-        bg = maximum_filter(d, size=3, mode="constant") == 0
+        bg = maximum_filter(d, size=2 * band + 1, mode="constant") == 0
         pc = (p - T[:3, 3]) @ T[:3, :3]
         z = pc[:, 2]
         u = np.floor(K[0] * pc[:, 0] / z + K[2] + 0.5).astype(int)
@@ -266,10 +276,12 @@ def _seen_through(p, imgs, K, poses, margin):
 def test_floating_box_from_above_has_no_solid_below(tmp_path):
     # A floating box (no table, no plane) seen only from above (15-65 degrees): the old vote
     # kept nodes solid that the two low views see background through (a slab below the bottom).
+    # Pixels (1.55 mm) finer than the nodes (2.2 mm), so the 1-pixel band next to valid depth
+    # that carves nothing stays within the 2 node spacings the probes keep from the surface.
     m = trimesh.creation.box((0.06, 0.06, 0.12))
-    K = D.intrinsics(SW, SH, 45)
+    K = D.intrinsics(W, H, 45)
     poses = D.turntable_poses((0, 0, 0), 0.45, elevations_deg=(15, 40, 65), azimuths=5)
-    imgs = np.stack([D.render_depth(m, K, T, SW, SH) for T in poses])
+    imgs = np.stack([D.render_depth(m, K, T, W, H) for T in poses])
     lo, hi = _bounds(m)
     vals, origin, h = D.fuse_field(imgs, K, poses, resolution=64, bounds=(lo, hi))
     p = np.random.default_rng(0).uniform(lo, hi, (20000, 3))

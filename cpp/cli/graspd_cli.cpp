@@ -40,8 +40,8 @@ const Command kCommands[] = {
      "      synthesise grasps (Grasp'D) and write a grasp file; 'synth --help' lists every option\n",
      cmd_synth},
     {"fuse",
-     "  fuse CAMERAS.json -o GRID [--mesh OUT.obj] [--resolution R]\n"
-     "      fuse depth images (16-bit PNG or NPY) into an object grid and a watertight mesh\n"
+     "  fuse CAMERAS.json -o GRID [--mesh OUT.obj] [--resolution R] [--depth-scale S]\n"
+     "      fuse depth images (16-bit PNG or NPY, optional masks) into an object grid and a watertight mesh\n"
      "      (runs in the Python package)\n",
      nullptr},
     {"eval",

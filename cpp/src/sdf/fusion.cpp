@@ -10,6 +10,38 @@
 namespace graspd {
 namespace {
 
+// What a pixel tells about the rays through it.
+constexpr unsigned char kUnknown = 0, kDepth = 1, kBackground = 2;
+
+// Per pixel of a view (H x W): state, kBackground where the view sees through the whole ray
+// (with carve: a mask 0, or without masks a missing depth, and no object pixel within 1
+// pixel), kDepth where it has a depth to use (without masks any valid depth, with masks valid
+// depth inside the mask), else kUnknown (dropout; the 1-pixel band next to the object); and
+// nearest, the smallest usable depth within 1 pixel [m] (0: none), so a node counts as seen
+// through by depth only in front of the surface around its pixel, not at a silhouette's edge.
+void view_evidence(const DepthView& c, bool carve, std::vector<unsigned char>& state, std::vector<float>& nearest) {
+  const int64_t H = c.H, W = c.W;
+  auto object = [&](int64_t p) { return c.mask ? c.mask[p] != 0 : c.depth[p] > 0; };
+  auto usable = [&](int64_t p) { return c.depth[p] > 0 && (!c.mask || c.mask[p] != 0); };
+  state.assign(size_t(H * W), kUnknown);
+  nearest.assign(size_t(H * W), 0.0f);
+  for (int64_t r = 0; r < H; ++r)
+    for (int64_t q = 0; q < W; ++q) {
+      const int64_t p = r * W + q;
+      bool near_object = false;
+      float near = INFINITY;
+      for (int64_t rr = std::max<int64_t>(0, r - 1); rr <= std::min(H - 1, r + 1); ++rr)
+        for (int64_t qq = std::max<int64_t>(0, q - 1); qq <= std::min(W - 1, q + 1); ++qq) {
+          const int64_t n = rr * W + qq;
+          near_object |= object(n);
+          if (usable(n)) near = std::min(near, c.depth[n]);
+        }
+      nearest[size_t(p)] = std::isfinite(near) ? near : 0.0f;
+      if (usable(p)) state[size_t(p)] = kDepth;
+      else if (carve && !near_object) state[size_t(p)] = kBackground;
+    }
+}
+
 }  // namespace
 
 void field_layout(const FusionOptions& o, FusedField& F, double& trunc) {
@@ -75,31 +107,10 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
   };
   std::vector<Cam> cams(views.size());
   for (size_t v = 0; v < views.size(); ++v) cams[v] = Cam{views[v].cam_to_obj.R.transpose(), views[v].cam_to_obj.p};
-  // Background, seen through along the whole ray: the mask's 0 pixels; without masks (and
-  // missing_is_free) the missing pixels with no valid depth within kEdge pixels, as missing
-  // pixels next to the object (dropout at grazing angles) tell nothing.
   const bool masked = views[0].mask != nullptr, carve = masked || o.missing_is_free;
-  constexpr int64_t kEdge = 1;
-  std::vector<std::vector<unsigned char>> background(views.size());
-  for (size_t v = 0; v < views.size(); ++v) {
-    const DepthView& c = views[v];
-    background[v].assign(size_t(c.H * c.W), 0);
-    if (masked) {
-      for (int64_t p = 0; p < c.H * c.W; ++p) background[v][size_t(p)] = c.mask[p] == 0;
-      continue;
-    }
-    if (!o.missing_is_free) continue;
-    for (int64_t r = 0; r < c.H; ++r)
-      for (int64_t q = 0; q < c.W; ++q) {
-        bool bg = true;
-        for (int64_t dr = -kEdge; dr <= kEdge && bg; ++dr)
-          for (int64_t dq = -kEdge; dq <= kEdge && bg; ++dq) {
-            const int64_t rr = r + dr, qq = q + dq;
-            if (rr >= 0 && rr < c.H && qq >= 0 && qq < c.W && c.depth[rr * c.W + qq] > 0) bg = false;
-          }
-        background[v][size_t(r * c.W + q)] = bg;
-      }
-  }
+  std::vector<std::vector<unsigned char>> state(views.size());
+  std::vector<std::vector<float>> nearest(views.size());
+  for (size_t v = 0; v < views.size(); ++v) view_evidence(views[v], carve, state[v], nearest[v]);
   const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
   // Row by row: along a row of nodes the camera coordinates of each view change by a fixed
   // step, so a node costs a few additions, one reciprocal and one lookup per view.
@@ -118,7 +129,8 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
         for (size_t v = 0; v < views.size(); ++v) {
           const DepthView& c = views[v];
           const Vec3 p0 = cams[v].RT * (x0 - cams[v].t), step = F.h * cams[v].RT.col(0);
-          const unsigned char* bg = background[v].data();
+          const unsigned char* st = state[v].data();
+          const float* nearest_depth = nearest[v].data();
           for (int64_t i = 1; i + 1 < nx; ++i) {
             const Vec3 pc = p0 + double(i) * step;
             if (!(pc.z() > 1e-9)) continue;
@@ -127,18 +139,17 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
             const double cu = c.fx * pc.x() * iz + c.cx + 0.5, rw = c.fy * pc.y() * iz + c.cy + 0.5;
             if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
             const int64_t px = int64_t(rw) * c.W + int64_t(cu);
-            if (bg[px]) {  // background: this view sees through the node
+            if (st[px] == kBackground) {  // this view sees through the node
               ++through[size_t(i)];
               continue;
             }
-            const double D = c.depth[px];
-            if (!(D > 0)) continue;  // dropout: no information
-            const double d = D - pc.z();
+            if (st[px] != kDepth) continue;  // dropout, or the band next to the object: no information
+            const double d = c.depth[px] - pc.z();
             if (d < -trunc) {
               ++hidden[size_t(i)];
               continue;
             }
-            through[size_t(i)] += d > trunc;
+            through[size_t(i)] += nearest_depth[px] - pc.z() > trunc;  // in front of all depth within 1 pixel
             sum[size_t(i)] += std::min(d, trunc);
             ++cnt[size_t(i)];
           }

@@ -48,12 +48,13 @@ struct FusedField {
 void field_layout(const FusionOptions& o, FusedField& F, double& trunc);
 
 // Every node projects into every view (nearest pixel): d = depth(pixel) - z. |d| <= trunc: the
-// view observes the node near the surface and votes d into a running mean (KinectFusion); d >
-// trunc: the view sees through the node (free space in front of the surface), d < -trunc: the
-// node is hidden behind the surface. Visual-hull carving (missing_is_free, or masks): a node
-// that any view sees through, by depth (d > trunc) or by a background pixel (mask 0, or without
-// masks a missing pixel with no valid depth within 1 pixel), is free; otherwise observed nodes
+// view observes the node near the surface and votes d into a running mean (KinectFusion); d <
+// -trunc: the node is hidden behind the surface. Visual-hull carving (missing_is_free, or
+// masks): a node that any view sees through is free, where seeing through is a background
+// pixel (a mask 0, or without masks a missing depth, with no object pixel within 1 pixel) or
+// being in front of every depth within 1 pixel by more than trunc; otherwise observed nodes
 // take the mean, and nodes only hidden are inside (the unseen underside and inside close).
+// The 1-pixel band next to the object, and missing depth on it (dropout), tell nothing.
 // Without carving (missing_is_free false, no masks) d > trunc votes trunc into the mean and a
 // node no view observes is inside when any view hides it. Nodes no view sees are outside, as
 // are nodes below the support plane and the grid's boundary layer.
