@@ -142,11 +142,16 @@ TEST(fuse_with_masks_and_carving) {
   std::vector<DepthView> dropped = views;
   dropped[6].depth = hole.data();
   const double vol_free = mass_properties(field_mesh(fuse_depth(dropped, o)), 1.0).volume;
-  for (size_t k = 0; k < views.size(); ++k) dropped[k].mask = masks[k].data();
+  std::vector<DepthView> whole = views;
+  for (size_t k = 0; k < views.size(); ++k) dropped[k].mask = whole[k].mask = masks[k].data();
   const double vol_masked = mass_properties(field_mesh(fuse_depth(dropped, o)), 1.0).volume;
-  std::printf("    dropout patch: volume %.4g without masks, %.4g with (true %.4g)\n", vol_free, vol_masked, truth);
-  CHECK(std::abs(vol_masked - truth) < 0.1 * truth);
-  CHECK(vol_free < vol_masked - 0.05 * truth);
+  // The reference: the same masks without the patch (the views from above leave a wedge under
+  // the box that none of them sees, so it is not the box's own volume).
+  const double vol_whole = mass_properties(field_mesh(fuse_depth(whole, o)), 1.0).volume;
+  std::printf("    dropout patch: volume %.4g without masks, %.4g with, %.4g without the patch (box %.4g)\n",
+              vol_free, vol_masked, vol_whole, truth);
+  CHECK(std::abs(vol_masked - vol_whole) < 0.02 * vol_whole);
+  CHECK(vol_free < 0.8 * vol_whole);
   // Mask the box out of one view: background along every ray of it.
   std::vector<unsigned char> none(size_t(H * W), 0);
   std::vector<DepthView> cut = dropped;

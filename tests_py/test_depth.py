@@ -485,3 +485,23 @@ def test_cli_fuse_sensor_file_errors(tmp_path):
     _write_png(tmp_path / "0003.png", np.zeros((SH, SW, 3), np.uint8), ctype=2)  # a colour "depth" image
     r = _fuse(tmp_path)
     assert r.returncode == 1 and "a depth PNG must be greyscale" in r.stderr, r.stderr
+
+
+def test_integer_depth_needs_a_scale(tmp_path):
+    m, imgs, masks, K, poses = _box_on_table_small()
+    mm = np.round(imgs * 1000).astype(np.uint16)  # what a RealSense or Azure Kinect frame holds
+    with pytest.raises(graspd.GraspdError, match="give depth_scale"):
+        D.fuse_field(mm, K, poses, resolution=32, masks=masks)
+    a = D.fuse_field(mm, K, poses, resolution=32, masks=masks, depth_scale=1000)
+    b = D.fuse_field(mm * 0.001, K, poses, resolution=32, masks=masks)
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    with pytest.raises(graspd.GraspdError, match="depth scale must be a positive number"):
+        D.fuse_field(mm, K, poses, resolution=32, masks=masks, depth_scale=-1)
+    # The file readers: a 16-bit PNG in millimetres, an .npy of floats (metres), a mask PNG.
+    _write_png16(tmp_path / "d.png", mm[0])
+    assert np.array_equal(D.read_depth(tmp_path / "d.png", 1000), (mm[0] * 1e-3).astype(np.float32))
+    assert np.array_equal(D.read_depth(tmp_path / "d.png", 0.001), D.read_depth(tmp_path / "d.png", 1000))
+    np.save(tmp_path / "d.npy", imgs[0])
+    assert np.array_equal(D.read_depth(tmp_path / "d.npy"), imgs[0])
+    _write_png(tmp_path / "m.png", masks[0].astype(np.uint8) * 255)
+    assert np.array_equal(D.read_mask(tmp_path / "m.png"), masks[0])

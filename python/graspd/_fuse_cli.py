@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from ._png import read_png  # noqa: F401 (graspd._fuse_cli.read_png, as before)
+from .depth import metres_per_unit, read_depth, read_mask
 
 CAMERAS_HELP = """cameras JSON (docs/depth.md):
   {"intrinsics": [fx, fy, cx, cy],            (or per image)
@@ -22,57 +23,6 @@ CAMERAS_HELP = """cameras JSON (docs/depth.md):
    "images": [{"file": "0000.png",            (16-bit greyscale PNG, 0 = invalid; or .npy)
                "mask": "0000_mask.png",       (optional, for every image or none: 0 = not the object)
                "pose": [[...4x4 camera-to-object...]]}, ...]}"""
-
-
-def metres_per_unit(scale, where):
-    """The depth scale as metres per PNG unit: a scale >= 1 is units per metre (1000 =
-    millimetres, Open3D's and Azure Kinect's convention), one below 1 metres per unit (0.001,
-    the RealSense SDK's get_depth_scale()); the two readings agree at 1."""
-    import graspd
-
-    try:
-        s = float(scale)
-    except (TypeError, ValueError):
-        s = float("nan")
-    if not (np.isfinite(s) and s > 0) or isinstance(scale, bool):
-        raise graspd.GraspdError(f"{where}: the depth scale must be a positive number, 1000 (PNG units per metre: "
-                                 f"millimetres) or 0.001 (metres per unit), got {scale!r}", "INVALID_ARGUMENT")
-    return 1.0 / s if s >= 1 else s
-
-
-def load_depth(f, scale_m):
-    """A depth image file as (H, W) float32 metres, 0 = invalid: a greyscale PNG (integer units
-    times scale_m), an .npy of floats (metres) or of integers (units times scale_m)."""
-    if f.suffix.lower() == ".npy":
-        d = np.load(f)
-        if d.ndim != 2 or d.dtype.kind not in "biuf":
-            raise ValueError(f"{f}: a depth .npy must hold one (H, W) array of numbers, got {d.dtype} {d.shape}")
-        return d.astype(np.float32) if d.dtype.kind == "f" else (d.astype(np.float64) * scale_m).astype(np.float32)
-    d = read_png(f)
-    if d.ndim != 2 or _png_type(f) == 3:
-        raise ValueError(f"{f}: a depth PNG must be greyscale (one channel, 16-bit as depth cameras write), got "
-                         f"{'a palette image' if d.ndim == 2 else f'{d.shape[2]} channels'}")
-    return (d.astype(np.float64) * scale_m).astype(np.float32)
-
-
-def load_mask(f):
-    """A segmentation mask file as (H, W) bool, True = the object: a PNG (greyscale, palette
-    index or colour; nonzero in any colour channel, alpha ignored) or an .npy (nonzero)."""
-    if f.suffix.lower() == ".npy":
-        m = np.load(f)
-        if m.ndim != 2 or m.dtype.kind not in "biuf":
-            raise ValueError(f"{f}: a mask .npy must hold one (H, W) array of numbers, got {m.dtype} {m.shape}")
-        return m != 0
-    m = read_png(f)
-    if m.ndim == 3:
-        m = m[..., :3] if m.shape[2] >= 3 else m[..., :1]  # drop alpha
-        return (m != 0).any(axis=2)
-    return m != 0
-
-
-def _png_type(f):
-    with open(f, "rb") as fh:
-        return fh.read(26)[25]
 
 
 def fuse_main(argv) -> int:
@@ -121,7 +71,7 @@ def fuse_main(argv) -> int:
             if not f.exists():
                 raise graspd.GraspdError(f"{path}: images[{i}]: no such file '{f}'", "IO")
             try:
-                d = load_depth(f, scale)
+                d = read_depth(f, scale)
             except ValueError as e:
                 raise graspd.GraspdError(str(e), "PARSE") from None
             if depth and d.shape != depth[0].shape:
@@ -133,7 +83,7 @@ def fuse_main(argv) -> int:
                 if not mf.exists():
                     raise graspd.GraspdError(f"{path}: images[{i}]: no such mask file '{mf}'", "IO")
                 try:
-                    m = load_mask(mf)
+                    m = read_mask(mf)
                 except ValueError as e:
                     raise graspd.GraspdError(str(e), "PARSE") from None
                 if m.shape != d.shape:

@@ -96,15 +96,75 @@ def add_sensor_noise(depth, normals=None, intrinsics_=None, seed=0, sigma0=0.001
     return d.astype(np.float32)
 
 
+def metres_per_unit(scale, where="depth_scale"):
+    """A depth scale as metres per unit: a scale >= 1 is units per metre (1000 = millimetres,
+    Open3D's and Azure Kinect's convention, 5000 TUM RGB-D), one below 1 metres per unit (0.001,
+    the RealSense SDK's get_depth_scale()); the two readings agree at 1. Raises GraspdError
+    naming `where` unless it is a positive, finite number."""
+    try:
+        s = float(scale)
+    except (TypeError, ValueError):
+        s = float("nan")
+    if not (np.isfinite(s) and s > 0) or isinstance(scale, bool):
+        raise GraspdError(f"{where}: the depth scale must be a positive number, 1000 (units per metre: "
+                          f"millimetres) or 0.001 (metres per unit), got {scale!r}", "INVALID_ARGUMENT")
+    return 1.0 / s if s >= 1 else s
+
+
+def read_depth(path, depth_scale=1000):
+    """A depth image file as (H, W) float32 z-depth [m], 0 = invalid: a 16-bit (or 8-bit)
+    greyscale PNG, read exactly and times the depth scale (see metres_per_unit; 1000 =
+    millimetres, as RealSense and Azure Kinect write), or an .npy: floats are metres, integers
+    units like a PNG's. Raises ValueError naming the file."""
+    from pathlib import Path
+
+    from ._png import read_png
+
+    f = Path(path)
+    scale_m = metres_per_unit(depth_scale)
+    if f.suffix.lower() == ".npy":
+        d = np.load(f)
+        if d.ndim != 2 or d.dtype.kind not in "biuf":
+            raise ValueError(f"{f}: a depth .npy must hold one (H, W) array of numbers, got {d.dtype} {d.shape}")
+        return d.astype(np.float32) if d.dtype.kind == "f" else (d.astype(np.float64) * scale_m).astype(np.float32)
+    d = read_png(f)
+    with open(f, "rb") as fh:
+        palette = fh.read(26)[25] == 3
+    if d.ndim != 2 or palette:
+        raise ValueError(f"{f}: a depth PNG must be greyscale (one channel, 16-bit as depth cameras write), got "
+                         f"{'a palette image' if d.ndim == 2 else f'{d.shape[2]} channels'}")
+    return (d.astype(np.float64) * scale_m).astype(np.float32)
+
+
+def read_mask(path):
+    """A segmentation mask file as (H, W) bool, True = the object: a PNG (greyscale, palette
+    index (0 = background) or colour: nonzero in any colour channel, alpha ignored) or an .npy
+    (nonzero). Raises ValueError naming the file."""
+    from pathlib import Path
+
+    from ._png import read_png
+
+    f = Path(path)
+    if f.suffix.lower() == ".npy":
+        m = np.load(f)
+        if m.ndim != 2 or m.dtype.kind not in "biuf":
+            raise ValueError(f"{f}: a mask .npy must hold one (H, W) array of numbers, got {m.dtype} {m.shape}")
+        return m != 0
+    m = read_png(f)
+    if m.ndim == 3:
+        return (m[..., :3] if m.shape[2] >= 3 else m[..., :1]).any(axis=2)  # alpha dropped
+    return m != 0
+
+
 def fuse_field(depth, intrinsics_, poses, resolution=128, bounds=None, trunc=0.0, plane=None, missing="free",
-               masks=None):
+               masks=None, depth_scale=None):
     """The fused truncated signed distance field alone (docs/depth.md, steps 1-2), same inputs
     as Object.from_depth: returns (values (nz, ny, nx) float32 [m], negative inside, origin (3)
     [m], spacing [m])."""
     from .object import fusion_args
 
     dims, origin, h = (ctypes.c_int64 * 3)(), (ctypes.c_double * 3)(), ctypes.c_double()
-    args = fusion_args(depth, intrinsics_, poses, resolution, bounds, trunc, plane, missing, masks) + (
+    args = fusion_args(depth, intrinsics_, poses, resolution, bounds, trunc, plane, missing, masks, depth_scale) + (
         ctypes.byref(dims), ctypes.byref(origin), ctypes.byref(h))
     call(lib.graspd_depth_fuse_field, *args, None, 0)
     values = np.empty((dims[2], dims[1], dims[0]), dtype=np.float32)

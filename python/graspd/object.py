@@ -72,7 +72,7 @@ class Object:
 
     @classmethod
     def from_depth(cls, depth, intrinsics, poses, resolution: int = 128, bounds=None, trunc: float = 0.0, plane=None,
-                   missing="free", sdf_resolution: int = 256, padding: float = 0.01, masks=None):
+                   missing="free", sdf_resolution: int = 256, padding: float = 0.01, masks=None, depth_scale=None):
         """Fuse depth images into an object (docs/depth.md).
 
         depth (N, H, W) z-depth [m], 0 = missing (only the object: mask the background to 0,
@@ -83,12 +83,15 @@ class Object:
         support plane, free where n . x + d < 0; missing (without masks): "free" (a 0 pixel
         away from valid depth shows background: the silhouette carves) or "unknown" (0 = sensor
         dropout, no information); masks (N, H, W) segmentation, 0 = not the object (background,
-        carved whatever its depth), nonzero = the object (a 0 depth there is dropout), or None.
-        The result is the SDF grid (sdf_resolution cells) of the fused watertight surface, whose
+        carved whatever its depth), nonzero = the object (a 0 depth there is dropout), or None;
+        depth_scale: depth units per metre (1000: millimetres, as a uint16 image from a RealSense
+        or Azure Kinect holds) or metres per unit if below 1, needed for integer depth (refused
+        without it; graspd.depth.read_depth reads such files). The result is the SDF grid (sdf_resolution cells) of the fused watertight surface, whose
         mesh is ``obj.mesh``."""
         handle = ctypes.c_void_p()
         call(lib.graspd_sdf_create_from_depth, *fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane,
-                                                            missing, masks), int(sdf_resolution), float(padding),
+                                                            missing, masks, depth_scale), int(sdf_resolution),
+             float(padding),
              ctypes.byref(handle))
         return cls(handle)
 
@@ -188,13 +191,13 @@ class Object:
         return out
 
 
-def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing, masks=None):
+def fusion_args(depth, intrinsics, poses, resolution, bounds, trunc, plane, missing, masks=None, depth_scale=None):
     """The leading arguments of the C ABI's depth fusion calls (graspd_sdf_create_from_depth,
     graspd_depth_fuse_field), checked: depth, masks, N, H, W, intrinsics, poses, bounds,
     resolution, trunc, plane, missing_is_free."""
     if missing not in ("free", "unknown"):
         raise GraspdError(f"missing must be 'free' or 'unknown', got {missing!r}")
-    d, K, P = depth_inputs(depth, intrinsics, poses)
+    d, K, P = depth_inputs(depth, intrinsics, poses, depth_scale)
     N, H, W = d.shape
     m = depth_masks(masks, d.shape)
     b = depth_bounds(d if m is None else np.where(m > 0, d, 0), K, P, bounds)
@@ -221,9 +224,20 @@ def depth_masks(masks, shape):
     return np.ascontiguousarray(m != 0, dtype=np.uint8)
 
 
-def depth_inputs(depth, intrinsics, poses):
-    """Checked (depth (N, H, W) float32, intrinsics (N, 4), poses (N, 4, 4)) arrays."""
-    d = np.ascontiguousarray(depth, dtype=np.float32)
+def depth_inputs(depth, intrinsics, poses, depth_scale=None):
+    """Checked (depth (N, H, W) float32 [m], intrinsics (N, 4), poses (N, 4, 4)) arrays; integer
+    depth needs depth_scale (units per metre, or metres per unit if below 1)."""
+    raw = np.asarray(depth)
+    if raw.dtype.kind in "iu" and depth_scale is None:
+        raise GraspdError(f"depth is {raw.dtype} (sensor units): give depth_scale, e.g. 1000 for millimetres")
+    if raw.dtype.kind not in "biuf":
+        raise GraspdError(f"depth must be numbers, got dtype {raw.dtype}")
+    if depth_scale is None:
+        d = np.ascontiguousarray(raw, dtype=np.float32)
+    else:
+        from .depth import metres_per_unit
+
+        d = np.ascontiguousarray(raw.astype(np.float64) * metres_per_unit(depth_scale), dtype=np.float32)
     if d.ndim == 2:
         d = d[None]
     if d.ndim != 3:
