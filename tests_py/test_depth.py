@@ -134,8 +134,16 @@ def test_fused_mug(mug, noise):
     # The observed surface is within a voxel (two with noise); the mug's inside, which no
     # camera sees down to the bottom, is carved only as deep as the views reach: judge 90%.
     assert np.percentile(d, 90) < (2 if noise else 1) * voxel, (np.percentile(d, 90), voxel)
-    agree, n = _sign_agreement(obj, true, voxel)  # measured 99.2%; 100% with elevations up to 80 deg
-    assert n > 1000 and agree >= 0.99
+    # Measured 99.2% (exact), 99.0% (noise, masks): the rest is the mug's unseen inside bottom,
+    # filled; where some view sees (or the mug is solid) 99.98%.
+    agree, n = _sign_agreement(obj, true, voxel)
+    assert n > 1000 and agree >= 0.985
+    g = np.stack(np.meshgrid(*[np.linspace(obj.bbox_min[k], obj.bbox_max[k], 40) for k in range(3)], indexing="ij"),
+                 -1).reshape(-1, 3)
+    s_true = graspd.ExactMesh(true.vertices, true.faces).signed_distance(g)
+    seen = _seen_through(g, np.where(kw["masks"], imgs, 0) if noise else imgs, K, poses, 2 * voxel)
+    judged = (np.abs(s_true) > 2 * voxel) & ((s_true < 0) | seen)
+    assert np.mean(np.sign(obj.sdf(g)[0][judged]) == np.sign(s_true[judged])) >= 0.995
 
 
 def test_from_points(box_views):
