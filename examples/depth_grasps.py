@@ -85,8 +85,12 @@ def geometry(fused, true):
 def run(oname, args, hand, spec):
     """Synthesise and evaluate every model of one object whose records are not in args.raw yet."""
     true, _ = true_mesh(oname)
-    if oname == "mug":  # the file itself: its decompositions for PyBullet and MuJoCo are cached by content
+    scale = 1.0
+    if oname == "mug":  # the files themselves: their decompositions for PyBullet and MuJoCo are cached by content
         path = assets.pybullet_data_path("objects/mug.obj")
+    elif re.fullmatch(r"r\d{3}", oname):
+        urdf = assets.pybullet_data_path(f"random_urdfs/{oname[1:]}/{oname[1:]}.urdf")
+        path, scale = urdf[:-5] + ".obj", float(re.search(r'scale="([0-9.eE+-]+)', open(urdf).read()).group(1))
     else:
         path = os.path.join(args.raw, f"{oname}.stl")
         true.export(path)  # the evaluation's true mesh, as a file
@@ -100,7 +104,7 @@ def run(oname, args, hand, spec):
         if model == "gt":
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                obj = graspd.Object.from_mesh(path)
+                obj = graspd.Object.from_mesh(path, scale=scale)
         else:
             imgs, masks, K, poses, bounds, plane = scene_views(true, model)
             how = dict(masks=masks) if args.fusion == "masks" else dict(missing=args.fusion)
@@ -111,7 +115,7 @@ def run(oname, args, hand, spec):
         t1 = time.perf_counter()
         gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=0, hand_spec=spec, progress=False)
         ts = time.perf_counter() - t1
-        recs = graspd.evaluate(gs, hand, path, workers=0, object_name=oname, metrics=metrics)  # the TRUE mesh
+        recs = graspd.evaluate(gs, hand, path, scale=scale, workers=0, object_name=oname, metrics=metrics)  # TRUE mesh
         for r in recs:
             r.update(info, model=model, synth_s_per_grasp=ts / len(gs))
         with open(out, "w") as f:
