@@ -144,7 +144,7 @@ def main():
               "docs/evaluation.md); synth: wall seconds per grasp of a 10-grasp batch on 2 threads (clean timings: "
               "docs/benchmarks.md)."]
     text = "\n".join(lines) + "\n"
-    if os.path.exists(args.out):  # keep the section examples/depth_mug.py writes
+    if os.path.exists(args.out):  # keep the section examples/depth_grasps.py writes
         old = open(args.out).read()
         if "<!-- depth -->" in old:
             text += "\n<!-- depth -->" + old.split("<!-- depth -->", 1)[1]
