@@ -10,6 +10,38 @@
 namespace graspd {
 namespace {
 
+// What a pixel tells about the rays through it.
+constexpr unsigned char kUnknown = 0, kDepth = 1, kBackground = 2;
+
+// Per pixel of a view (H x W): state, kBackground where the view sees through the whole ray
+// (with carve: a mask 0, or without masks a missing depth, and no object pixel within 1
+// pixel), kDepth where it has a depth to use (without masks any valid depth, with masks valid
+// depth inside the mask), else kUnknown (dropout; the 1-pixel band next to the object); and
+// nearest, the smallest usable depth within 1 pixel [m] (0: none), so a node counts as seen
+// through by depth only in front of the surface around its pixel, not at a silhouette's edge.
+void view_evidence(const DepthView& c, bool carve, std::vector<unsigned char>& state, std::vector<float>& nearest) {
+  const int64_t H = c.H, W = c.W;
+  auto object = [&](int64_t p) { return c.mask ? c.mask[p] != 0 : c.depth[p] > 0; };
+  auto usable = [&](int64_t p) { return c.depth[p] > 0 && (!c.mask || c.mask[p] != 0); };
+  state.assign(size_t(H * W), kUnknown);
+  nearest.assign(size_t(H * W), 0.0f);
+  for (int64_t r = 0; r < H; ++r)
+    for (int64_t q = 0; q < W; ++q) {
+      const int64_t p = r * W + q;
+      bool near_object = false;
+      float near = INFINITY;
+      for (int64_t rr = std::max<int64_t>(0, r - 1); rr <= std::min(H - 1, r + 1); ++rr)
+        for (int64_t qq = std::max<int64_t>(0, q - 1); qq <= std::min(W - 1, q + 1); ++qq) {
+          const int64_t n = rr * W + qq;
+          near_object |= object(n);
+          if (usable(n)) near = std::min(near, c.depth[n]);
+        }
+      nearest[size_t(p)] = std::isfinite(near) ? near : 0.0f;
+      if (usable(p)) state[size_t(p)] = kDepth;
+      else if (carve && !near_object) state[size_t(p)] = kBackground;
+    }
+}
+
 }  // namespace
 
 void field_layout(const FusionOptions& o, FusedField& F, double& trunc) {
@@ -62,6 +94,9 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
       valid += d > 0;
     }
     if (valid == 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "depth image ", v, " has no valid depth (all zero)");
+    if ((c.mask != nullptr) != (views[0].mask != nullptr))
+      fail(GRASPD_ERR_INVALID_ARGUMENT, "image ", v, (c.mask ? " has" : " has no"), " mask but image 0",
+           (c.mask ? " has none" : " has one"), ": give a mask for every image or for none");
   }
   FusedField F;
   double trunc;
@@ -72,44 +107,30 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
   };
   std::vector<Cam> cams(views.size());
   for (size_t v = 0; v < views.size(); ++v) cams[v] = Cam{views[v].cam_to_obj.R.transpose(), views[v].cam_to_obj.p};
-  // Background: missing pixels with no valid depth within kEdge pixels. Missing pixels next
-  // to the object (sensor dropout at grazing angles) tell nothing.
-  constexpr int64_t kEdge = 1;
-  std::vector<std::vector<unsigned char>> background(views.size());
-  for (size_t v = 0; v < views.size(); ++v) {
-    const DepthView& c = views[v];
-    background[v].assign(size_t(c.H * c.W), 0);
-    if (!o.missing_is_free) continue;
-    for (int64_t r = 0; r < c.H; ++r)
-      for (int64_t q = 0; q < c.W; ++q) {
-        bool bg = true;
-        for (int64_t dr = -kEdge; dr <= kEdge && bg; ++dr)
-          for (int64_t dq = -kEdge; dq <= kEdge && bg; ++dq) {
-            const int64_t rr = r + dr, qq = q + dq;
-            if (rr >= 0 && rr < c.H && qq >= 0 && qq < c.W && c.depth[rr * c.W + qq] > 0) bg = false;
-          }
-        background[v][size_t(r * c.W + q)] = bg;
-      }
-  }
+  const bool masked = views[0].mask != nullptr, carve = masked || o.missing_is_free;
+  std::vector<std::vector<unsigned char>> state(views.size());
+  std::vector<std::vector<float>> nearest(views.size());
+  for (size_t v = 0; v < views.size(); ++v) view_evidence(views[v], carve, state[v], nearest[v]);
   const int64_t nx = F.dims[0], ny = F.dims[1], nz = F.dims[2];
   // Row by row: along a row of nodes the camera coordinates of each view change by a fixed
   // step, so a node costs a few additions, one reciprocal and one lookup per view.
 #pragma omp parallel
   {
     std::vector<double> sum(static_cast<size_t>(nx));
-    std::vector<int> cnt(static_cast<size_t>(nx)), hidden(static_cast<size_t>(nx)), silhouette(static_cast<size_t>(nx));
+    std::vector<int> cnt(static_cast<size_t>(nx)), hidden(static_cast<size_t>(nx)), through(static_cast<size_t>(nx));
 #pragma omp for schedule(dynamic, 1)
     for (int64_t k = 0; k < nz; ++k)
       for (int64_t j = 0; j < ny; ++j) {
         std::fill(sum.begin(), sum.end(), 0.0);
         std::fill(cnt.begin(), cnt.end(), 0);
         std::fill(hidden.begin(), hidden.end(), 0);
-        std::fill(silhouette.begin(), silhouette.end(), 0);
+        std::fill(through.begin(), through.end(), 0);
         const Vec3 x0 = F.origin + F.h * Vec3(0.0, double(j), double(k));
         for (size_t v = 0; v < views.size(); ++v) {
           const DepthView& c = views[v];
           const Vec3 p0 = cams[v].RT * (x0 - cams[v].t), step = F.h * cams[v].RT.col(0);
-          const unsigned char* bg = background[v].data();
+          const unsigned char* st = state[v].data();
+          const float* nearest_depth = nearest[v].data();
           for (int64_t i = 1; i + 1 < nx; ++i) {
             const Vec3 pc = p0 + double(i) * step;
             if (!(pc.z() > 1e-9)) continue;
@@ -118,16 +139,17 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
             const double cu = c.fx * pc.x() * iz + c.cx + 0.5, rw = c.fy * pc.y() * iz + c.cy + 0.5;
             if (!(cu >= 0 && cu < double(c.W) && rw >= 0 && rw < double(c.H))) continue;
             const int64_t px = int64_t(rw) * c.W + int64_t(cu);
-            const double D = c.depth[px];
-            if (!(D > 0)) {  // missing: background (free) or no information
-              silhouette[size_t(i)] += bg[px];
+            if (st[px] == kBackground) {  // this view sees through the node
+              ++through[size_t(i)];
               continue;
             }
-            const double d = D - pc.z();
+            if (st[px] != kDepth) continue;  // dropout, or the band next to the object: no information
+            const double d = c.depth[px] - pc.z();
             if (d < -trunc) {
               ++hidden[size_t(i)];
               continue;
             }
+            through[size_t(i)] += nearest_depth[px] - pc.z() > trunc;  // in front of all depth within 1 pixel
             sum[size_t(i)] += std::min(d, trunc);
             ++cnt[size_t(i)];
           }
@@ -136,10 +158,9 @@ FusedField fuse_depth(const std::vector<DepthView>& views, const FusionOptions& 
           const Vec3 x = x0 + F.h * Vec3(double(i), 0.0, 0.0);
           float& out = F.f[size_t((k * ny + j) * nx + i)];
           if (on_boundary(F, i, j, k) || below_plane(o, x)) out = float(trunc);
-          // Never observed: inside when more views hide it than see background through it (a
-          // patch of dropout on the object in one view does not carve it).
+          else if (carve && through[size_t(i)] > 0) out = float(trunc);  // the visual hull
           else if (cnt[size_t(i)] > 0) out = float(sum[size_t(i)] / cnt[size_t(i)]);
-          else out = float(hidden[size_t(i)] > silhouette[size_t(i)] ? -trunc : trunc);
+          else out = float(hidden[size_t(i)] > 0 ? -trunc : trunc);
         }
       }
   }
