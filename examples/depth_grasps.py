@@ -115,6 +115,10 @@ def run(oname, args, hand, spec):
         t1 = time.perf_counter()
         gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=0, hand_spec=spec, progress=False)
         ts = time.perf_counter() - t1
+        # The grasps too, in the true mesh's frame (graspd_cli eval FILE adds metrics without synthesising again).
+        graspd.save_grasps(os.path.join(args.raw, f"{oname}_{model}.grasps.json"),
+                           {"urdf": assets.allegro_right_hand_urdf(), "base_link": None, "geometry": "collision"},
+                           {"mesh": os.path.abspath(path), "scale": scale, "name": oname}, gs)
         recs = graspd.evaluate(gs, hand, path, scale=scale, workers=0, object_name=oname, metrics=metrics)  # TRUE mesh
         for r in recs:
             r.update(info, model=model, synth_s_per_grasp=ts / len(gs))
