@@ -62,7 +62,12 @@ def files_of(out):
 
 
 def cli_env():
-    return dict(os.environ, PYTHONPATH=str(REPO / "python") + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    """The environment of a subprocess that imports the very graspd this process imported (the
+    installed package under `make test`, a source tree with its library on PYTHONPATH otherwise)."""
+    import graspd
+
+    here = str(Path(graspd.__file__).resolve().parent.parent)
+    return dict(os.environ, PYTHONPATH=here + os.pathsep + os.environ.get("PYTHONPATH", ""))
 
 
 def dataset_cmd(*args):
