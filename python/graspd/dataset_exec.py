@@ -161,8 +161,13 @@ class DaskExecutor:
         if local is not None:
             if local < 1:
                 raise GraspdError(f"--cluster local:N needs N >= 1, got {local}")
-            self.cluster = LocalCluster(n_workers=int(local), threads_per_worker=1, processes=True,
-                                        host="127.0.0.1", dashboard_address="127.0.0.1:0")
+            import dask
+
+            # Our own cluster: its workers sample no statistical profile (every 10 ms by default,
+            # measured 5-10% of the CPU of 2 busy workers on 2 cores; docs/benchmarks.md).
+            with dask.config.set({"distributed.worker.profile.enabled": False}):
+                self.cluster = LocalCluster(n_workers=int(local), threads_per_worker=1, processes=True,
+                                            host="127.0.0.1", dashboard_address="127.0.0.1:0")
             scheduler = self.cluster.scheduler_address
         if not scheduler:
             raise GraspdError("the Dask executor needs a scheduler address or a local cluster")
