@@ -14,7 +14,6 @@ byte for byte (checked)."""
 
 import argparse
 import os
-import platform
 import sys
 import tempfile
 import time
@@ -27,15 +26,7 @@ from graspd.dataset_io import read_manifest
 from graspd.dataset_summary import STEPS
 
 
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+from _machine import cpu_model  # noqa: E402
 
 
 def objects(n):

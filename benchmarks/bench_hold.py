@@ -21,7 +21,6 @@ equals the mesh run's, and the times.
 
 import argparse
 import os
-import platform
 import subprocess
 import sys
 import tempfile
@@ -35,15 +34,7 @@ from graspd.grasps import load_grasps
 from graspd.mesh import ExactMesh
 
 
-def cpu_model():
-    try:
-        with open("/proc/cpuinfo") as f:
-            for line in f:
-                if line.startswith("model name"):
-                    return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+from _machine import cpu_model  # noqa: E402
 
 
 def synthesise(tmp, steps):

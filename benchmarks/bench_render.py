@@ -9,7 +9,6 @@ seconds, the best of --repeat runs.
 """
 
 import argparse
-import platform
 import time
 
 import numpy as np
@@ -18,14 +17,7 @@ import trimesh
 import graspd
 
 
-def cpu_model():
-    try:
-        for line in open("/proc/cpuinfo"):
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown CPU"
+from _machine import cpu_model  # noqa: E402
 
 
 def tiny_renderer(meshes, size, view_dir=(1.0, -1.2, 0.8), distance_scale=2.2):
