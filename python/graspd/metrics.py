@@ -20,6 +20,7 @@ from ._capi import GraspdError
 from .approach import ApproachOptions
 from .hand import Hand
 from .mesh import ExactMesh
+from .mj_scene import SCENE_PARAMS as _MJ_SCENE
 from .self_penetration import SelfPenetration
 from .sampling import farthest_points, sample_triangles, samples_per_triangle, triangle_areas_normals
 
@@ -43,7 +44,7 @@ DEFAULTS = dict(
     squeeze=ApproachOptions().squeeze,
     # The MuJoCo judge's position gains: fingertip stiffness [N/m] (graspd.mj_scene.SCENE_PARAMS;
     # 120 gives DexGraspBench's Allegro gains; docs/evaluation.md#grippers-and-the-gains).
-    mj_tip_stiffness=120.0,
+    mj_tip_stiffness=_MJ_SCENE["tip_stiffness"],
     # The PyBullet hold test's hand bodies (docs/evaluation.md): "mesh" each non-sphere element
     # as its concave triangle mesh; "convex" as convex hulls (a convex element its own hull, a
     # concave one its CoACD pieces, graspd.mj_scene.convex_parts; an experiment, not the default).
