@@ -309,3 +309,55 @@ def test_the_python_commands_are_the_binary_tables():
         assert r.returncode == 0 and r.stdout.startswith(f"usage: graspd_cli {name}"), r.stderr
     r = subprocess.run([sys.executable, "-m", "graspd._commands", "synth"], capture_output=True, text=True)
     assert r.returncode == 2 and "not a command of the Python package" in r.stderr
+
+
+def test_cli_synth_self_collision_pairs_reach_the_grasp_file(tmp_path, plates_urdf):
+    import trimesh
+
+    from graspd.evaluate import _hand_kwargs
+
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(1, 0.02).export(mesh)
+    out = tmp_path / "g.json"
+    base = ["synth", "--hand", plates_urdf, "--object", mesh, "--num", "1", "--steps", "3", "--points", "100",
+            "--resolution", "16", "--quiet", "--out", out]
+    # The two plates are adjacent: the rule never pairs them; --collision-pair does.
+    assert graspd.Hand.from_urdf(plates_urdf, n_points=0).self_collision_pairs == []
+    r = cli(*base, "--collision-pair", "a,b", "--self-collision-margin", "0.003", "--package-dir", tmp_path)
+    assert r.returncode == 0, r.stderr
+    gf = graspd.load_grasps(out)
+    assert gf.hand["extra_collision_pairs"] == [["a", "b"]] and gf.hand["self_collision_margin"] == 0.003
+    assert gf.hand["package_dirs"] == [str(tmp_path)] and "remove_collision_pairs" not in gf.hand
+    hand = graspd.Hand.from_urdf(**_hand_kwargs(gf.hand))
+    assert hand.self_collision_pairs == [("a", "b")] and hand.spec["self_collision_margin"] == 0.003
+    # In both lists: the added pair is checked (docs/kinematics.md), and the file keeps both.
+    r = cli(*base, "--collision-pair", "a,b", "--no-collision-pair", "b,a")
+    assert r.returncode == 0, r.stderr
+    gf = graspd.load_grasps(out)
+    assert gf.hand["remove_collision_pairs"] == [["b", "a"]] and gf.hand["extra_collision_pairs"] == [["a", "b"]]
+    assert graspd.Hand.from_urdf(**_hand_kwargs(gf.hand)).self_collision_pairs == [("a", "b")]
+    # Malformed pairs are usage errors; an unknown link is the library's error, naming it.
+    for bad in ("a", "a,", ",b", "a,b,c"):
+        r = cli(*base, "--collision-pair", bad)
+        assert r.returncode == 2 and "expected two link names as A,B" in r.stderr
+    r = cli(*base, "--collision-pair", "a,nosuchlink")
+    assert r.returncode == 1 and "nosuchlink" in r.stderr
+    r = cli(*base, "--self-collision-margin", "-1")
+    assert r.returncode == 2 and "--self-collision-margin" in r.stderr
+
+
+def test_save_grasps_takes_a_hand_and_writes_what_loads_it_again(tmp_path, plates_urdf):
+    from graspd.evaluate import _hand_kwargs
+
+    hand = graspd.Hand.from_urdf(plates_urdf, n_points=0, extra_collision_pairs=[("b", "a")],
+                                 self_collision_margin=1e-3, package_dirs=[tmp_path])
+    g = graspd.Grasp.from_config(hand, [0, 0, 0.1, 0, 0, 0, 1], [0.01])
+    path = tmp_path / "h.json"
+    graspd.save_grasps(path, hand, {"mesh": str(tmp_path / "m.stl"), "scale": 1.0}, [g])
+    gf = graspd.load_grasps(path)
+    assert gf.hand == dict(urdf=str(plates_urdf), base_link=None, geometry="collision", package_dirs=[str(tmp_path)],
+                           extra_collision_pairs=[["b", "a"]], self_collision_margin=1e-3)
+    again = graspd.Hand.from_urdf(**_hand_kwargs(gf.hand))
+    assert again.self_collision_pairs == hand.self_collision_pairs == [("a", "b")]
+    with pytest.raises(graspd.GraspdError, match="not loaded from a URDF file"):
+        graspd.Hand.from_urdf_string(plates_urdf.read_text(), n_points=0).file_entry()

@@ -16,6 +16,34 @@ namespace graspd_cli {
 namespace {
 using Json = nlohmann::ordered_json;  // keys in the order written
 
+// "a,b;c,d" (the C ABI's pair list) -> [["a", "b"], ["c", "d"]].
+Json link_pairs(const std::string& list) {
+  Json out = Json::array();
+  size_t i = 0;
+  while (i < list.size()) {
+    size_t end = list.find(';', i);
+    if (end == std::string::npos) end = list.size();
+    const std::string pr = list.substr(i, end - i);
+    const size_t c = pr.find(',');
+    out.push_back(Json::array({pr.substr(0, c), pr.substr(c + 1)}));
+    i = end + 1;
+  }
+  return out;
+}
+
+// "d1:d2" (--package-dir joined) -> their absolute paths.
+Json folders(const std::string& list) {
+  Json out = Json::array();
+  size_t i = 0;
+  while (i < list.size()) {
+    size_t end = list.find(':', i);
+    if (end == std::string::npos) end = list.size();
+    if (end > i) out.push_back(absolute_path(list.substr(i, end - i)));
+    i = end + 1;
+  }
+  return out;
+}
+
 Json numbers(const double* x, int64_t n) {
   Json a = Json::array();
   for (int64_t i = 0; i < n; ++i) a.push_back(x[i]);
@@ -62,6 +90,11 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
   Json hand{{"urdf", absolute_path(a.urdf)}};
   if (!a.base_link.empty()) hand["base_link"] = a.base_link;
   hand["geometry"] = "collision";
+  // What else loads this hand as synthesis had it (graspd.evaluate reads the same keys).
+  if (!a.package_dirs.empty()) hand["package_dirs"] = folders(a.package_dirs);
+  if (!a.extra_collision_pairs.empty()) hand["extra_collision_pairs"] = link_pairs(a.extra_collision_pairs);
+  if (!a.remove_collision_pairs.empty()) hand["remove_collision_pairs"] = link_pairs(a.remove_collision_pairs);
+  hand["self_collision_margin"] = a.self_collision_margin;
   Json doc{{"format", "graspd-grasps"},
            {"version", 2},
            {"hand", hand},

@@ -16,6 +16,11 @@ inline graspd_synth_options synth_options_default() {
   graspd_synth_options_default(&o);
   return o;
 }
+inline graspd_hand_options hand_options_default() {
+  graspd_hand_options o;
+  graspd_hand_options_default(&o);
+  return o;
+}
 inline graspd_approach_options approach_options_default() {
   graspd_approach_options o;
   graspd_approach_options_default(&o);
@@ -45,6 +50,10 @@ struct SynthArgs {
   double candidate_fraction = synth_options_default().candidate_fraction;
   double approach_distance = synth_options_default().approach_distance;
   graspd_approach_options approach = approach_options_default();  // pre-grasp and squeeze
+  // Self-collision pair edits as the C ABI takes them ("a,b;c,d", docs/kinematics.md) and the
+  // margin [m]; the grasp file records them so that evaluation loads the same hand.
+  std::string extra_collision_pairs, remove_collision_pairs;
+  double self_collision_margin = hand_options_default().self_collision_margin;
 };
 
 // Parses argv into *args: 0 to go on, else the exit status (usage errors 2; --help 0 with

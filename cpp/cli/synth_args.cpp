@@ -15,6 +15,13 @@ std::string disturbance_names(const char* sep) {
   return s;
 }
 
+// "A,B": two non-empty link names (no ';' or newline, which the C ABI's list uses).
+bool link_pair(const std::string& s) {
+  const size_t c = s.find(',');
+  return c != std::string::npos && c > 0 && c + 1 < s.size() && s.find(',', c + 1) == std::string::npos &&
+         s.find_first_of(";\n") == std::string::npos;
+}
+
 bool known_disturbances(const std::string& name) {
   for (int64_t i = 0; const char* n = graspd_disturbance_name(i); ++i)
     if (name == n) return true;
@@ -44,6 +51,10 @@ std::string synth_usage() {
       "  --hand-spec S          hand-spec XML: palm frame and open pose (default: derived)\n"
       "  --package-dir DIR      where package:// URIs resolve (repeatable)\n"
       "  --points N             hand contact points (3000)\n"
+      "  --collision-pair A,B   also test links A and B for self-collision (repeatable)\n"
+      "  --no-collision-pair A,B  never test links A and B for self-collision (repeatable)\n"
+      "  --self-collision-margin M  [m] self-collision acts within this distance (" +
+      shortest(d.self_collision_margin) + ")\n"
       "  --object MESH          object mesh file: OBJ, STL, PLY, ... (required)\n"
       "  --scale s              mesh vertices times s (1)\n"
       "  --resolution R         SDF grid cells along the longest axis (256)\n"
@@ -104,7 +115,14 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
       std::string d;
       ok = str(d);
       s.package_dirs += (s.package_dirs.empty() ? "" : ":") + d;
-    } else if (a == "--points") ok = integer(s.points, 1);
+    } else if (a == "--collision-pair" || a == "--no-collision-pair") {
+      std::string pr;
+      ok = str(pr) && link_pair(pr);
+      if (!ok) return usage_error("synth", a + ": expected two link names as A,B, got '" + pr + "'");
+      std::string& dst = a == "--collision-pair" ? s.extra_collision_pairs : s.remove_collision_pairs;
+      dst += (dst.empty() ? "" : ";") + pr;
+    } else if (a == "--self-collision-margin") ok = dbl(s.self_collision_margin) && s.self_collision_margin >= 0;
+    else if (a == "--points") ok = integer(s.points, 1);
     else if (a == "--object") ok = str(s.mesh);
     else if (a == "--scale") ok = dbl(s.scale) && s.scale > 0;
     else if (a == "--resolution") ok = integer(s.resolution, 8);

@@ -37,6 +37,9 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   ho.base_link = a.base_link.empty() ? nullptr : a.base_link.c_str();
   ho.package_dirs = a.package_dirs.empty() ? nullptr : a.package_dirs.c_str();
   ho.n_points = a.points;
+  ho.extra_collision_pairs = a.extra_collision_pairs.empty() ? nullptr : a.extra_collision_pairs.c_str();
+  ho.remove_collision_pairs = a.remove_collision_pairs.empty() ? nullptr : a.remove_collision_pairs.c_str();
+  ho.self_collision_margin = a.self_collision_margin;
   graspd_hand* hand_raw = nullptr;
   if (graspd_hand_create_from_urdf(a.urdf.c_str(), &ho, &hand_raw) != GRASPD_OK)
     return fail("synth", "cannot load the hand");

@@ -208,10 +208,14 @@ def _object_spec(o, base, where):
     return out
 
 
-def save_grasps(path, hand: dict, object: dict, grasps, **extra):
-    """Write a grasp file. hand: {urdf, base_link, geometry}; object: {mesh, scale}; extra:
+def save_grasps(path, hand, object: dict, grasps, **extra):
+    """Write a grasp file. hand: a graspd.Hand loaded with Hand.from_urdf (its file_entry():
+    urdf, base_link, geometry, package_dirs, self-collision pair edits and margin) or such a
+    dict, at least {urdf}; object: {mesh, scale}; extra:
     more top-level fields. Refuses (GraspdError "NON_FINITE", nothing written) a NaN or inf
     anywhere, naming the field."""
+    if hasattr(hand, "file_entry"):  # a graspd.Hand (not imported here: hand.py loads the library)
+        hand = hand.file_entry()
     d = dict(format=FORMAT, version=VERSION, hand=dict(hand), object=dict(object),
              grasps=[g.to_dict() if isinstance(g, Grasp) else Grasp.from_dict(g).to_dict() for g in grasps])
     d.update(extra)

@@ -153,6 +153,23 @@ class Hand:
                          self_collision_margin=float(self_collision_margin))
         return hand
 
+    def file_entry(self):
+        """The grasp file's "hand" entry (docs/grasp_format.md) that loads this hand again as it
+        was loaded: urdf, base_link, geometry, package_dirs, the self-collision pair edits and
+        margin. Only for a hand loaded from a file (from_urdf)."""
+        if self.spec is None:
+            raise GraspdError("this hand was not loaded from a URDF file (Hand.from_urdf): a grasp file "
+                              "cannot name it; write the URDF to a file and load it from there")
+        s = self.spec
+        out = dict(urdf=os.path.abspath(s["path"]), base_link=s["base_link"], geometry=s["geometry"])
+        if s["package_dirs"]:
+            out["package_dirs"] = [os.path.abspath(d) for d in s["package_dirs"]]
+        for k in ("extra_collision_pairs", "remove_collision_pairs"):
+            if s[k]:
+                out[k] = [list(pr) for pr in s[k]]
+        out["self_collision_margin"] = s["self_collision_margin"]
+        return out
+
     @classmethod
     def from_urdf_string(cls, xml: str, base_dir=None, base_link=None, geometry="collision", n_points=3000, seed=0,
                          package_dirs=None, link_sdf_resolution=24, extra_collision_pairs=None,
