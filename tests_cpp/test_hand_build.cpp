@@ -294,6 +294,20 @@ TEST(mimic_resolution) {
         invalid + "joint 'Right_index_q2' mimics joint 'index_q1', which does not exist (did you mean 'Right_index_q1'?)");
   CHECK(mimic_error(slip, 2) == invalid +
         "joint 'Right_index_q3' mimics joint 'Rigth_index_q2', which does not exist (did you mean 'Right_index_q2'?)");
+  // Both hands of a robot slipped the same way (alex_psyonic_hands.urdf): the guess is the
+  // joint on the referrer's side, whichever comes first in the file.
+  const char* two = R"(<robot name='m'><link name='r'/><link name='a'/><link name='b'/><link name='c'/><link name='d'/>
+    <joint name='Left_index_q1' type='revolute'><parent link='r'/><child link='a'/><limit lower='-1' upper='1'/></joint>
+    <joint name='Left_index_q2' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/>
+      <mimic joint='index_q1'/></joint>
+    <joint name='Right_index_q1' type='revolute'><parent link='r'/><child link='c'/><limit lower='-1' upper='1'/></joint>
+    <joint name='Right_index_q2' type='revolute'><parent link='c'/><child link='d'/><limit lower='-1' upper='1'/>
+      <mimic joint='index_q1'/></joint>
+    </robot>)";
+  CHECK(mimic_error(two, 1) ==
+        invalid + "joint 'Left_index_q2' mimics joint 'index_q1', which does not exist (did you mean 'Left_index_q1'?)");
+  CHECK(mimic_error(two, 3) ==
+        invalid + "joint 'Right_index_q2' mimics joint 'index_q1', which does not exist (did you mean 'Right_index_q1'?)");
   const char* cycle = R"(<robot name='m'><link name='a'/><link name='b'/><link name='c'/>
     <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1'/><mimic joint='j2'/></joint>
     <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1'/><mimic joint='j1'/></joint>

@@ -50,18 +50,27 @@ int hand_root(const UrdfModel& urdf, const UrdfIndex& index, const std::string& 
 
 // The existing joint a misspelt name most likely meant, or "" when none is close: a name that
 // ends with it or that it ends with (a prefix slip of xacro: 'index_q1' for 'Right_index_q1'),
-// else the nearest by edit distance within a third of its length; ties go to URDF order.
-std::string closest_joint(const UrdfModel& urdf, const std::string& name) {
+// the one sharing the longest prefix with `referrer` (the joint that names it: 'Right_index_q2'
+// means 'Right_index_q1', not 'Left_index_q1'), then the shortest added or dropped prefix; else
+// the nearest by edit distance within a third of its length; ties go to URDF order.
+std::string closest_joint(const UrdfModel& urdf, const std::string& name, const std::string& referrer) {
   auto ends_with = [](const std::string& s, const std::string& t) {
     return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
   };
+  auto shared_prefix = [](const std::string& a, const std::string& b) {
+    size_t k = 0;
+    while (k < a.size() && k < b.size() && a[k] == b[k]) ++k;
+    return k;
+  };
   std::string best;
-  size_t best_extra = std::string::npos;  // prefix slips: the shortest added or dropped prefix
+  size_t best_shared = 0, best_extra = std::string::npos;
   for (const UrdfJoint& J : urdf.joints) {
-    if (J.name.empty() || name.empty()) continue;
+    if (J.name.empty() || name.empty() || J.name == referrer) continue;
     if (ends_with(J.name, name) || ends_with(name, J.name)) {
       const size_t extra = J.name.size() > name.size() ? J.name.size() - name.size() : name.size() - J.name.size();
-      if (extra < best_extra) best = J.name, best_extra = extra;
+      const size_t shared = shared_prefix(J.name, referrer);
+      if (best.empty() || shared > best_shared || (shared == best_shared && extra < best_extra))
+        best = J.name, best_shared = shared, best_extra = extra;
     }
   }
   if (!best.empty()) return best;
@@ -109,7 +118,7 @@ MimicDriver resolve_mimic(const UrdfModel& urdf, const UrdfIndex& index, int j) 
     const UrdfJoint& C = urdf.joints[size_t(cur)];
     auto it = index.joint.find(C.mimic_joint);
     if (it == index.joint.end()) {
-      const std::string guess = closest_joint(urdf, C.mimic_joint);
+      const std::string guess = closest_joint(urdf, C.mimic_joint, C.name);
       fail(GRASPD_ERR_INVALID_MODEL, "joint '", C.name, "' mimics joint '", C.mimic_joint, "', which does not exist",
            guess.empty() ? std::string() : " (did you mean '" + guess + "'?)");
     }
