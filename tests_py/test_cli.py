@@ -361,3 +361,28 @@ def test_save_grasps_takes_a_hand_and_writes_what_loads_it_again(tmp_path, plate
     assert again.self_collision_pairs == hand.self_collision_pairs == [("a", "b")]
     with pytest.raises(graspd.GraspdError, match="not loaded from a URDF file"):
         graspd.Hand.from_urdf_string(plates_urdf.read_text(), n_points=0).file_entry()
+
+
+def test_synth_warns_when_the_object_is_in_other_units(tmp_path, plates_urdf):
+    import warnings
+
+    import trimesh
+
+    hand = graspd.Hand.from_urdf(plates_urdf, n_points=100)
+    for radius, expect in ((4.0, True), (0.03, False), (1e-4, True)):
+        mesh = tmp_path / f"ball{radius}.stl"
+        trimesh.creation.icosphere(1, radius).export(mesh)
+        r = cli("synth", "--hand", plates_urdf, "--object", mesh, "--num", "1", "--steps", "1", "--points", "100",
+                "--resolution", "16", "--quiet", "--out", tmp_path / "g.json")
+        assert r.returncode == 0, r.stderr
+        lines = [ln for ln in r.stderr.splitlines() if "times its size" in ln]
+        assert len(lines) == int(expect), r.stderr
+        obj = graspd.Object.from_mesh(str(mesh), resolution=16)
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            graspd.synthesize(hand, obj, num=1, steps=1, progress=False)
+        py = [str(x.message) for x in w if "times its size" in str(x.message)]
+        assert len(py) == int(expect)
+        if expect:  # the same rule and words on both front ends
+            assert lines[0] == "graspd_cli synth: warning: " + py[0]
+            assert "--scale" in py[0] and "never rescales" in py[0]

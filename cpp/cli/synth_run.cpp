@@ -1,4 +1,5 @@
 // graspd_cli synth: load the hand and the object, synthesise, copy the results out.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -31,6 +32,26 @@ int progress_cb(int64_t done, int64_t total, void* user) {
 }
 }  // namespace
 
+// An object more than 10 times the hand's size across, or less than 0.02 times: a warning that
+// its mesh is likely in other units (graspd.synth.scale_mismatch, the same rule and words).
+static void warn_scale(const graspd_hand* hand, const graspd_sdf* sdf) {
+  double hand_size = 0;
+  graspd_sdf_info info;
+  if (graspd_hand_inferred(hand, nullptr, 0, nullptr, 0, nullptr, 0, &hand_size, nullptr) != GRASPD_OK ||
+      graspd_sdf_get_info(sdf, &info) != GRASPD_OK)
+    return;
+  double size = 0;
+  for (int k = 0; k < 3; ++k) size = std::max(size, info.bbox_max[k] - info.bbox_min[k]);
+  if (!(hand_size > 0 && size > 0)) return;
+  const double ratio = size / hand_size;
+  if (ratio >= 0.02 && ratio <= 10.0) return;
+  std::fprintf(stderr,
+               "graspd_cli synth: warning: the object is %.3g m across and the hand %.3g m (%.3g times its size): is "
+               "the mesh in other units than metres (millimetres, centimetres)? Give the scale that makes it metres "
+               "(--scale, Object.from_mesh(scale=)); graspd never rescales an object by itself\n",
+               size, hand_size, ratio);
+}
+
 int run_synthesis(const SynthArgs& a, SynthRun* run) {
   graspd_hand_options ho;
   graspd_hand_options_default(&ho);
@@ -56,6 +77,7 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   if (graspd_sdf_create_from_file(a.mesh.c_str(), a.scale, a.resolution, 0.01, &sdf_raw) != GRASPD_OK)
     return fail("synth", "cannot build the object");
   const SdfPtr sdf(sdf_raw);
+  warn_scale(hand.get(), sdf.get());
   // Object dynamics: mass properties of a closed mesh, else a solid box of its bounds.
   graspd_energy_setup setup{};
   graspd_contact_params_default(&setup.contact);

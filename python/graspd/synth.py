@@ -385,6 +385,7 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     energy = GraspEnergy(hand, obj, relaxed=relaxed, disturbances=disturbances, contact=c, mass=mass)
     if hand_frame is None:
         hand_frame = HandFrame.from_spec(hand, hand_spec) if hand_spec else HandFrame.default(hand)
+    warn_scale(hand, obj)
     fc, q = hand_frame._c(hand)
     if seeds is None:
         seeds = [int(seed) + k for k in range(int(num))]
@@ -461,6 +462,32 @@ _MISSED = {
              "more steps, a hand-spec (palm frame and open pose), more grasps to choose from, or a looser c_task"),
     "limit": ("joints end beyond their limits", "project_limits=True, or a looser c_limit"),
 }
+
+
+#: An object more than this many times the hand's size across, or less than the second, draws
+#: a warning: its mesh is likely in other units than the hand's (graspd_cli synth's rule too).
+SCALE_WARN_RATIO = (10.0, 0.02)
+
+
+def scale_mismatch(hand_size, object_size):
+    """The warning for an object of object_size [m] (its mesh's longest extent) and a hand of
+    hand_size [m] (InferredHand.size) when their ratio is outside SCALE_WARN_RATIO, else None."""
+    if not (hand_size > 0 and object_size > 0):
+        return None
+    ratio = object_size / hand_size
+    big, small = SCALE_WARN_RATIO
+    if small <= ratio <= big:
+        return None
+    return (f"the object is {object_size:.3g} m across and the hand {hand_size:.3g} m ({ratio:.3g} times its size): "
+            "is the mesh in other units than metres (millimetres, centimetres)? Give the scale that makes it metres "
+            "(--scale, Object.from_mesh(scale=)); graspd never rescales an object by itself")
+
+
+def warn_scale(hand, obj):
+    """GraspdWarning scale_mismatch's message, if any, for this hand and object."""
+    msg = scale_mismatch(InferredHand.of(hand).size, float(np.max(obj.bbox_max - obj.bbox_min)))
+    if msg:
+        warnings.warn(msg, GraspdWarning, stacklevel=3)
 
 
 def warn_constraints(statuses):
