@@ -36,6 +36,10 @@ def eval_main(argv) -> int:
                     help="the rule's share of that way the squeeze closes past the grasp (0.4)")
     ap.add_argument("--mj-tip-stiffness", type=float, default=None, metavar="N_PER_M",
                     help="mj_hold's position gains as a fingertip stiffness [N/m] (120, DexGraspBench's Allegro gains)")
+    ap.add_argument("--hold-hand", choices=("mesh", "convex"), default=None,
+                    help="the hold test's hand bodies: the link geometry as triangle meshes (mesh, the default) or "
+                         "as convex pieces (convex: several times faster on hands of large meshes, but a quarter "
+                         "of the verdicts differ, docs/benchmarks.md)")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--export", default=None, metavar="EXT",
@@ -52,7 +56,7 @@ def eval_main(argv) -> int:
         params["voxel_size"] = args.voxel_size
     if args.mu is not None:
         params["mu"] = args.mu
-    for k in ("approach", "pregrasp_open", "squeeze", "mj_tip_stiffness"):
+    for k in ("approach", "pregrasp_open", "squeeze", "mj_tip_stiffness", "hold_hand"):
         if getattr(args, k) is not None:
             params[k] = getattr(args, k)
     t0 = time.perf_counter()
