@@ -111,3 +111,23 @@ def test_convex_hand_keeps_the_box_verdicts():
     parts = metrics._hold_parts(ctx, T, "convex")
     assert parts and all("convex" in p and len(p["convex"]) == 8 for p in parts)  # a box is its own hull
     assert len(parts) == len(metrics._hold_parts(ctx, T, "mesh"))
+
+
+def test_the_push_acts_at_the_given_centre_of_mass():
+    # A box resting on a plate holds the -z push at its centre; with the centre of mass put 1 cm
+    # beyond the box's edge (HoldWorld(com=)), the same push tips it over the edge.
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    plate = box_hand([("plate", (0.06, 0.06, 0.005), (0, 0, 0))])
+    mesh = ExactMesh(obj.vertices, obj.faces)
+    ctx = metrics._make_context(plate, mesh, "box", dict(metrics.DEFAULTS))
+    T = plate.link_poses_batch(grasp_at([0, 0, -0.02 - 0.0025 - 0.0005]).base_pose(), np.zeros(0))
+    parts = metrics._hold_parts(ctx, T)
+    out = {}
+    for name, com in (("centre", None), ("beyond the edge", [0.03, 0.0, 0.0])):
+        world = sim.HoldWorld(mesh.vertices, mesh.faces, com=com)
+        try:
+            out[name] = world.test(parts)["hold_by_direction"]["-z"]
+        finally:
+            world.close()
+    assert out["centre"]["passed"] and out["centre"]["turned_deg"] < 1.0
+    assert not out["beyond the edge"]["passed"] and out["beyond the edge"]["turned_deg"] >= 15.0

@@ -315,11 +315,14 @@ class HoldWorld:
 
     object_vertices (n, 3) [m], object_faces (m, 3): the object mesh (object frame);
     solver_iterations: PyBullet's numSolverIterations (None: SD_PARAMS', 150), for experiments
-    (benchmarks/bench_hold.py); the evaluation uses the default."""
+    (benchmarks/bench_hold.py); com (3) [m]: the object's centre of mass, where the push acts
+    and whose displacement is measured (None: the mean vertex, the protocol's;
+    docs/evaluation.md, "Where the push acts"). The evaluation uses the defaults."""
 
-    def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None):
+    def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None, com=None):
         vh = object_vhacd or vhacd_decomposition(object_vertices, object_faces)
-        com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
+        if com is None:
+            com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # the SD protocol's: the mean vertex
         self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=True,
                             solver_iterations=solver_iterations)
 
