@@ -155,3 +155,29 @@ def test_cross_hand_synthesis_smoke(name, box_obj):
             c = (m.close_sign != 0) & np.isfinite(hand.lower) & np.isfinite(hand.upper)
             closed = (q - m.frame.open_q)[c] * m.close_sign[c] / (hand.upper - hand.lower)[c]
             assert closed.mean() > -0.02, f"{name} {g.id}: the hand opened ({closed})"
+
+
+
+def test_a_splayed_finger_still_bends_closed():
+    """A finger's twist is judged against its own direction, not the fingers' mean one. TIAGo's
+    index finger (tiago.urdf, hand_palm_link; not a development hand: this is a regression test of
+    the rule, found by loading hands outside the set) leaves the palm 30 degrees out of its plane
+    and is abducted in the opened hand, so its bending axes lie within 45 degrees of the mean
+    finger direction; the rule took them for twists and kept the finger straight."""
+    hand = graspd.Hand.from_urdf(_erd("tiago_description", "robots", "tiago.urdf"), base_link="hand_palm_link",
+                                 n_points=1000)
+    m = graspd.InferredHand.of(hand)
+    roles = dict(zip(hand.joint_names, m.roles))
+    signs = dict(zip(hand.joint_names, m.close_sign.tolist()))
+    for finger in ("index", "middle", "ring", "little"):
+        for joint in ("virtual_1", "flex_1", "virtual_2", "flex_2"):
+            name = f"hand_{finger}_{joint}_joint"
+            assert roles[name] == "close" and signs[name] == 1, (name, roles[name], signs[name])
+    palm = hand.link_names.index(m.frame.palm_link)
+    goal = m.frame.center + 0.3 * m.size * m.frame.normal
+    index = [hand.joint_names.index(n) for n in hand.joint_names if n.startswith("hand_index_") and roles[n] == "close"]
+    q = m.frame.open_q.copy()
+    d0 = _tip_distances(hand, q, palm, goal)
+    q[index] = 0.5 * (q[index] + m.closed_q[index])
+    d = _tip_distances(hand, q, palm, goal)
+    assert d.sum() < d0.sum() - 0.005  # the index tip comes toward the grasp region

@@ -352,8 +352,17 @@ HandInference infer_hand(const HandModel& h) {
     const int l = dof_joint_link[size_t(j)];
     const HandJoint& jt = h.joints[size_t(l) - 1];
     const Vec3 a = palm_inv.R * (poses[size_t(l)].R * jt.axis);
+    // A finger's twist turns it about its own direction (u, at the opened hand), not about the
+    // mean finger direction: a finger splayed from the others (TIAGo's index, 30 degrees out
+    // and abducted) bends about an axis near the mean direction.
+    Vec3 own = r.finger;
+    for (size_t k = 0; k < nt; ++k)
+      if (r.tip_is_finger[k] && std::find(chain[k].begin(), chain[k].end(), j) != chain[k].end()) {
+        own = u[k];
+        break;
+      }
     const bool turn = jt.type != UrdfJoint::Prismatic &&
-                      (std::abs(a.dot(r.normal)) > kTurn || std::abs(a.dot(r.finger)) > kTurn);
+                      (std::abs(a.dot(r.normal)) > kTurn || std::abs(a.dot(r.gripper ? r.finger : own)) > kTurn);
     const double e = effect[size_t(j)];
     if (thumb_first[size_t(j)] && !in_finger[size_t(j)]) r.role[size_t(j)] = DofRole::Oppose;
     else if ((turn && in_finger[size_t(j)]) || std::abs(e) < 0.05 * emax) r.role[size_t(j)] = DofRole::Spread;
