@@ -71,6 +71,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--num", type=int, default=10)
     ap.add_argument("--steps", type=int, default=7000)
+    ap.add_argument("--candidates", type=int, default=None, help="synthesis candidates per grasp (default: graspd's)")
     ap.add_argument("--variants", default="all", help="comma-separated names from " + ", ".join(VARIANTS))
     ap.add_argument("--objects", default="mug,box,cylinder,sphere")
     ap.add_argument("--out", default="docs/results.md")
@@ -100,8 +101,9 @@ def main():
                 warnings.simplefilter("ignore")
                 obj = graspd.Object.from_mesh(mesh)
             t0 = time.perf_counter()
+            extra = {} if args.candidates is None else {"candidates": args.candidates}
             gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=0, hand_spec=spec,
-                                   progress=False, **VARIANTS[vname])
+                                   progress=False, **VARIANTS[vname], **extra)
             ts = time.perf_counter() - t0
             os.makedirs(os.path.join(args.raw, "grasps"), exist_ok=True)
             graspd.save_grasps(os.path.join(args.raw, "grasps", raw_name(vname)[:-5] + f"_{oname}.json"),

@@ -1,7 +1,10 @@
 """The reused hold-test world (graspd.sim.HoldWorld, one per hand and object): no state leaks
 from one grasp or direction to the next, and the early stop keeps the full run's verdicts."""
 
+import warnings
+
 import numpy as np
+import pytest
 import trimesh
 
 import graspd
@@ -131,3 +134,32 @@ def test_the_push_acts_at_the_given_centre_of_mass():
             world.close()
     assert out["centre"]["passed"] and out["centre"]["turned_deg"] < 1.0
     assert not out["beyond the edge"]["passed"] and out["beyond the edge"]["turned_deg"] >= 15.0
+
+
+def test_auto_holds_a_hand_of_many_triangles_by_its_convex_pieces(monkeypatch):
+    # hold_hand "auto" (the default): the caged box's hand has 6 boxes (72 triangles), under the
+    # budget: its meshes. Over a budget set below that: its convex pieces, said once per context.
+    obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    cage, off = cage_hand(0.02)
+    g = [grasp_at([off, 0, 0]), grasp_at([0, 0, 0.12])]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no warning under the budget
+        recs = graspd.evaluate(g, cage, obj, metrics=("hold",), workers=1)
+    assert recs[0]["params"]["hold_hand"] == "auto" and recs[0]["hold_params"]["hold_hand"] == "mesh"
+    assert recs[0]["hold_params"]["hand_bodies"] == metrics.HOLD_BODIES["mesh"]
+    n = recs[0]["hold_params"]["hand_triangles"]
+    assert n == sum(len(f) for f in (cage.link_mesh(i)[1] for i in range(cage.num_links))) > 0
+    monkeypatch.setattr(metrics, "HOLD_MESH_TRIANGLES", n - 1)
+    with pytest.warns(graspd.GraspdWarning, match="convex pieces") as w:
+        over = graspd.evaluate(g, cage, obj, metrics=("hold",), workers=1)
+    assert len([x for x in w if "convex pieces" in str(x.message)]) == 1
+    assert all(r["hold_params"]["hold_hand"] == "convex" for r in over)
+    assert over[0]["hold_params"]["hand_bodies"] == metrics.HOLD_BODIES["convex"]
+    assert [r["hold_passed"] for r in over] == [r["hold_passed"] for r in recs] == [6, 0]
+    # Asked for by name, either is used whatever the count, without a warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (r,) = graspd.evaluate(g[:1], cage, obj, metrics=("hold",), workers=1, hold_hand="mesh")
+    assert r["hold_params"]["hold_hand"] == "mesh"
+    with pytest.raises(graspd.GraspdError, match="'auto', 'mesh' or 'convex'"):
+        graspd.evaluate(g[:1], cage, obj, metrics=("hold",), workers=1, hold_hand="hulls")

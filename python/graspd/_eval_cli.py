@@ -11,6 +11,8 @@ from pathlib import Path
 
 
 def eval_main(argv) -> int:
+    from graspd.metrics import HOLD_MESH_TRIANGLES
+
     ap = argparse.ArgumentParser(
         prog="graspd_cli eval",
         description="Evaluate the grasps of one or more grasp files (docs/grasp_format.md) and print the "
@@ -36,10 +38,11 @@ def eval_main(argv) -> int:
                     help="the rule's share of that way the squeeze closes past the grasp (0.4)")
     ap.add_argument("--mj-tip-stiffness", type=float, default=None, metavar="N_PER_M",
                     help="mj_hold's position gains as a fingertip stiffness [N/m] (120, DexGraspBench's Allegro gains)")
-    ap.add_argument("--hold-hand", choices=("mesh", "convex"), default=None,
-                    help="the hold test's hand bodies: the link geometry as triangle meshes (mesh, the default) or "
-                         "as convex pieces (convex: several times faster on hands of large meshes, but a quarter "
-                         "of the verdicts differ, docs/benchmarks.md)")
+    ap.add_argument("--hold-hand", choices=("auto", "mesh", "convex"), default=None,
+                    help="the hold test's hand bodies: the link geometry as triangle meshes (mesh) or as convex "
+                         "pieces (convex: far faster on hands of large meshes, but a quarter of the verdicts "
+                         f"differ, docs/benchmarks.md); auto (the default): mesh up to {HOLD_MESH_TRIANGLES:,} triangles, "
+                         "else convex")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--export", default=None, metavar="EXT",

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._capi import GraspdError
+from ._capi import GraspdError, GraspdWarning
 from .approach import ApproachOptions
 from .hand import Hand
 from .mesh import ExactMesh
@@ -45,11 +45,17 @@ DEFAULTS = dict(
     # The MuJoCo judge's position gains: fingertip stiffness [N/m] (graspd.mj_scene.SCENE_PARAMS;
     # 120 gives DexGraspBench's Allegro gains; docs/evaluation.md#grippers-and-the-gains).
     mj_tip_stiffness=_MJ_SCENE["tip_stiffness"],
-    # The PyBullet hold test's hand bodies (docs/evaluation.md): "mesh" each non-sphere element
-    # as its concave triangle mesh; "convex" as convex hulls (a convex element its own hull, a
-    # concave one its CoACD pieces, graspd.mj_scene.convex_parts; an experiment, not the default).
-    hold_hand="mesh",
+    # The PyBullet hold test's hand bodies (docs/evaluation.md#the-hands-bodies): "mesh" each
+    # non-sphere element as its concave triangle mesh; "convex" as convex hulls (a convex element
+    # its own hull, a concave one its CoACD pieces, graspd.mj_scene.convex_parts); "auto" the
+    # meshes on a hand of at most HOLD_MESH_TRIANGLES triangles, the convex pieces above.
+    hold_hand="auto",
 )
+
+#: hold_hand="auto": a hand whose non-sphere elements have more triangles than this is held by
+#: its convex pieces (its meshes take minutes a grasp: 95,216 triangles of the G1 hand over 10
+#: minutes, against 8 s as pieces; every development hand but Romeo's and the SO-100 is under it).
+HOLD_MESH_TRIANGLES = 5000
 
 METRICS = ("ca", "iv", "iv_exact", "epsilon", "sd", "hold", "self_penetration")
 #: also accepted, never a default: the MuJoCo judge (graspd.mj; needs the mujoco extra)
@@ -74,6 +80,7 @@ class _Context:
     self_penetration: object = None  # graspd.self_penetration.SelfPenetration, built on first use
     hold_world: object = None  # graspd.sim.HoldWorld of this object (client, hulls), built on first use
     convex_pieces: dict = None  # (link, element) -> convex pieces' vertices, hold_hand "convex" (_convex_pieces)
+    warned_convex: bool = False  # hold_hand "auto" said once that it holds this hand by convex pieces
     mj: object = None  # graspd.mj.MjJudge of this hand and object, built on first use
     approach_hand: object = None  # the hand with contact points, for graspd.approach_poses (graspd.mj)
 
@@ -148,14 +155,30 @@ HOLD_BODIES = {"mesh": "one per link geometry element",
                "convex": "one per convex piece of each link geometry element (hulls; CoACD for concave meshes)"}
 
 
+def hand_triangles(ctx):
+    """Triangles of the hand's non-sphere geometry elements (what the hold test's meshes hold)."""
+    return sum(s["faces"].stop - s["faces"].start for i in ctx.link_meshes for s in ctx.link_shapes[i]
+               if s["type"] != "sphere")
+
+
+def hold_hand_of(ctx, hold_hand=None):
+    """The hold test's hand bodies for this context: "mesh" or "convex" (hold_hand None:
+    ctx.params'; "auto" decides by hand_triangles against HOLD_MESH_TRIANGLES)."""
+    hold_hand = hold_hand or ctx.params.get("hold_hand", "auto")
+    if hold_hand not in ("auto", "mesh", "convex"):
+        raise GraspdError(f"hold_hand must be 'auto', 'mesh' or 'convex', not {hold_hand!r}", "INVALID_ARGUMENT")
+    if hold_hand == "auto":
+        return "convex" if hand_triangles(ctx) > HOLD_MESH_TRIANGLES else "mesh"
+    return hold_hand
+
+
 def _hold_parts(ctx, T, hold_hand=None):
     """The hold test's hand bodies, one per URDF geometry element, in the object frame: spheres
     exact ({"sphere": (centre (3), radius)}), everything else its triangles
     ({"mesh": (vertices (n, 3), faces (m, 3))}) with hold_hand "mesh", or its convex pieces
-    ({"convex": vertices (n, 3)}, _convex_pieces) with "convex". hold_hand None: ctx.params'."""
-    hold_hand = hold_hand or ctx.params.get("hold_hand", "mesh")
-    if hold_hand not in ("mesh", "convex"):
-        raise GraspdError(f"hold_hand must be 'mesh' or 'convex', not {hold_hand!r}", "INVALID_ARGUMENT")
+    ({"convex": vertices (n, 3)}, _convex_pieces) with "convex" (hold_hand_of decides "auto"
+    and None)."""
+    hold_hand = hold_hand_of(ctx, hold_hand)
     parts = []
     for i, m in ctx.link_meshes.items():
         R, t = T[i, :3, :3], T[i, :3, 3]
@@ -426,8 +449,17 @@ def _evaluate_one(ctx, grasp, metrics):
 
         if ctx.hold_world is None:  # one world per context: bodies and hulls built once
             ctx.hold_world = HoldWorld(ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
-        parts = _hold_parts(ctx, T)
-        rec.update(ctx.hold_world.test(parts, hand_bodies=HOLD_BODIES[ctx.params.get("hold_hand", "mesh")]))
+        how = hold_hand_of(ctx)
+        if how == "convex" and ctx.params.get("hold_hand", "auto") == "auto" and not ctx.warned_convex:
+            ctx.warned_convex = True
+            warnings.warn(f"the hold test simulates this hand's links as convex pieces: their meshes have "
+                          f"{hand_triangles(ctx):,} triangles (over {HOLD_MESH_TRIANGLES:,}), minutes a grasp as "
+                          "triangle meshes; hold_hand='mesh' (--hold-hand mesh) to use them anyway", GraspdWarning,
+                          stacklevel=2)
+        parts = _hold_parts(ctx, T, how)
+        rec.update(ctx.hold_world.test(parts, hand_bodies=HOLD_BODIES[how]))
+        rec["hold_params"]["hold_hand"] = how
+        rec["hold_params"]["hand_triangles"] = hand_triangles(ctx)
     if "mj_hold" in metrics:
         from .mj import mj_hold
 
