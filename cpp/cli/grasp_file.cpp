@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -16,17 +17,25 @@ namespace graspd_cli {
 namespace {
 using Json = nlohmann::ordered_json;  // keys in the order written
 
+// The non-empty fields of `list` between `sep`s.
+std::vector<std::string> fields(const std::string& list, char sep) {
+  std::vector<std::string> out;
+  size_t i = 0;
+  while (i < list.size()) {
+    size_t end = list.find(sep, i);
+    if (end == std::string::npos) end = list.size();
+    if (end > i) out.push_back(list.substr(i, end - i));
+    i = end + 1;
+  }
+  return out;
+}
+
 // "a,b;c,d" (the C ABI's pair list) -> [["a", "b"], ["c", "d"]].
 Json link_pairs(const std::string& list) {
   Json out = Json::array();
-  size_t i = 0;
-  while (i < list.size()) {
-    size_t end = list.find(';', i);
-    if (end == std::string::npos) end = list.size();
-    const std::string pr = list.substr(i, end - i);
+  for (const std::string& pr : fields(list, ';')) {
     const size_t c = pr.find(',');
     out.push_back(Json::array({pr.substr(0, c), pr.substr(c + 1)}));
-    i = end + 1;
   }
   return out;
 }
@@ -34,13 +43,7 @@ Json link_pairs(const std::string& list) {
 // "d1:d2" (--package-dir joined) -> their absolute paths.
 Json folders(const std::string& list) {
   Json out = Json::array();
-  size_t i = 0;
-  while (i < list.size()) {
-    size_t end = list.find(':', i);
-    if (end == std::string::npos) end = list.size();
-    if (end > i) out.push_back(absolute_path(list.substr(i, end - i)));
-    i = end + 1;
-  }
+  for (const std::string& d : fields(list, ':')) out.push_back(absolute_path(d));
   return out;
 }
 
