@@ -271,15 +271,20 @@ def test_ctrl_c_cancels_synthesis(hand1k, ball):
     import time
 
     _, obj = ball
+    # Python's own handler, as in a fresh interpreter (a library an earlier test imported may
+    # have installed another one; synthesize turns SIGINT into a cancellation only under the
+    # default, _Progress.cancel_on_sigint).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.5, os.kill, args=(os.getpid(), signal.SIGINT))
     t0 = time.time()
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            graspd.synthesize(hand1k, obj, num=1, steps=100000, seed=0, threads=1, progress=False)
+            graspd.synthesize(hand1k, obj, num=1, steps=1000000, seed=0, threads=1, progress=False)
     finally:
         timer.cancel()
-    assert time.time() - t0 < 30  # 100000 steps would take minutes
+        signal.signal(signal.SIGINT, previous)
+    assert time.time() - t0 < 30  # 1,000,000 steps would take minutes
 
 
 def _graspd_warnings(caught):
