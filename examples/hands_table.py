@@ -122,7 +122,8 @@ def run_pair(hname, spec, oname, opath, scale, args, outdir):
     obj = graspd.Object.from_mesh(opath, scale=scale, resolution=args.resolution)
     t0 = time.time()
     opts = {k: v for k, v in (("candidates", args.candidates), ("approach_distance", args.approach_distance),
-                              ("disturbances", args.disturbances), ("mass", args.mass)) if v is not None}
+                              ("disturbances", args.disturbances), ("mass", args.mass),
+                              ("object_points", args.object_points)) if v is not None}
     grasps = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=args.seed, hand_spec=hand_spec,
                                threads=args.threads, progress=False, **opts)
     synth_s = time.time() - t0
@@ -194,6 +195,8 @@ def main():
     ap.add_argument("--approach-distance", type=float, default=None, help="[m] (default: graspd's, from the hand)")
     ap.add_argument("--disturbances", default=None, help="a set of graspd.DISTURBANCES (default: graspd's)")
     ap.add_argument("--mass", type=float, default=None, help="[kg] object mass of the synthesis (default: graspd's)")
+    ap.add_argument("--object-points", type=int, default=None,
+                    help="object surface points kept out of the links (default: graspd's; 0: none)")
     ap.add_argument("--results", default=None, help="write the table into this Markdown file")
     ap.add_argument("--collect", action="store_true",
                     help="synthesise nothing: tabulate every record under --out (after runs with different options)")

@@ -180,4 +180,91 @@ TEST(adj_hand_self_collision_contacts) {
   CHECK(worst < 1e-5);
 }
 
+// Object points inside the links (object_in_hand_contacts): the energy equals its contact
+// list's, the adjoint (adj_hand_self_collision_contacts with a = -1) swept through FK matches
+// central differences of the energy in base and joints, and the margin is free depth.
+TEST(adj_object_in_hand_contacts) {
+  auto h = finger(300);
+  const int nd = h->num_dofs(), nl = h->num_links();
+  const double k_n = 1e3, adj_energy = 0.61;
+  Rng rng(47);
+  double worst = 0;
+  int tried = 0;
+  for (int trial = 0; trial < 40 && tried < 6; ++trial) {
+    std::vector<double> x = {0.002 * rng.uniform(), -0.003 * rng.uniform(), 0.001, 0.05 * rng.uniform(), -0.04, 0.03, 1.0};
+    for (int d = 0; d < nd; ++d) x.push_back(0.6 * (rng.uniform() - 0.5) * (d == nd - 1 ? 0.02 : 1.0));
+    // A cloud of object points over the palm and the finger: many inside some link.
+    std::vector<Vec3> pts;
+    for (int i = 0; i < 400; ++i) pts.push_back(Vec3(0.0, 0.0, 0.03) + rand_vec(rng, 0.035));
+    const ObjectPoints obj = make_object_points(pts, 0.0015 * rng.uniform());
+    CHECK(obj.points.size() == pts.size());
+    std::vector<Pose> poses(nl);
+    fk_link_poses(*h, x.data(), x.data() + 7, poses.data());
+    std::vector<SelfContact> contacts;
+    const double e = object_in_hand_contacts(*h, k_n, obj, poses.data(), &contacts);
+    if (contacts.size() < 5) continue;
+    bool near_kink = false;
+    double e_list = 0;
+    for (const SelfContact& c : contacts) {
+      CHECK(c.a == -1 && c.d < 0);
+      near_kink |= c.d > -1e-6;
+      e_list += 0.5 * (k_n * c.d) * (k_n * c.d);
+    }
+    if (near_kink) continue;
+    ++tried;
+    CHECK_NEAR(e_list, e, 1e-12 * e);
+    auto L = [&](const std::vector<double>& v) {
+      std::vector<Pose> P(nl);
+      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
+      return adj_energy * object_in_hand_contacts(*h, k_n, obj, P.data(), nullptr);
+    };
+    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
+    adj_hand_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
+    std::vector<double> an(7 + nd, 0.0);
+    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
+    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+    // The margin is free depth: a margin beyond every point's depth leaves no contact.
+    ObjectPoints deep = obj;
+    deep.margin = 1.0;
+    CHECK(object_in_hand_contacts(*h, k_n, deep, poses.data(), nullptr) == 0);
+  }
+  std::printf("    adj_object_in_hand_contacts: %d configurations, max relative error %.3g\n", tried, worst);
+  CHECK(tried >= 3);
+  CHECK(worst < 1e-5);
+}
+
+// The case the term exists for: an object part inside the palm box, which no hand point of
+// the palm's surface sees (the points lie on the box's faces, outside the part). Its points
+// inside the palm deeper than the margin give energy, none outside do, and the broad phase
+// (chunk and link spheres) skips nothing the brute-force loop would find.
+TEST(object_in_hand_finds_a_part_inside_a_link) {
+  auto h = finger(300);
+  std::vector<Pose> poses(h->num_links());
+  const double base[7] = {0, 0, 0, 0, 0, 0, 1};
+  const std::vector<double> q(h->num_dofs(), 0.0);
+  fk_link_poses(*h, base, q.data(), poses.data());
+  // The palm box spans z in [-0.02, 0]: a small cube of points at its centre, and points far away.
+  std::vector<Vec3> pts;
+  Rng rng(5);
+  for (int i = 0; i < 200; ++i) pts.push_back(Vec3(0, 0, -0.01) + rand_vec(rng, 0.004));
+  for (int i = 0; i < 200; ++i) pts.push_back(Vec3(0.3, 0.2, 0.1) + rand_vec(rng, 0.01));
+  const ObjectPoints obj = make_object_points(pts, 0.003);
+  std::vector<SelfContact> contacts;
+  const double e = object_in_hand_contacts(*h, 1e3, obj, poses.data(), &contacts);
+  CHECK(e > 0);
+  CHECK(contacts.size() == 200);  // every point of the cube is >= 6 mm deep in the 20 mm thick palm
+  for (const SelfContact& c : contacts) CHECK(c.b == 0 && c.x.norm() < 0.02);
+  // Brute force over every link and point, no spheres.
+  double brute = 0;
+  for (int b = 0; b < h->num_links(); ++b) {
+    if (!h->link_sdf[size_t(b)]) continue;
+    for (const Vec3& x : obj.points) {
+      Vec3 gr;
+      const double d = sdf_eval(*h->link_sdf[size_t(b)], poses[size_t(b)].inverse().apply(x), gr, nullptr) + obj.margin;
+      if (d < 0) brute += 0.5 * (1e3 * d) * (1e3 * d);
+    }
+  }
+  CHECK_NEAR(brute, e, 1e-12 * e);
+}
+
 TEST_MAIN("hand_contact")

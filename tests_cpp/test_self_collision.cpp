@@ -11,6 +11,7 @@
 #include "contact/hand_contact.hpp"
 #include "kinematics/fk.hpp"
 #include "kinematics/hand_model.hpp"
+#include "sdf/grid.hpp"
 
 using namespace graspd;
 
@@ -183,6 +184,31 @@ TEST(adj_hand_self_collision_with_margin) {
   std::printf("    adj_hand_self_collision, 5 mm margin: %d configurations, max relative error %.3g\n", tried, worst);
   CHECK(tried >= 4);
   CHECK(worst < 1e-5);
+}
+
+// A link of two overlapping closed parts (two boxes, 2 cm apart along x, 4 cm each): ray
+// parity reads their overlap as outside (a line through both crosses four times), so the link
+// SDFs are signed by the winding number (build_link_sdfs); and nodes outside both stay outside.
+TEST(link_sdf_of_overlapping_parts_is_inside_their_overlap) {
+  const char* urdf = R"(<robot name="two_boxes">
+    <link name="block"><collision><geometry><box size="0.04 0.04 0.04"/></geometry></collision>
+      <collision><origin xyz="0.02 0 0"/><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link>
+    <link name="f"><collision><origin xyz="0 0 0.01"/><geometry><box size="0.01 0.01 0.02"/></geometry></collision></link>
+    <joint name="j" type="revolute"><parent link="block"/><child link="f"/><origin xyz="0 0 0.03"/>
+      <axis xyz="0 1 0"/><limit lower="-1" upper="1"/></joint></robot>)";
+  HandOptions o;
+  o.n_points = 200;
+  auto h = build_hand(parse_urdf(urdf, "two_boxes"), "", o);
+  CHECK(h->link_sdf[0] != nullptr);
+  const SdfGrid parity = build_sdf(h->link_mesh[0], o.link_sdf_resolution, 0.1 * 0.06);
+  Vec3 gr;
+  const Vec3 overlap(0.01, 0.0, 0.0), only_first(-0.015, 0.0, 0.0), outside(0.0, 0.0, 0.03);
+  std::printf("    overlap: parity %.4f, winding %.4f m\n", sdf_eval(parity, overlap, gr, nullptr),
+              sdf_eval(*h->link_sdf[0], overlap, gr, nullptr));
+  CHECK(sdf_eval(parity, overlap, gr, nullptr) > 0);  // the defect the winding sign mends
+  CHECK(sdf_eval(*h->link_sdf[0], overlap, gr, nullptr) < -0.005);
+  CHECK(sdf_eval(*h->link_sdf[0], only_first, gr, nullptr) < -0.002);
+  CHECK(sdf_eval(*h->link_sdf[0], outside, gr, nullptr) > 0.005);
 }
 
 TEST_MAIN("self_collision")

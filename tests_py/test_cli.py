@@ -64,7 +64,8 @@ def test_help_is_the_readme_block_and_lists_the_abi_names():
     assert " | ".join(names) in cli("synth", "--help").stdout
     r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", "--disturbances", "spin")
     assert r.returncode == 2 and "known: " + ", ".join(names) in r.stderr
-    for opt, v in (("--scale", "nan"), ("--alpha", "inf"), ("--mass", "1e999"), ("--num", "0"), ("--steps", "1.5")):
+    for opt, v in (("--scale", "nan"), ("--alpha", "inf"), ("--mass", "1e999"), ("--num", "0"), ("--steps", "1.5"),
+                   ("--object-points", "-1"), ("--object-margin", "-0.001")):
         r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", opt, v)
         assert r.returncode == 2 and f"bad or missing value for {opt}" in r.stderr
 
@@ -82,7 +83,8 @@ def _compare_grasp_files(a, b):
         assert ga.extra["constraints"] == gb.extra["constraints"]
         assert ga.extra["seed"] == gb.extra["seed"]
         assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
-        for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances", "c2f_fraction"):
+        for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances", "c2f_fraction", "candidates",
+                  "candidate_fraction", "object_points", "object_margin"):
             assert ga.extra["synthesis"][k] == gb.extra["synthesis"][k], k
         for k in ("every", "terms", "values", "base_pose", "joint_positions"):
             assert ga.extra["history"][k] == gb.extra["history"][k], k

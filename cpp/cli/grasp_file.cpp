@@ -124,7 +124,11 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
             {{"steps", a.steps}, {"relaxed", a.relaxed}, {"coarse_to_fine", a.coarse_to_fine},
              {"leaky", a.alpha > 0}, {"disturbances", a.disturbances}, {"r0", r.r0[k]},
              {"c2f_fraction", r.c2f_fraction},
-             {"wall_s_batch", r.wall_s}}}};
+             {"wall_s_batch", r.wall_s},
+             {"candidates", a.candidates},
+             {"candidate_fraction", a.candidate_fraction},
+             {"object_points", a.object_points},
+             {"object_margin", a.object_margin}}}};
     ConstraintStatus cs[kNumConstraints];
     constraint_status(r, int64_t(k), cs);
     Json constraints = Json::object();

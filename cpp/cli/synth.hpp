@@ -48,6 +48,8 @@ struct SynthArgs {
   double c_task = synth_options_default().c_task, c_limit = synth_options_default().c_limit;
   long long candidates = synth_options_default().candidates;
   double candidate_fraction = synth_options_default().candidate_fraction;
+  long long object_points = synth_options_default().object_points;
+  double object_margin = synth_options_default().object_margin;
   double approach_distance = synth_options_default().approach_distance;
   graspd_approach_options approach = approach_options_default();  // pre-grasp and squeeze
   // Self-collision pair edits as the C ABI takes them ("a,b;c,d", docs/kinematics.md) and the

@@ -78,6 +78,10 @@ std::string synth_usage() {
       std::to_string(d.candidates) + ")\n"
       "  --candidate-fraction F share of the steps every candidate runs before the choice (" +
       shortest(d.candidate_fraction) + ")\n"
+      "  --object-points N      object surface points kept out of the hand's links (" +
+      std::to_string(d.object_points) + "; 0: none)\n"
+      "  --object-margin M      [m] depth inside a link an object point reaches for free (" +
+      shortest(d.object_margin) + ")\n"
       "  --approach-distance D  [m] initial palm distance from the surface (0: from the hand's size)\n"
       "  --c-limit C            MDMM bound of the joint-limit constraint [rad] (" + shortest(d.c_limit) + ")\n"
       "  --pregrasp-open F      smallest share of a finger's way to its opening limits in the pre-grasp (" +
@@ -146,6 +150,8 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--c-task") ok = dbl(s.c_task) && s.c_task >= 0;
     else if (a == "--candidates") ok = integer(s.candidates, 1) && s.candidates <= 1000;
     else if (a == "--candidate-fraction") ok = dbl(s.candidate_fraction) && s.candidate_fraction >= 0 && s.candidate_fraction <= 1;
+    else if (a == "--object-points") ok = integer(s.object_points, 0) && s.object_points <= 1000000;
+    else if (a == "--object-margin") ok = dbl(s.object_margin) && s.object_margin >= 0;
     else if (a == "--approach-distance") ok = dbl(s.approach_distance) && s.approach_distance >= 0;
     else if (a == "--c-limit") ok = dbl(s.c_limit) && s.c_limit >= 0;
     else if (a == "--pregrasp-open") ok = dbl(s.approach.open_min) && s.approach.open_min >= 0 && s.approach.open_min <= 1;

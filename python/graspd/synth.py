@@ -165,10 +165,12 @@ class SynthOptions:
     threads: int = _SO.threads  # OpenMP threads of the call (0: the calling thread's default, set_num_threads)
     candidates: int = _SO.candidates  # candidates started per returned grasp (docs/method.md#candidates)
     candidate_fraction: float = _SO.candidate_fraction  # share of the steps each candidate runs before the choice
+    object_points: int = _SO.object_points  # object surface points L_inter keeps out of the links (0: none)
+    object_margin: float = _SO.object_margin  # [m] depth inside a link an object point reaches without cost
 
     def _c(self):
         c = _capi.SynthOptionsC()
-        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads", "candidates")
+        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads", "candidates", "object_points")
         for f in fields(self):
             v = getattr(self, f.name)
             setattr(c, f.name, int(v) if f.name in ints else float(v))
@@ -424,7 +426,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                                     leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
                                     else "custom", r0=float(r0[k]), c2f_fraction=float(o.c2f_fraction),
                                     wall_s_batch=wall, candidates=o.candidates,
-                                    candidate_fraction=o.candidate_fraction))
+                                    candidate_fraction=o.candidate_fraction, object_points=o.object_points,
+                                    object_margin=o.object_margin))
         extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),

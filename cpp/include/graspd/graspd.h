@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 5
+#define GRASPD_VERSION_MINOR 6
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -631,6 +631,9 @@ typedef struct graspd_synth_options {
                                graspd_set_num_threads) */
   int64_t candidates;       /* candidates started per returned grasp (docs/method.md#candidates) */
   double candidate_fraction; /* share of the steps every candidate runs before the best goes on */
+  int64_t object_points;    /* object surface points L_inter keeps out of the links (2048; 0: none;
+                               docs/method.md#heuristic-losses) */
+  double object_margin;     /* [m] depth inside a link an object point reaches without cost (0.003) */
 } graspd_synth_options;
 
 GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);

@@ -1,4 +1,6 @@
 // C ABI of grasp synthesis: hand frames, the objective and the optimiser.
+#include <cmath>
+#include <utility>
 #include <fstream>
 #include <string>
 #include <sstream>
@@ -93,10 +95,14 @@ void check_params(const graspd::HandModel& h, const graspd::EnergySetup& s, int6
 graspd::SynthOptions options_in(const graspd_synth_options* o) {
   graspd::SynthOptions r;
   if (!o) return r;
-  const double vals[] = {o->c2f_fraction, o->c2f_margin, o->lr_pose, o->lr_force, o->lr_multiplier,
-                         o->c_task,       o->c_limit,    o->damping, o->w_range,  o->w_inter,
-                         o->approach_distance, o->candidate_fraction};
-  need_finite(vals, 12, "synth options");
+  const std::pair<const char*, double> vals[] = {
+      {"c2f_fraction", o->c2f_fraction}, {"c2f_margin", o->c2f_margin},       {"lr_pose", o->lr_pose},
+      {"lr_force", o->lr_force},         {"lr_multiplier", o->lr_multiplier}, {"c_task", o->c_task},
+      {"c_limit", o->c_limit},           {"damping", o->damping},             {"w_range", o->w_range},
+      {"w_inter", o->w_inter},           {"approach_distance", o->approach_distance},
+      {"candidate_fraction", o->candidate_fraction}, {"object_margin", o->object_margin}};
+  for (const auto& v : vals)
+    if (!std::isfinite(v.second)) fail(GRASPD_ERR_NON_FINITE, "options.", v.first, " is not finite (", v.second, ")");
   if (o->steps < 0 || o->steps > 100000000) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.steps must be in [0, 1e8]");
   if (o->c2f_fraction < 0 || o->c2f_fraction > 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.c2f_fraction must be in [0, 1]");
   for (double v : {o->lr_pose, o->lr_force, o->lr_multiplier, o->damping, o->w_range, o->w_inter, o->c2f_margin})
@@ -108,6 +114,9 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   if (o->candidate_fraction < 0 || o->candidate_fraction > 1)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "options.candidate_fraction must be in [0, 1]");
   if (o->history_every < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.history_every must be >= 0");
+  if (o->object_points < 0 || o->object_points > 1000000)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "options.object_points must be in [0, 1e6]");
+  if (o->object_margin < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.object_margin must be >= 0 [m]");
   if (o->threads < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.threads must be >= 0 (0: the default)");
   r.steps = o->steps;
   r.c2f_fraction = o->c2f_fraction;
@@ -127,6 +136,8 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   r.threads = o->threads;
   r.candidates = o->candidates;
   r.candidate_fraction = o->candidate_fraction;
+  r.object_points = o->object_points;
+  r.object_margin = o->object_margin;
   return r;
 }
 
@@ -325,6 +336,8 @@ void graspd_synth_options_default(graspd_synth_options* o) {
   o->approach_distance = d.approach_distance;
   o->candidates = d.candidates;
   o->candidate_fraction = d.candidate_fraction;
+  o->object_points = d.object_points;
+  o->object_margin = d.object_margin;
   o->history_every = d.history_every;
   o->project_limits = d.project_limits ? 1 : 0;
   o->threads = d.threads;

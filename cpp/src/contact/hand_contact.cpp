@@ -5,6 +5,9 @@
 
 #include <algorithm>
 
+#include "kinematics/contact_points.hpp"
+#include "kinematics/self_collision.hpp"
+
 namespace graspd {
 
 // Points are processed link by link in blocks (contact/point_block.hpp) by the kernels of
@@ -126,11 +129,66 @@ void adj_hand_self_collision_contacts(const std::vector<SelfContact>& contacts, 
   // as if x moved by -(dp + dw x (x - p_b)).
   for (const SelfContact& c : contacts) {
     const Vec3 gx = (adj_energy * k_n * k_n * c.d) * c.grad_world;
-    F[c.a] += gx;
-    M[c.a] += c.x.cross(gx);
+    if (c.a >= 0) {  // (a = -1: an object point, fixed in the object frame)
+      F[c.a] += gx;
+      M[c.a] += c.x.cross(gx);
+    }
     F[c.b] -= gx;
     M[c.b] -= c.x.cross(gx);
   }
+}
+
+ObjectPoints make_object_points(std::vector<Vec3> pts, double margin) {
+  ObjectPoints o;
+  o.margin = margin;
+  if (pts.empty()) return o;
+  Vec3 lo = pts[0], hi = pts[0];
+  for (const Vec3& p : pts) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double ext = std::max((hi - lo).maxCoeff(), 1e-12);
+  std::vector<std::pair<uint64_t, size_t>> order(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) order[i] = {morton_code(pts[i], lo, ext), i};
+  std::sort(order.begin(), order.end());
+  for (const auto& oi : order) o.points.push_back(pts[oi.second]);
+  for (size_t c = 0; c < o.points.size(); c += ObjectPoints::kChunk) {
+    const std::vector<Vec3> chunk(o.points.begin() + long(c),
+                                  o.points.begin() + long(std::min(c + ObjectPoints::kChunk, o.points.size())));
+    Vec3 cc;
+    double r;
+    bounding_sphere(chunk, cc, r);
+    o.chunk_center.push_back(cc);
+    o.chunk_radius.push_back(r);
+  }
+  return o;
+}
+
+double object_in_hand_contacts(const HandModel& h, double k_n, const ObjectPoints& obj, const Pose* poses,
+                               std::vector<SelfContact>* contacts) {
+  double e = 0;
+  if (obj.empty()) return e;
+  const size_t n = obj.points.size();
+  for (int b = 0; b < h.num_links(); ++b) {
+    if (!h.link_sdf[size_t(b)]) continue;
+    const SdfGrid& g = *h.link_sdf[size_t(b)];
+    const Pose& Tb = poses[b];
+    const Mat3 RbT = Tb.R.transpose();
+    // Only points inside the link's geometry sphere can be inside the link (phi_b >= 0 beyond it).
+    const Vec3 cb = Tb.apply(h.geom_sphere_center[size_t(b)]);
+    const double rb = h.geom_sphere_radius[size_t(b)];
+    for (size_t c = 0; c < obj.chunk_center.size(); ++c) {
+      const double rc = obj.chunk_radius[c] + rb;
+      if ((obj.chunk_center[c] - cb).squaredNorm() > rc * rc) continue;
+      for (size_t i = c * ObjectPoints::kChunk; i < std::min(n, (c + 1) * ObjectPoints::kChunk); ++i) {
+        const Vec3& x = obj.points[i];
+        if ((x - cb).squaredNorm() > rb * rb) continue;
+        Vec3 gr;
+        const double d = sdf_eval(g, RbT * (x - Tb.p), gr, nullptr) + obj.margin;
+        if (d >= 0) continue;
+        e += 0.5 * (k_n * d) * (k_n * d);
+        if (contacts) contacts->push_back(SelfContact{-1, b, d, x, Tb.R * gr});
+      }
+    }
+  }
+  return e;
 }
 
 double hand_self_collision(const HandModel& h, double k_n, const double* base, const double* q, HandWork& w) {

@@ -8,20 +8,6 @@
 #include "mesh/sample_surface.hpp"
 
 namespace graspd {
-namespace {
-
-// Morton (Z-curve) code of a point in its link's box [lo, lo + ext]: 10 bits per axis.
-uint64_t morton_code(const Vec3& p, const Vec3& lo, double ext) {
-  uint64_t c = 0;
-  for (int a = 0; a < 3; ++a) {
-    const uint64_t v = uint64_t(std::min(1023.0, std::max(0.0, (p[a] - lo[a]) / ext * 1023.0)));
-    for (int b = 0; b < 10; ++b) c |= ((v >> b) & 1) << (3 * b + a);
-  }
-  return c;
-}
-
-}  // namespace
-
 void sample_contact_points(int64_t n, uint64_t seed, HandModel& h) {
   h.point_local.clear();
   h.point_normal.clear();

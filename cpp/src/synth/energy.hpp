@@ -14,6 +14,9 @@ struct EnergySetup {
   ContactParams contact;  // k_n, k_f, mu, alpha; r is the coarse-to-fine radius [m]
   SimParams sim;          // dt, mass, com, inertia, the M initial twists (v_com, w)
   bool relaxed = true;    // parameters carry the prescribed forces lambda (np)
+  // Object surface points tested against the links' SDFs in L_inter (contact/hand_contact.hpp;
+  // empty: none, only self-collision). graspd::synthesize fills them (SynthOptions::object_points).
+  ObjectPoints object;
   // Reference scales, set by finish(): v_ref = largest initial |v_com| [m/s] (or length x
   // largest |w|), F_ref = mass v_ref / dt [N], the force that stops the object in one step.
   double v_ref = 1, F_ref = 1;
@@ -67,7 +70,7 @@ struct EnergyWork {
 //   phys  = || |f_n(q)| - lambda ||_2 / F_ref over the points (leaky |f_n|)
 //   range = || q - (lower + upper) / 2 ||_2 over the bounded joints [rad] (unbounded: none)
 //   limit = sum max(q - upper, 0) + max(lower - q, 0)      [rad]
-//   inter = || self-collision forces ||_2 / F_ref
+//   inter = || self-collision forces and those of object points inside links ||_2 / F_ref
 //   grasp = L_grasp / v_ref (paper sec. 3.4, real contact forces)
 // weigh(terms, weights), when given, is called once every needed term is known and before
 // any gradient is taken: it may set the weights from the values (MDMM does). Each term is a

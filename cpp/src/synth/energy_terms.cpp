@@ -45,7 +45,9 @@ void adj_limit_loss(const HandModel& h, const double* q, double adj_limit, doubl
 double inter_loss(const HandModel& h, const EnergySetup& s, const double* const world[3], bool keep_contacts,
                   EnergyWork& work, double* energy) {
   const double E = hand_self_collision_contacts(h, s.contact.k_n, work.hand.poses.data(),
-                                                keep_contacts ? &work.self : nullptr, world);
+                                                keep_contacts ? &work.self : nullptr, world) +
+                   object_in_hand_contacts(h, s.contact.k_n, s.object, work.hand.poses.data(),
+                                           keep_contacts ? &work.self : nullptr);
   *energy = E;
   return std::sqrt(2 * E) / s.F_ref;
 }

@@ -23,7 +23,8 @@ double limit_loss(const HandModel& h, const double* q);
 void adj_limit_loss(const HandModel& h, const double* q, double adj_limit, double* adj_q);
 
 // ---- self-collision and L_grasp (energy_terms.cpp) ----
-// inter = sqrt(2 E) / F_ref, E = the self-collision energy of the posed hand (work.hand.poses,
+// inter = sqrt(2 E) / F_ref, E = the self-collision energy of the posed hand plus that of the
+// object points inside its links (s.object; contact/hand_contact.hpp) (work.hand.poses,
 // the posed points world = {x, y, z} (np each)); keeps the contacts in work.self when
 // keep_contacts, for the adjoint, and E in *energy.
 double inter_loss(const HandModel& h, const EnergySetup& s, const double* const world[3], bool keep_contacts,

@@ -56,6 +56,27 @@ void sample_surface(const SdfGrid& g, const TriMesh& m, Rng& rng, Vec3& x, Vec3&
   fail(GRASPD_ERR_INVALID_MESH, "could not find the object's surface in its SDF grid");
 }
 
+}  // namespace
+
+std::vector<Vec3> object_surface_points(const SdfGrid& g, const TriMesh& surface, int64_t n, uint64_t seed) {
+  std::vector<Vec3> out;
+  Rng rng(seed);
+  if (!surface.faces.empty()) {
+    const SurfaceSampler sampler = SurfaceSampler::of_mesh(surface);
+    if (sampler.empty()) fail(GRASPD_ERR_INVALID_MESH, "the object mesh has zero area");
+    for (int64_t i = 0; i < n; ++i) out.push_back(sampler.sample((double(i) + rng.uniform()) / double(n), rng).position);
+    return out;
+  }
+  Vec3 x, nrm;
+  for (int64_t i = 0; i < n; ++i) {
+    sample_surface(g, surface, rng, x, nrm);
+    out.push_back(x);
+  }
+  return out;
+}
+
+namespace {
+
 struct Adamax {
   std::vector<double> m, u;
   int64_t t = 0;
@@ -224,6 +245,9 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
                 std::vector<SynthResult>& out, const SynthProgress& progress) {
   if (o.steps < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "steps must be >= 0");
   if (o.candidates < 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "candidates must be >= 1");
+  if (o.object_points < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "object_points must be >= 0");
+  if (!(o.object_margin >= 0 && std::isfinite(o.object_margin)))
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "object_margin must be a finite number >= 0 [m]");
   if (!(o.candidate_fraction >= 0 && o.candidate_fraction <= 1))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "candidate_fraction must be in [0, 1]");
   if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
@@ -262,6 +286,10 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
   const double lever = 0.5 * hand_size(h, f.palm_link, f.center, f.open_q);
   for (const HandJoint& jt : h.joints)
     if (jt.dof >= 0 && !jt.is_mimic && jt.type == UrdfJoint::Prismatic) lr_dof[size_t(jt.dof)] = o.lr_pose * lever;
+  // The object's surface points for L_inter, the same for every grasp (a fixed seed).
+  EnergySetup base = setup;
+  if (o.object_points > 0)
+    base.object = make_object_points(object_surface_points(g, surface, o.object_points, 0x0b7ec7u), o.object_margin);
   const int nt = num_threads(o.threads);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
   for (int64_t k = 0; k < N; ++k) {
@@ -272,7 +300,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
       int64_t best = 0;
       double best_score = INFINITY;
       for (int64_t c = 0; c < P; ++c) {
-        run_init(runs[size_t(c)], h, g, surface, f, setup, o, candidate_seed(seeds[k], c), hist_n);
+        run_init(runs[size_t(c)], h, g, surface, f, base, o, candidate_seed(seeds[k], c), hist_n);
         run_steps(runs[size_t(c)], h, g, o, lr_dof, 0, screen, c2f_steps, hist_n, tick);
         if (cancelled) return;
         const double sc = candidate_score(runs[size_t(c)].terms, setup.relaxed);

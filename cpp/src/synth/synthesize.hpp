@@ -30,7 +30,14 @@ struct SynthOptions {
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
   int64_t candidates = 4;            // candidates started per returned grasp; the best after screening goes on
   double candidate_fraction = 0.05;  // share of the steps every candidate runs before the choice
+  int64_t object_points = 2048;      // object surface points L_inter keeps out of the links (0: none)
+  double object_margin = 0.003;      // [m] depth inside a link an object point may reach for free
 };
+
+// n points spread over the object's surface (stratified by area over the mesh; without a mesh,
+// points of the grid's box projected onto phi = 0), deterministic in seed: the object points of
+// L_inter (SynthOptions::object_points).
+std::vector<Vec3> object_surface_points(const SdfGrid& g, const TriMesh& surface, int64_t n, uint64_t seed);
 
 // One history row: step, the terms (kNumTerms) at that step, then base (7) and joints (nd).
 inline int synth_history_row(const HandModel& h) { return 1 + kNumTerms + 7 + h.num_dofs(); }
