@@ -72,6 +72,9 @@ def main():
     ap.add_argument("--num", type=int, default=10)
     ap.add_argument("--steps", type=int, default=7000)
     ap.add_argument("--candidates", type=int, default=None, help="synthesis candidates per grasp (default: graspd's)")
+    ap.add_argument("--object-points", type=int, default=None,
+                    help="object surface points kept out of the links (default: graspd's; 0: none)")
+    ap.add_argument("--seed", type=int, default=0, help="grasp k of an object starts from seed SEED + k")
     ap.add_argument("--variants", default="all", help="comma-separated names from " + ", ".join(VARIANTS))
     ap.add_argument("--objects", default="mug,box,cylinder,sphere")
     ap.add_argument("--out", default="docs/results.md")
@@ -101,8 +104,9 @@ def main():
                 warnings.simplefilter("ignore")
                 obj = graspd.Object.from_mesh(mesh)
             t0 = time.perf_counter()
-            extra = {} if args.candidates is None else {"candidates": args.candidates}
-            gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=0, hand_spec=spec,
+            extra = {k: v for k, v in (("candidates", args.candidates), ("object_points", args.object_points))
+                     if v is not None}
+            gs = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=args.seed, hand_spec=spec,
                                    progress=False, **VARIANTS[vname], **extra)
             ts = time.perf_counter() - t0
             os.makedirs(os.path.join(args.raw, "grasps"), exist_ok=True)

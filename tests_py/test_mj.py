@@ -112,6 +112,7 @@ def test_object_mass_and_scene_parameters(three_finger):
     assert m.opt.timestep == 0.004 and m.opt.impratio == 10 and m.opt.noslip_iterations == 2
     assert m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC and m.opt.integrator == mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     assert m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_GRAVITY
+    assert m.narena >= SCENE_PARAMS["arena_bytes"]  # room for the contacts of a penetrating grasp
     assert np.all(m.geom_condim == 4) and np.allclose(m.geom_friction[:, :2], [0.6, 0.02])
     hand_geoms = m.geom_bodyid != m.body("object").id
     np.testing.assert_allclose(m.geom_solref[hand_geoms], [[0.005, 1.0]] * int(hand_geoms.sum()))

@@ -20,16 +20,17 @@ def _run(hand, obj, **kw):
 
 def test_object_points_reach_the_objective(small_allegro, sphere_obj):
     off = _run(small_allegro, sphere_obj, object_points=0)
-    free = _run(small_allegro, sphere_obj, object_margin=1.0)  # no point is 1 m inside a link
+    assert off.extra["losses"] == _run(small_allegro, sphere_obj).extra["losses"]  # off by default
+    free = _run(small_allegro, sphere_obj, object_points=2048, object_margin=1.0)  # no point is 1 m inside a link
     # The same grasp, bit for bit, when no object point ever costs anything.
     assert np.array_equal(off.base_pose(), free.base_pose()) and off.joint_positions == free.joint_positions
     assert off.extra["losses"]["inter"] == free.extra["losses"]["inter"]
     # With no free depth, the contacts' own penetration (the hand's points inside the object,
     # so the object's points inside the links) costs: a different optimisation.
-    strict = _run(small_allegro, sphere_obj, object_margin=0.0)
+    strict = _run(small_allegro, sphere_obj, object_points=2048, object_margin=0.0)
     assert not np.array_equal(off.base_pose(), strict.base_pose())
     syn = strict.extra["synthesis"]
-    assert syn["object_points"] == graspd.SynthOptions.object_points and syn["object_margin"] == 0.0
+    assert syn["object_points"] == 2048 and syn["object_margin"] == 0.0
 
 
 def test_bad_object_point_options(small_allegro, sphere_obj):
@@ -41,4 +42,4 @@ def test_bad_object_point_options(small_allegro, sphere_obj):
 
 def test_defaults():
     o = graspd.SynthOptions()
-    assert o.object_points == 2048 and o.object_margin == pytest.approx(0.003)
+    assert o.object_points == 0 and o.object_margin == pytest.approx(0.003)  # off by default (docs/method.md)

@@ -79,7 +79,7 @@ std::string synth_usage() {
       "  --candidate-fraction F share of the steps every candidate runs before the choice (" +
       shortest(d.candidate_fraction) + ")\n"
       "  --object-points N      object surface points kept out of the hand's links (" +
-      std::to_string(d.object_points) + "; 0: none)\n"
+      std::to_string(d.object_points) + ": none; 2048 measured in docs/method.md)\n"
       "  --object-margin M      [m] depth inside a link an object point reaches for free (" +
       shortest(d.object_margin) + ")\n"
       "  --approach-distance D  [m] initial palm distance from the surface (0: from the hand's size)\n"

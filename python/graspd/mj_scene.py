@@ -35,6 +35,10 @@ SCENE_PARAMS = dict(
     tip_stiffness=120.0,  # [N/m]
     damping_time=0.05,  # [s] joint damping = damping_time * kp (their Allegro: 0.1 / 2)
     convex_tolerance=0.01,  # a mesh element within 1% of its hull's volume is used as its hull
+    # [bytes] MuJoCo's arena (constraints and contacts; its own default is sized from the model,
+    # 15 MB on Romeo's hand, too small for a penetrating grasp of many CoACD pieces: "Insufficient
+    # arena memory", and the step is not taken). Capacity only: results are unchanged below it.
+    arena_bytes=128 * 2 ** 20,
     coacd=dict(threshold=0.05, max_convex_hull=-1, preprocess_mode="auto", resolution=2000, seed=0),
 )
 
@@ -299,6 +303,7 @@ def build_spec(hand, object_vertices, object_faces, hand_meshes="coacd", tip_sti
     spec = mujoco.MjSpec()
     spec.modelname = "graspd_mj"
     spec.compiler.degree = False  # joint ranges in radians (the URDF's units)
+    spec.memory = int(p["arena_bytes"])
     o = spec.option
     o.timestep = p["timestep"]
     o.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST

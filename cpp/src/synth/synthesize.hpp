@@ -30,7 +30,8 @@ struct SynthOptions {
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
   int64_t candidates = 4;            // candidates started per returned grasp; the best after screening goes on
   double candidate_fraction = 0.05;  // share of the steps every candidate runs before the choice
-  int64_t object_points = 2048;      // object surface points L_inter keeps out of the links (0: none)
+  int64_t object_points = 0;         // object surface points L_inter keeps out of the links (0: none;
+                                     // 2048 measured, docs/method.md#object-points-inside-the-hand)
   double object_margin = 0.003;      // [m] depth inside a link an object point may reach for free
 };
 
