@@ -137,12 +137,32 @@ TEST(adj_hand_self_collision) {
   CHECK(hand_self_collision(*h, k_n, rest.data(), rest.data() + 7, w) == 0);
 }
 
+// Relative error of the contact-list adjoint (adj_hand_self_collision_contacts scaled by
+// adj_energy, swept through FK) against central differences in base and joints of
+// adj_energy * energy(poses), at the configuration x whose poses gave `contacts`.
+template <typename Energy>
+static double contact_list_adjoint_error(const HandModel& h, const std::vector<double>& x, const std::vector<Pose>& poses,
+                                         const std::vector<SelfContact>& contacts, double k_n, double adj_energy,
+                                         Energy energy) {
+  const int nl = h.num_links();
+  auto L = [&](const std::vector<double>& v) {
+    std::vector<Pose> P(nl);
+    fk_link_poses(h, v.data(), v.data() + 7, P.data());
+    return adj_energy * energy(P.data());
+  };
+  std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
+  adj_hand_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
+  std::vector<double> an(7 + h.num_dofs(), 0.0);
+  adj_fk_link_poses(h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
+  return check::fd_relative_error(L, x, an, 1e-8);
+}
+
 // The contact-list form used by synthesis: adj_hand_self_collision_contacts, scaled by an
 // arbitrary adj_energy and swept through FK, against central differences of the energy
 // from hand_self_collision_contacts; the list holds exactly the penetrating points.
 TEST(adj_hand_self_collision_contacts) {
   auto h = finger(600);
-  const int nd = h->num_dofs(), nl = h->num_links();
+  const int nl = h->num_links();
   const double k_n = 1e3, adj_energy = 0.37;
   Rng rng(43);
   double worst = 0;
@@ -164,16 +184,9 @@ TEST(adj_hand_self_collision_contacts) {
       e_list += 0.5 * (k_n * c.d) * (k_n * c.d);
     }
     CHECK_NEAR(e_list, e, 1e-12 * e);
-    auto L = [&](const std::vector<double>& v) {
-      std::vector<Pose> P(nl);
-      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
-      return adj_energy * hand_self_collision_contacts(*h, k_n, P.data(), nullptr);
-    };
-    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
-    adj_hand_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
-    std::vector<double> an(7 + nd, 0.0);
-    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
-    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+    worst = std::max(worst, contact_list_adjoint_error(*h, x, poses, contacts, k_n, adj_energy, [&](const Pose* P) {
+                       return hand_self_collision_contacts(*h, k_n, P, nullptr);
+                     }));
   }
   std::printf("    adj_hand_self_collision_contacts: %d configurations, max relative error %.3g\n", tried, worst);
   CHECK(tried >= 3);
@@ -213,16 +226,9 @@ TEST(adj_object_in_hand_contacts) {
     if (near_kink) continue;
     ++tried;
     CHECK_NEAR(e_list, e, 1e-12 * e);
-    auto L = [&](const std::vector<double>& v) {
-      std::vector<Pose> P(nl);
-      fk_link_poses(*h, v.data(), v.data() + 7, P.data());
-      return adj_energy * object_in_hand_contacts(*h, k_n, obj, P.data(), nullptr);
-    };
-    std::vector<Vec3> F(nl, Vec3::Zero()), M(nl, Vec3::Zero());
-    adj_hand_self_collision_contacts(contacts, k_n, adj_energy, F.data(), M.data());
-    std::vector<double> an(7 + nd, 0.0);
-    adj_fk_link_poses(*h, x.data(), x.data() + 7, poses.data(), F.data(), M.data(), an.data(), an.data() + 7);
-    worst = std::max(worst, check::fd_relative_error(L, x, an, 1e-8));
+    worst = std::max(worst, contact_list_adjoint_error(*h, x, poses, contacts, k_n, adj_energy, [&](const Pose* P) {
+                       return object_in_hand_contacts(*h, k_n, obj, P, nullptr);
+                     }));
     // The margin is free depth: a margin beyond every point's depth leaves no contact.
     ObjectPoints deep = obj;
     deep.margin = 1.0;

@@ -1,9 +1,9 @@
 // C ABI of grasp synthesis: hand frames, the objective and the optimiser.
 #include <cmath>
-#include <utility>
 #include <fstream>
-#include <string>
 #include <sstream>
+#include <string>
+#include <utility>
 
 #include "capi/capi_internal.hpp"
 #include "common/parallel.hpp"
