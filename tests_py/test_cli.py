@@ -410,3 +410,23 @@ def test_cli_eval_hold_hand_convex(tmp_path, plates_urdf):
         assert rec["hold_params"]["hand_bodies"] == metrics.HOLD_BODIES[how] and rec["params"]["hold_hand"] == how
     r = cli("eval", path, "--metrics", "hold", "--hold-hand", "hulls")
     assert r.returncode == 2 and "invalid choice" in r.stderr
+
+
+def test_cli_eval_hold_object(tmp_path, plates_urdf):
+    import json
+
+    import trimesh
+
+    trimesh.creation.box(extents=[0.04, 0.04, 0.04]).export(tmp_path / "box.obj")
+    off = 0.02 + 0.0025 - 0.0003  # the plates 0.3 mm into the box on both sides
+    path = tmp_path / "grasps.json"
+    graspd.save_grasps(path, {"urdf": str(plates_urdf)}, {"mesh": "box.obj", "scale": 1.0},
+                       [graspd.Grasp([off, 0, 0], [0, 0, 0, 1.0], {"slide": 0.06 - 2 * off}, id="squeeze")])
+    for how in ("coacd", "vhacd"):
+        out = tmp_path / how
+        r = cli("eval", path, "--metrics", "hold", "--hold-object", how, "-o", out, "-q", "-j", "1")
+        assert r.returncode == 0, r.stderr
+        (rec,) = json.loads((out / "records.json").read_text())
+        assert rec["hold_params"]["object_shape"] == how and rec["params"]["hold_object"] == how
+    r = cli("eval", path, "--metrics", "hold", "--hold-object", "hull")
+    assert r.returncode == 2 and "invalid choice" in r.stderr

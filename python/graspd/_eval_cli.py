@@ -43,6 +43,10 @@ def eval_main(argv) -> int:
                          "pieces (convex: far faster on hands of large meshes, but a quarter of the verdicts "
                          f"differ, docs/benchmarks.md); auto (the default): mesh up to {HOLD_MESH_TRIANGLES:,} triangles, "
                          "else convex")
+    ap.add_argument("--hold-object", choices=("vhacd", "coacd"), default=None,
+                    help="the hold test's object shape: the SD protocol's V-HACD hulls (vhacd, the default) or its "
+                         "CoACD pieces (coacd: 5x closer to a concave surface, about 2x slower there; "
+                         "docs/evaluation.md)")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--export", default=None, metavar="EXT",
@@ -59,7 +63,7 @@ def eval_main(argv) -> int:
         params["voxel_size"] = args.voxel_size
     if args.mu is not None:
         params["mu"] = args.mu
-    for k in ("approach", "pregrasp_open", "squeeze", "mj_tip_stiffness", "hold_hand"):
+    for k in ("approach", "pregrasp_open", "squeeze", "mj_tip_stiffness", "hold_hand", "hold_object"):
         if getattr(args, k) is not None:
             params[k] = getattr(args, k)
     t0 = time.perf_counter()

@@ -17,6 +17,7 @@ from ._capi import GraspdError
 from .grasps import Grasp
 from .hand import Hand
 from .mesh import ExactMesh
+from .sim import HOLD_OBJECT_SHAPES
 # The metrics and the tables, importable from here as before.
 from .metrics import (DEFAULTS, METRICS, OPTIONAL_METRICS, _evaluate_one, _hold_parts, _make_context, _posed,  # noqa: F401
                       _surface_samples, contact_area, contacts, epsilon_and_volume, grasp_wrenches,
@@ -107,6 +108,9 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
     if bad:
         raise GraspdError(f"unknown evaluation parameters {sorted(bad)}; known: {sorted(DEFAULTS)}")
     p = dict(DEFAULTS, **params)
+    if p["hold_object"] not in HOLD_OBJECT_SHAPES:
+        raise GraspdError(f"hold_object must be one of {list(HOLD_OBJECT_SHAPES)}, not {p['hold_object']!r}",
+                          "INVALID_ARGUMENT")
     h = _as_hand(hand)
     mesh, name = _as_mesh(object_mesh, scale)
     name = object_name or name
@@ -116,10 +120,15 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
             h.q_from_dict(g.joint_positions)
         except GraspdError as e:
             raise GraspdError(f"grasp {g.id}: {e}", e.status) from None
-    if "sd" in metrics or "hold" in metrics:
+    if "sd" in metrics:
         from .sim import vhacd_decomposition
 
         vhacd_decomposition(mesh.vertices, mesh.faces)  # once, before the workers
+    if "hold" in metrics:
+        from .sim import hold_object_shape
+
+        # once, before the workers (CoACD, hold_object="coacd": tens of seconds a concave object, then cached)
+        hold_object_shape(mesh.vertices, mesh.faces, p["hold_object"])
     if "mj_hold" in metrics:
         from .mj import prepare_object
 

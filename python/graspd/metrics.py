@@ -50,6 +50,10 @@ DEFAULTS = dict(
     # its own hull, a concave one its CoACD pieces, graspd.mj_scene.convex_parts); "auto" the
     # meshes on a hand of at most HOLD_MESH_TRIANGLES triangles, the convex pieces above.
     hold_hand="auto",
+    # The PyBullet hold test's object (docs/evaluation.md, "The object's shape in the hold test"):
+    # "vhacd" the SD protocol's V-HACD hulls; "coacd" its CoACD pieces (graspd.convex.HOLD_OBJECT_COACD),
+    # which follow a concave surface far closer (needs the coacd package).
+    hold_object="vhacd",
 )
 
 #: hold_hand="auto": a hand whose non-sphere elements have more triangles than this is held by
@@ -202,7 +206,7 @@ def _convex_pieces(ctx, i, k):
     if ctx.convex_pieces is None:
         ctx.convex_pieces = {}
     if (i, k) not in ctx.convex_pieces:
-        from .mj_scene import convex_parts
+        from .convex import convex_parts
 
         m, s = ctx.link_meshes[i], ctx.link_shapes[i][k]
         pieces = convex_parts(m.vertices[s["vertices"]], m.faces[s["faces"]] - s["vertices"].start)
@@ -448,7 +452,8 @@ def _evaluate_one(ctx, grasp, metrics):
         from .sim import HoldWorld
 
         if ctx.hold_world is None:  # one world per context: bodies and hulls built once
-            ctx.hold_world = HoldWorld(ctx.obj_mesh.vertices, ctx.obj_mesh.faces)
+            ctx.hold_world = HoldWorld(ctx.obj_mesh.vertices, ctx.obj_mesh.faces,
+                                       object_shape=ctx.params.get("hold_object", "vhacd"))
         how = hold_hand_of(ctx)
         if how == "convex" and ctx.params.get("hold_hand", "auto") == "auto" and not ctx.warned_convex:
             ctx.warned_convex = True

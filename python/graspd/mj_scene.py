@@ -11,14 +11,10 @@ decomposition on a free joint, 0.1 kg. Everything is in the object frame of the 
 
 from __future__ import annotations
 
-import hashlib
-import os
-from pathlib import Path
-
 import numpy as np
 
-from ._cache import cache_dir
 from ._capi import GraspdError
+from .convex import COACD_PARAMS, CONVEX_TOLERANCE, convex_parts  # noqa: F401 (re-exported)
 
 #: DexGraspBench's fc_mocap settings (src/util/hand_util.py) and ours where they give none.
 SCENE_PARAMS = dict(
@@ -34,12 +30,12 @@ SCENE_PARAMS = dict(
     # gives DexGraspBench's Allegro kp of 2 N m/rad on the flexion joints next to the palm.
     tip_stiffness=120.0,  # [N/m]
     damping_time=0.05,  # [s] joint damping = damping_time * kp (their Allegro: 0.1 / 2)
-    convex_tolerance=0.01,  # a mesh element within 1% of its hull's volume is used as its hull
+    convex_tolerance=CONVEX_TOLERANCE,  # a mesh element within 1% of its hull's volume is used as its hull
     # [bytes] MuJoCo's arena (constraints and contacts; its own default is sized from the model,
     # 15 MB on Romeo's hand, too small for a penetrating grasp of many CoACD pieces: "Insufficient
     # arena memory", and the step is not taken). Capacity only: results are unchanged below it.
     arena_bytes=128 * 2 ** 20,
-    coacd=dict(threshold=0.05, max_convex_hull=-1, preprocess_mode="auto", resolution=2000, seed=0),
+    coacd=dict(COACD_PARAMS),  # graspd.convex: the object's and concave hand meshes' pieces
 )
 
 def _mj():
@@ -49,46 +45,6 @@ def _mj():
         raise GraspdError("the MuJoCo judge (metric 'mj_hold') needs the mujoco and coacd packages: "
                           "pip install 'graspd[mujoco]' (or: pip install mujoco coacd)", "INVALID_ARGUMENT") from None
     return mujoco
-
-
-def _cache_dir() -> Path:
-    return cache_dir("coacd")
-
-
-def convex_parts(vertices, faces, settings=None):
-    """Convex pieces of a mesh: [(vertices (n, 3) [m], faces (m, 3))]. A (near-)convex watertight
-    mesh is its own hull; otherwise CoACD's decomposition, cached on disk (GRASPD_CACHE/coacd) by the
-    mesh's content and the settings."""
-    import trimesh
-
-    v = np.ascontiguousarray(vertices, dtype=np.float64).reshape(-1, 3)
-    f = np.ascontiguousarray(faces, dtype=np.int64).reshape(-1, 3)
-    settings = dict(SCENE_PARAMS["coacd"], **(settings or {}))
-    m = trimesh.Trimesh(v, f, process=True)
-    hull = m.convex_hull
-    if m.is_watertight and m.volume > 0 and m.volume >= (1 - SCENE_PARAMS["convex_tolerance"]) * hull.volume:
-        return [(np.asarray(hull.vertices), np.asarray(hull.faces))]
-    key = hashlib.sha1(v.tobytes() + f.tobytes() + repr(sorted(settings.items())).encode()).hexdigest()
-    path = _cache_dir() / f"{key}.npz"
-    if path.exists():
-        with np.load(path) as z:
-            n = int(z["n"])
-            return [(z[f"v{i}"], z[f"f{i}"]) for i in range(n)]
-    try:
-        import coacd
-    except ImportError:
-        raise GraspdError("the MuJoCo judge (metric 'mj_hold') needs the coacd package for concave meshes: "
-                          "pip install 'graspd[mujoco]' (or: pip install coacd)", "INVALID_ARGUMENT") from None
-    coacd.set_log_level("error")
-    parts = coacd.run_coacd(coacd.Mesh(v, f), **settings)
-    parts = [(np.asarray(pv, dtype=np.float64), np.asarray(pf, dtype=np.int64)) for pv, pf in parts]
-    if not parts:
-        raise GraspdError("CoACD returned no convex parts for a mesh", "INTERNAL")
-    tmp = str(path) + f".{os.getpid()}.tmp.npz"  # atomic publish: pool workers may race
-    np.savez(tmp, n=len(parts), **{f"v{i}": pv for i, (pv, _) in enumerate(parts)},
-             **{f"f{i}": pf for i, (_, pf) in enumerate(parts)})
-    os.replace(tmp, path)
-    return parts
 
 
 def _quat_wxyz(R):

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from ._capi import GraspdError
+from .convex import HOLD_OBJECT_COACD, hold_object_decomposition
 
 #: Simulation displacement parameters (issue 2 / the paper's appendix A.8).
 SD_PARAMS = dict(object_mass=1.0, gravity=9.8, time_step=1.0 / 240.0, steps=35, solver_iterations=150,
@@ -25,6 +26,10 @@ SD_PARAMS = dict(object_mass=1.0, gravity=9.8, time_step=1.0 / 240.0, steps=35, 
 #: contacts by separating-axis clipping (docs/evaluation.md).
 HOLD_PARAMS = dict(object_mass=0.1, acceleration=9.8, duration=1.0, max_translation=0.02,
                    max_rotation_deg=15.0, hand_bodies="one per link geometry element", contact="SAT")
+#: The hold test's object shape (HoldWorld object_shape, the evaluation's hold_object): "vhacd"
+#: the SD protocol's V-HACD hulls (the default), "coacd" its CoACD pieces
+#: (graspd.convex.HOLD_OBJECT_COACD; docs/evaluation.md, "The object's shape in the hold test").
+HOLD_OBJECT_SHAPES = ("vhacd", "coacd")
 
 #: Hand triangles a reused client may hold before a new one is started (_World.place).
 LEAKED_TRIANGLES_BUDGET = 2_000_000
@@ -91,6 +96,14 @@ def vhacd_decomposition(vertices, faces) -> str:
         shutil.copyfile(dst, tmp_out)
         os.replace(tmp_out, out)
     return str(out)
+
+
+def hold_object_shape(vertices, faces, object_shape="vhacd") -> str:
+    """Path of the hold test's object shape, an OBJ of convex pieces (cached on disk): "vhacd"
+    (vhacd_decomposition, SD's shape) or "coacd" (graspd.convex.hold_object_decomposition)."""
+    if object_shape == "coacd":
+        return hold_object_decomposition(vertices, faces)
+    return vhacd_decomposition(vertices, faces)
 
 
 #: PyBullet's limits on one mesh given as arrays (B3_MAX_NUM_VERTICES, B3_MAX_NUM_INDICES;
@@ -309,18 +322,25 @@ class _Settle:
 
 class HoldWorld:
     """The hold test's world for one hand and one object, made once and reused for every
-    grasp and direction: the PyBullet client and the object's collision shape (its V-HACD
-    hulls with their polyhedral features, loaded once); each grasp gets its hand bodies (one
+    grasp and direction: the PyBullet client and the object's collision shape (its convex
+    pieces with their polyhedral features, loaded once); each grasp gets its hand bodies (one
     per geometry element, in the object frame, as _World.place) and a new object body.
 
     object_vertices (n, 3) [m], object_faces (m, 3): the object mesh (object frame);
-    solver_iterations: PyBullet's numSolverIterations (None: SD_PARAMS', 150), for experiments
+    object_shape: its pieces, "vhacd" (V-HACD's hulls, the SD protocol's) or "coacd" (its CoACD
+    pieces), hold_object_shape; object_vhacd: the path of an OBJ of convex pieces to use instead
+    (the records then say object_shape "given"); solver_iterations: PyBullet's numSolverIterations (None: SD_PARAMS', 150), for experiments
     (benchmarks/bench_hold.py); com (3) [m]: the object's centre of mass, where the push acts
     and whose displacement is measured (None: the mean vertex, the protocol's;
     docs/evaluation.md, "Where the push acts"). The evaluation uses the defaults."""
 
-    def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None, com=None):
-        vh = object_vhacd or vhacd_decomposition(object_vertices, object_faces)
+    def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None, com=None,
+                 object_shape="vhacd"):
+        if object_shape not in HOLD_OBJECT_SHAPES:
+            raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not {object_shape!r}",
+                              "INVALID_ARGUMENT")
+        self.object_shape = object_shape if object_vhacd is None else "given"
+        vh = object_vhacd or hold_object_shape(object_vertices, object_faces, object_shape)
         if com is None:
             com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # the SD protocol's: the mean vertex
         self.world = _World(None, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=True,
@@ -332,7 +352,7 @@ class HoldWorld:
         runs every direction that has not left the bounds for the full duration; hand_bodies:
         what hold_params["hand_bodies"] records."""
         self.world.place(hand_parts)
-        out = _hold_directions(self.world, hand_bodies, early_stop)
+        out = _hold_directions(self.world, hand_bodies, early_stop, self.object_shape)
         if self.world.solver_iterations != SD_PARAMS["solver_iterations"]:
             out["hold_params"]["solver_iterations"] = self.world.solver_iterations
         return out
@@ -341,7 +361,7 @@ class HoldWorld:
         self.world.close()
 
 
-def _hold_directions(world, hand_bodies, early_stop):
+def _hold_directions(world, hand_bodies, early_stop, object_shape):
     hp = HOLD_PARAMS
     steps = int(round(hp["duration"] / SD_PARAMS["time_step"]))
     res = {}
@@ -355,12 +375,15 @@ def _hold_directions(world, hand_bodies, early_stop):
                          # (a settled stop is inside the bounds by its rule)
                          passed=bool(moved < hp["max_translation"] and turned < hp["max_rotation_deg"]))
     passed = sum(r["passed"] for r in res.values())
-    params = dict(hp, hand_bodies=hand_bodies, early_stop=dict(EARLY_STOP) if early_stop else None)
+    params = dict(hp, hand_bodies=hand_bodies, early_stop=dict(EARLY_STOP) if early_stop else None,
+                  object_shape=object_shape)
+    if object_shape == "coacd":
+        params["object_coacd"] = dict(HOLD_OBJECT_COACD)
     return dict(hold_passed=passed, hold=passed == 6, hold_by_direction=res, hold_params=params)
 
 
 def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, hold=True, hand_parts=None,
-             early_stop=True, fresh_runs=True):
+             early_stop=True, fresh_runs=True, object_shape="vhacd"):
     """SD (cm) with gravity along -z, the max over the 6 axis directions, and the hold test,
     each in a world of its own (the evaluation reuses one HoldWorld per hand and object).
 
@@ -370,16 +393,16 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
     which Bullet's 4-point limit per body pair makes looser (hold_params["hand_bodies"] =
     "one mesh" then); object_*: the object mesh. early_stop: as HoldWorld.test; fresh_runs:
     each direction in bodies of its own, as HoldWorld (False: the directions restore one saved
-    state, the hold test before 2026-12-16, whose runs depend on the directions before them).
-    Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
+    state, the hold test before 2026-12-16, whose runs depend on the directions before them);
+    object_shape: the hold test's object, as HoldWorld's (SD always uses V-HACD's hulls). Returns a dict with sd_cm, sd_max_cm, sd_by_direction, hold_passed (0-6), hold,
     hold_by_direction and the parameters used.
     """
     out = {}
     if not (sd or hold):
         return out
-    vh = vhacd_decomposition(object_vertices, object_faces)
     com = np.asarray(object_vertices, dtype=np.float64).mean(axis=0)  # protocol: COM at the mean vertex
     if sd:
+        vh = vhacd_decomposition(object_vertices, object_faces)
         world = _World([{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], vh, com,
                        SD_PARAMS["object_mass"])
         try:
@@ -395,9 +418,13 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         bodies = HOLD_PARAMS["hand_bodies"]
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
             hand_parts, bodies = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
-        world = _World(hand_parts, vh, com, HOLD_PARAMS["object_mass"], sat=True, fresh_runs=fresh_runs)
+        if object_shape not in HOLD_OBJECT_SHAPES:
+            raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not "
+                              f"{object_shape!r}", "INVALID_ARGUMENT")
+        world = _World(hand_parts, hold_object_shape(object_vertices, object_faces, object_shape), com,
+                       HOLD_PARAMS["object_mass"], sat=True, fresh_runs=fresh_runs)
         try:
-            out.update(_hold_directions(world, bodies, early_stop))
+            out.update(_hold_directions(world, bodies, early_stop, object_shape))
         finally:
             world.close()
     return out
