@@ -390,43 +390,33 @@ def test_synth_warns_when_the_object_is_in_other_units(tmp_path, plates_urdf):
             assert "--scale" in py[0] and "never rescales" in py[0]
 
 
-def test_cli_eval_hold_hand_convex(tmp_path, plates_urdf):
-    import json
-
-    import trimesh
-
-    from graspd import metrics
-
-    trimesh.creation.box(extents=[0.04, 0.04, 0.04]).export(tmp_path / "box.obj")
-    off = 0.02 + 0.0025 - 0.0003  # the plates 0.3 mm into the box on both sides
-    path = tmp_path / "grasps.json"
-    graspd.save_grasps(path, {"urdf": str(plates_urdf)}, {"mesh": "box.obj", "scale": 1.0},
-                       [graspd.Grasp([off, 0, 0], [0, 0, 0, 1.0], {"slide": 0.06 - 2 * off}, id="squeeze")])
-    for how in ("convex", "mesh"):
-        out = tmp_path / how
-        r = cli("eval", path, "--metrics", "hold", "--hold-hand", how, "-o", out, "-q", "-j", "1")
-        assert r.returncode == 0, r.stderr
-        (rec,) = json.loads((out / "records.json").read_text())
-        assert rec["hold_params"]["hand_bodies"] == metrics.HOLD_BODIES[how] and rec["params"]["hold_hand"] == how
-    r = cli("eval", path, "--metrics", "hold", "--hold-hand", "hulls")
-    assert r.returncode == 2 and "invalid choice" in r.stderr
-
-
-def test_cli_eval_hold_object(tmp_path, plates_urdf):
-    import json
-
+def _plates_on_box(tmp_path, plates_urdf):
+    """A grasp file: the two plates 0.3 mm into a 4 cm box on both sides."""
     import trimesh
 
     trimesh.creation.box(extents=[0.04, 0.04, 0.04]).export(tmp_path / "box.obj")
-    off = 0.02 + 0.0025 - 0.0003  # the plates 0.3 mm into the box on both sides
+    off = 0.02 + 0.0025 - 0.0003
     path = tmp_path / "grasps.json"
     graspd.save_grasps(path, {"urdf": str(plates_urdf)}, {"mesh": "box.obj", "scale": 1.0},
                        [graspd.Grasp([off, 0, 0], [0, 0, 0, 1.0], {"slide": 0.06 - 2 * off}, id="squeeze")])
-    for how in ("coacd", "vhacd"):
+    return path
+
+
+@pytest.mark.parametrize("flag, values, recorded", [
+    ("--hold-hand", ("convex", "mesh"),
+     lambda rec, how: rec["hold_params"]["hand_bodies"] == graspd.metrics.HOLD_BODIES[how]
+     and rec["params"]["hold_hand"] == how),
+    ("--hold-object", ("coacd", "vhacd"),
+     lambda rec, how: rec["hold_params"]["object_shape"] == how and rec["params"]["hold_object"] == how)])
+def test_cli_eval_hold_options(tmp_path, plates_urdf, flag, values, recorded):
+    import json
+
+    path = _plates_on_box(tmp_path, plates_urdf)
+    for how in values:
         out = tmp_path / how
-        r = cli("eval", path, "--metrics", "hold", "--hold-object", how, "-o", out, "-q", "-j", "1")
+        r = cli("eval", path, "--metrics", "hold", flag, how, "-o", out, "-q", "-j", "1")
         assert r.returncode == 0, r.stderr
         (rec,) = json.loads((out / "records.json").read_text())
-        assert rec["hold_params"]["object_shape"] == how and rec["params"]["hold_object"] == how
-    r = cli("eval", path, "--metrics", "hold", "--hold-object", "hull")
+        assert recorded(rec, how)
+    r = cli("eval", path, "--metrics", "hold", flag, "hulls")
     assert r.returncode == 2 and "invalid choice" in r.stderr
