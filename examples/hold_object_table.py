@@ -4,7 +4,7 @@
     python examples/hold_object_table.py HAND=GRASPS[:RECORDS] ... --out DIR
 
 GRASPS: a folder of grasp files (`*.grasps.json` as examples/hands_table.py writes them, else
-`*.json`) or one grasp file; RECORDS: the folder of their hold records with the default object shape (V-HACD),
+`*.json`), one grasp file or a glob pattern of them; RECORDS: the folder of their hold records with the default object shape (V-HACD),
 `<name>.json` per grasp file (default: next to the grasps). Every grasp file is judged again
 with `hold_object="coacd"` into DIR/HAND/<name>.json (files already there are read, not run
 again), and the table compares the two grasp by grasp: holding in all six directions under
@@ -27,8 +27,10 @@ def _name(path):
 
 
 def run(hand, grasps, records, out, quiet=False):
-    files = [grasps] if os.path.isfile(grasps) else (sorted(glob.glob(os.path.join(grasps, "*.grasps.json")))
-                                                     or sorted(glob.glob(os.path.join(grasps, "*.json"))))
+    if os.path.isfile(grasps) or any(c in grasps for c in "*?["):
+        files = sorted(glob.glob(grasps))
+    else:
+        files = sorted(glob.glob(os.path.join(grasps, "*.grasps.json"))) or sorted(glob.glob(os.path.join(grasps, "*.json")))
     os.makedirs(os.path.join(out, hand), exist_ok=True)
     rows = []  # (held with V-HACD, held with CoACD)
     for path in files:
@@ -60,7 +62,7 @@ def main(argv=None):
     for spec in args.hands:
         hand, folders = spec.split("=", 1)
         grasps, _, records = folders.partition(":")
-        records = records or (grasps if os.path.isdir(grasps) else os.path.dirname(grasps))
+        records = records or (grasps if os.path.isdir(grasps) else os.path.dirname(grasps))  # (pattern: its folder)
         rows = run(hand, grasps, records, args.out, args.quiet)
         n, o, c = len(rows), sum(a for a, _ in rows), sum(b for _, b in rows)
         up, down = sum(b and not a for a, b in rows), sum(a and not b for a, b in rows)
