@@ -1,7 +1,7 @@
 """graspd's on-disk caches: where they live and how an entry is published.
 
 Every cache sits under one root, ``$GRASPD_CACHE`` or ``~/.cache/graspd``, one folder per kind
-(``coacd``: mj_scene's convex pieces, ``grids``: grid_cache's SDF grids).
+(``coacd``: graspd.convex's convex pieces and their OBJ files, ``grids``: grid_cache's SDF grids).
 """
 
 from __future__ import annotations
