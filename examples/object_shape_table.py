@@ -24,23 +24,16 @@ import trimesh
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from hands_table import objects  # noqa: E402
 
-from graspd.convex import hold_object_decomposition  # noqa: E402
+from graspd.convex import hold_object_decomposition, read_parts_obj  # noqa: E402
 from graspd.mesh import ExactMesh  # noqa: E402
 from graspd.sim import vhacd_decomposition  # noqa: E402
 
 
 def obj_pieces(path):
     """The half-spaces (normals (k, 3), offsets (k)) of each convex piece of an OBJ file (one `o` each)."""
-    pieces, cur = [], None
-    for line in open(path):
-        if line.startswith("o ") or cur is None and line.startswith("v "):
-            cur = []
-            pieces.append(cur)
-        if line.startswith("v "):
-            cur.append([float(x) for x in line.split()[1:4]])
     out = []
-    for v in pieces:
-        h = trimesh.convex.convex_hull(np.array(v))
+    for v in read_parts_obj(path):
+        h = trimesh.convex.convex_hull(v)
         out.append((h.face_normals, np.einsum("ij,ij->i", h.face_normals, h.triangles[:, 0])))
     return out
 

@@ -21,18 +21,6 @@ def u_block():
         engine="manifold")
 
 
-def _obj_pieces(path):
-    """[vertices (n, 3)] of each `o` object of an OBJ file."""
-    pieces, cur = [], None
-    for line in open(path):
-        if line.startswith("o "):
-            cur = []
-            pieces.append(cur)
-        elif line.startswith("v "):
-            cur.append([float(x) for x in line.split()[1:4]])
-    return [np.array(v) for v in pieces]
-
-
 def _inside_any(pieces, pts):
     """Whether each point (k, 3) lies inside one of the convex pieces (by their hulls' planes)."""
     inside = np.zeros(len(pts), dtype=bool)
@@ -48,7 +36,7 @@ def test_the_hold_objects_pieces_follow_a_concave_surface(tmp_path, monkeypatch)
     U = u_block()
     path = sim.hold_object_shape(U.vertices, U.faces, "coacd")
     assert path == convex.hold_object_decomposition(U.vertices, U.faces)  # cached: the same file again
-    pieces = _obj_pieces(path)
+    pieces = convex.read_parts_obj(path)
     assert len(pieces) >= 3 and max(len(v) for v in pieces) <= convex.HOLD_OBJECT_COACD["max_ch_vertex"]
     # No point 0.5 mm or more outside the block lies inside a piece: the slot stays open.
     mesh = ExactMesh(U.vertices, U.faces)
@@ -124,7 +112,7 @@ def test_a_convex_object_of_many_vertices_is_decimated(tmp_path, monkeypatch):
     monkeypatch.setenv("GRASPD_CACHE", str(tmp_path))
     ball = trimesh.creation.icosphere(3, 0.04)
     assert len(ball.vertices) > 64 and len(convex.convex_parts(ball.vertices, ball.faces)) == 1
-    pieces = _obj_pieces(convex.hold_object_decomposition(ball.vertices, ball.faces))
+    pieces = convex.read_parts_obj(convex.hold_object_decomposition(ball.vertices, ball.faces))
     assert len(pieces) == 1 and len(pieces[0]) <= convex.HOLD_OBJECT_COACD["max_ch_vertex"]
     assert np.linalg.norm(pieces[0], axis=1).max() <= 0.04 + 1e-6
     assert 0.85 * ball.volume < trimesh.convex.convex_hull(pieces[0]).volume < ball.volume

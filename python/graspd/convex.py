@@ -48,7 +48,7 @@ def convex_parts(vertices, faces, settings=None):
     m = trimesh.Trimesh(v, f, process=True)
     hull = m.convex_hull
     if m.is_watertight and m.volume > 0 and m.volume >= (1 - CONVEX_TOLERANCE) * hull.volume and not (
-            settings.get("decimate") and len(hull.vertices) > settings.get("max_ch_vertex", 256)):
+            settings.get("decimate") and len(hull.vertices) > settings.get("max_ch_vertex", 256)):  # (CoACD's default)
         return [(np.asarray(hull.vertices), np.asarray(hull.faces))]  # else CoACD decimates the one hull
     key = hashlib.sha1(v.tobytes() + f.tobytes() + repr(sorted(settings.items())).encode()).hexdigest()
     path = _cache_dir() / f"{key}.npz"
@@ -97,6 +97,20 @@ def parts_obj(parts) -> str:
 
     publish(path, write)
     return str(path)
+
+
+def read_parts_obj(path):
+    """The vertices (n, 3) of each convex piece of an OBJ file: one piece per `o` object (parts_obj's
+    files, V-HACD's output), the vertices before the first `o` a piece of their own."""
+    pieces, cur = [], None
+    with open(path) as fh:
+        for line in fh:
+            if line.startswith("o ") or (cur is None and line.startswith("v ")):
+                cur = []
+                pieces.append(cur)
+            if line.startswith("v "):
+                cur.append([float(x) for x in line.split()[1:4]])
+    return [np.array(v, dtype=np.float64).reshape(-1, 3) for v in pieces if v]
 
 
 def hold_object_decomposition(vertices, faces) -> str:

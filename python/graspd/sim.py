@@ -100,7 +100,11 @@ def vhacd_decomposition(vertices, faces) -> str:
 
 def hold_object_shape(vertices, faces, object_shape="vhacd") -> str:
     """Path of the hold test's object shape, an OBJ of convex pieces (cached on disk): "vhacd"
-    (vhacd_decomposition, SD's shape) or "coacd" (graspd.convex.hold_object_decomposition)."""
+    (vhacd_decomposition, SD's shape) or "coacd" (graspd.convex.hold_object_decomposition);
+    anything else is a GraspdError."""
+    if object_shape not in HOLD_OBJECT_SHAPES:
+        raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not {object_shape!r}",
+                          "INVALID_ARGUMENT")
     if object_shape == "coacd":
         return hold_object_decomposition(vertices, faces)
     return vhacd_decomposition(vertices, faces)
@@ -336,9 +340,6 @@ class HoldWorld:
 
     def __init__(self, object_vertices, object_faces, object_vhacd=None, solver_iterations=None, com=None,
                  object_shape="vhacd"):
-        if object_shape not in HOLD_OBJECT_SHAPES:
-            raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not {object_shape!r}",
-                              "INVALID_ARGUMENT")
         self.object_shape = object_shape if object_vhacd is None else "given"
         vh = object_vhacd or hold_object_shape(object_vertices, object_faces, object_shape)
         if com is None:
@@ -418,9 +419,6 @@ def simulate(hand_vertices, hand_faces, object_vertices, object_faces, sd=True, 
         bodies = HOLD_PARAMS["hand_bodies"]
         if hand_parts is None:  # no elements given: the one mesh (the record says so)
             hand_parts, bodies = [{"mesh": (hand_vertices, hand_faces), "name": "the hand as one mesh"}], "one mesh"
-        if object_shape not in HOLD_OBJECT_SHAPES:
-            raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not "
-                              f"{object_shape!r}", "INVALID_ARGUMENT")
         world = _World(hand_parts, hold_object_shape(object_vertices, object_faces, object_shape), com,
                        HOLD_PARAMS["object_mass"], sat=True, fresh_runs=fresh_runs)
         try:
