@@ -65,7 +65,7 @@ def test_help_is_the_readme_block_and_lists_the_abi_names():
     r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", "--disturbances", "spin")
     assert r.returncode == 2 and "known: " + ", ".join(names) in r.stderr
     for opt, v in (("--scale", "nan"), ("--alpha", "inf"), ("--mass", "1e999"), ("--num", "0"), ("--steps", "1.5"),
-                   ("--object-points", "-1"), ("--object-margin", "-0.001")):
+                   ("--object-points", "-1"), ("--object-margin", "-0.001"), ("--finalists", "0")):
         r = cli("synth", "--hand", "h", "--object", "o", "--out", "g", opt, v)
         assert r.returncode == 2 and f"bad or missing value for {opt}" in r.stderr
 
@@ -84,7 +84,7 @@ def _compare_grasp_files(a, b):
         assert ga.extra["seed"] == gb.extra["seed"]
         assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
         for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances", "c2f_fraction", "candidates",
-                  "candidate_fraction", "object_points", "object_margin"):
+                  "candidate_fraction", "finalists", "object_points", "object_margin"):
             assert ga.extra["synthesis"][k] == gb.extra["synthesis"][k], k
         for k in ("every", "terms", "values", "base_pose", "joint_positions"):
             assert ga.extra["history"][k] == gb.extra["history"][k], k

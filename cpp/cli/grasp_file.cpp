@@ -127,6 +127,7 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
              {"wall_s_batch", r.wall_s},
              {"candidates", a.candidates},
              {"candidate_fraction", a.candidate_fraction},
+             {"finalists", a.finalists},
              {"object_points", a.object_points},
              {"object_margin", a.object_margin}}}};
     ConstraintStatus cs[kNumConstraints];

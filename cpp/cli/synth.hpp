@@ -48,6 +48,7 @@ struct SynthArgs {
   double c_task = synth_options_default().c_task, c_limit = synth_options_default().c_limit;
   long long candidates = synth_options_default().candidates;
   double candidate_fraction = synth_options_default().candidate_fraction;
+  long long finalists = synth_options_default().finalists;
   long long object_points = synth_options_default().object_points;
   double object_margin = synth_options_default().object_margin;
   double approach_distance = synth_options_default().approach_distance;

@@ -78,6 +78,8 @@ std::string synth_usage() {
       std::to_string(d.candidates) + ")\n"
       "  --candidate-fraction F share of the steps every candidate runs before the choice (" +
       shortest(d.candidate_fraction) + ")\n"
+      "  --finalists K          screened candidates that run to the end, the lowest final task wins (" +
+      std::to_string(d.finalists) + ")\n"
       "  --object-points N      object surface points kept out of the hand's links (" +
       std::to_string(d.object_points) + ": none; 2048 measured in docs/method.md)\n"
       "  --object-margin M      [m] depth inside a link an object point reaches for free (" +
@@ -150,6 +152,7 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--c-task") ok = dbl(s.c_task) && s.c_task >= 0;
     else if (a == "--candidates") ok = integer(s.candidates, 1) && s.candidates <= 1000;
     else if (a == "--candidate-fraction") ok = dbl(s.candidate_fraction) && s.candidate_fraction >= 0 && s.candidate_fraction <= 1;
+    else if (a == "--finalists") ok = integer(s.finalists, 1) && s.finalists <= 1000;
     else if (a == "--object-points") ok = integer(s.object_points, 0) && s.object_points <= 1000000;
     else if (a == "--object-margin") ok = dbl(s.object_margin) && s.object_margin >= 0;
     else if (a == "--approach-distance") ok = dbl(s.approach_distance) && s.approach_distance >= 0;

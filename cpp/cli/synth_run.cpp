@@ -106,6 +106,7 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
   so.c_task = a.c_task;
   so.candidates = a.candidates;
   so.candidate_fraction = a.candidate_fraction;
+  so.finalists = a.finalists;
   so.object_points = a.object_points;
   so.object_margin = a.object_margin;
   so.approach_distance = a.approach_distance;

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 #: The C ABI version this package was written against (GRASPD_VERSION_NUMBER).
-ABI_VERSION = 600  # 0.6.0
+ABI_VERSION = 700  # 0.7.0
 
 STATUS_NAMES = {
     0: "OK",
@@ -162,7 +162,8 @@ class SynthOptionsC(ctypes.Structure):
                 ("c_limit", c_double), ("damping", c_double), ("w_range", c_double), ("w_inter", c_double),
                 ("approach_distance", c_double), ("history_every", c_int64),
                 ("project_limits", c_int), ("threads", c_int), ("candidates", c_int64),
-                ("candidate_fraction", c_double), ("object_points", c_int64), ("object_margin", c_double)]
+                ("candidate_fraction", c_double), ("object_points", c_int64), ("object_margin", c_double),
+                ("finalists", c_int64)]
 
 
 PROGRESS_FN = ctypes.CFUNCTYPE(c_int, c_int64, c_int64, c_void_p)

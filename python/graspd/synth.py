@@ -167,10 +167,12 @@ class SynthOptions:
     candidate_fraction: float = _SO.candidate_fraction  # share of the steps each candidate runs before the choice
     object_points: int = _SO.object_points  # object surface points L_inter keeps out of the links (0: none)
     object_margin: float = _SO.object_margin  # [m] depth inside a link an object point reaches without cost
+    finalists: int = _SO.finalists  # screened candidates run to the end; the lowest final task term wins
 
     def _c(self):
         c = _capi.SynthOptionsC()
-        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads", "candidates", "object_points")
+        ints = ("steps", "coarse_to_fine", "history_every", "project_limits", "threads", "candidates", "object_points",
+                "finalists")
         for f in fields(self):
             v = getattr(self, f.name)
             setattr(c, f.name, int(v) if f.name in ints else float(v))
@@ -426,7 +428,8 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                                     leaky=bool(leaky), disturbances=disturbances if isinstance(disturbances, str)
                                     else "custom", r0=float(r0[k]), c2f_fraction=float(o.c2f_fraction),
                                     wall_s_batch=wall, candidates=o.candidates,
-                                    candidate_fraction=o.candidate_fraction, object_points=o.object_points,
+                                    candidate_fraction=o.candidate_fraction, finalists=o.finalists,
+                                    object_points=o.object_points,
                                     object_margin=o.object_margin))
         extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:

@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 6
+#define GRASPD_VERSION_MINOR 7
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -634,6 +634,9 @@ typedef struct graspd_synth_options {
   int64_t object_points;    /* object surface points L_inter keeps out of the links (0, the
                                default: none; 2048 measured: docs/method.md#object-points-inside-the-hand) */
   double object_margin;     /* [m] depth inside a link an object point reaches without cost (0.003) */
+  int64_t finalists;        /* screened candidates that run to the end, 1 to candidates (larger: all);
+                               the one with the lowest final task term is the grasp
+                               (docs/method.md#candidates) */
 } graspd_synth_options;
 
 GRASPD_API void graspd_synth_options_default(graspd_synth_options* o);

@@ -113,6 +113,8 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
     fail(GRASPD_ERR_INVALID_ARGUMENT, "options.candidates must be in [1, 1000]");
   if (o->candidate_fraction < 0 || o->candidate_fraction > 1)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "options.candidate_fraction must be in [0, 1]");
+  if (o->finalists < 1 || o->finalists > 1000)
+    fail(GRASPD_ERR_INVALID_ARGUMENT, "options.finalists must be in [1, 1000]");
   if (o->history_every < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.history_every must be >= 0");
   if (o->object_points < 0 || o->object_points > 1000000)
     fail(GRASPD_ERR_INVALID_ARGUMENT, "options.object_points must be in [0, 1e6]");
@@ -136,6 +138,7 @@ graspd::SynthOptions options_in(const graspd_synth_options* o) {
   r.threads = o->threads;
   r.candidates = o->candidates;
   r.candidate_fraction = o->candidate_fraction;
+  r.finalists = o->finalists;
   r.object_points = o->object_points;
   r.object_margin = o->object_margin;
   return r;
@@ -336,6 +339,7 @@ void graspd_synth_options_default(graspd_synth_options* o) {
   o->approach_distance = d.approach_distance;
   o->candidates = d.candidates;
   o->candidate_fraction = d.candidate_fraction;
+  o->finalists = d.finalists;
   o->object_points = d.object_points;
   o->object_margin = d.object_margin;
   o->history_every = d.history_every;

@@ -245,15 +245,16 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
                 std::vector<SynthResult>& out, const SynthProgress& progress) {
   if (o.steps < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "steps must be >= 0");
   if (o.candidates < 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "candidates must be >= 1");
+  if (o.finalists < 1) fail(GRASPD_ERR_INVALID_ARGUMENT, "finalists must be >= 1");
   if (o.object_points < 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "object_points must be >= 0");
   if (!(o.object_margin >= 0 && std::isfinite(o.object_margin)))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "object_margin must be a finite number >= 0 [m]");
   if (!(o.candidate_fraction >= 0 && o.candidate_fraction <= 1))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "candidate_fraction must be in [0, 1]");
   if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
-  const int64_t P = o.candidates;
+  const int64_t P = o.candidates, F = std::min(o.finalists, o.candidates);
   const int64_t screen = P > 1 ? int64_t(std::llround(o.candidate_fraction * double(o.steps))) : 0;
-  const int64_t total = N * (P * screen + (o.steps - screen));
+  const int64_t total = N * (P * screen + F * (o.steps - screen));
   out.assign(size_t(N), SynthResult());
   const int64_t c2f_steps = int64_t(std::llround(o.c2f_fraction * double(o.steps)));
   const int64_t report_every = std::max<int64_t>(1, total / 100);
@@ -294,30 +295,43 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
 #pragma omp parallel for schedule(dynamic, 1) num_threads(nt) if (N > 1)
   for (int64_t k = 0; k < N; ++k) {
     errors.run([&] {
-      // Screening: every candidate runs the first `screen` steps; the one with the lowest
-      // score (candidate_score) goes on.
+      // Screening: every candidate runs the first `screen` steps; the F with the lowest
+      // scores (candidate_score; ties: the lower index) run to the end, and the finalist with
+      // the lowest score at its final parameters is the grasp.
       std::vector<Run> runs(static_cast<size_t>(P));
-      int64_t best = 0;
-      double best_score = INFINITY;
+      std::vector<std::pair<double, int64_t>> ranked;
       for (int64_t c = 0; c < P; ++c) {
         run_init(runs[size_t(c)], h, g, surface, f, base, o, candidate_seed(seeds[k], c), hist_n);
         run_steps(runs[size_t(c)], h, g, o, lr_dof, 0, screen, c2f_steps, hist_n, tick);
         if (cancelled) return;
-        const double sc = candidate_score(runs[size_t(c)].terms, setup.relaxed);
-        if (P > 1 && sc < best_score) best_score = sc, best = c;
+        const double sc = P > 1 ? candidate_score(runs[size_t(c)].terms, setup.relaxed) : 0.0;
+        ranked.emplace_back(std::isnan(sc) ? INFINITY : sc, c);
+      }
+      std::stable_sort(ranked.begin(), ranked.end(),
+                       [](const auto& a, const auto& b) { return a.first < b.first; });
+      bool all[kNumTerms] = {true, true, true, true, true, true};
+      all[kTermTask] = all[kTermPhys] = setup.relaxed;
+      int64_t best = ranked[0].second;
+      double best_score = INFINITY;
+      std::vector<double> final_terms(kNumTerms);
+      SynthResult& res = out[size_t(k)];
+      for (int64_t j = 0; j < F; ++j) {
+        Run& run = runs[size_t(ranked[size_t(j)].second)];
+        run_steps(run, h, g, o, lr_dof, screen, o.steps, c2f_steps, hist_n, tick);
+        if (cancelled) return;
+        run.s.contact.r = 0;
+        grasp_energy(h, g, run.s, run.x.data(), nullptr, all, final_terms.data(), nullptr, run.w);
+        const double sc = candidate_score(final_terms.data(), setup.relaxed);
+        if (j == 0 || sc < best_score) {
+          best_score = sc, best = ranked[size_t(j)].second;
+          std::copy(final_terms.begin(), final_terms.end(), res.terms);
+        }
       }
       Run& run = runs[size_t(best)];
-      run_steps(run, h, g, o, lr_dof, screen, o.steps, c2f_steps, hist_n, tick);
-      if (cancelled) return;
-      SynthResult& res = out[size_t(k)];
       res.params = run.x;
       res.r0 = run.r0;
       res.history = std::move(run.history);
       res.candidate = best;
-      run.s.contact.r = 0;
-      bool all[kNumTerms] = {true, true, true, true, true, true};
-      all[kTermTask] = all[kTermPhys] = setup.relaxed;
-      grasp_energy(h, g, run.s, run.x.data(), nullptr, all, res.terms, nullptr, run.w);
     });
   }
   errors.rethrow();

@@ -30,6 +30,7 @@ struct SynthOptions {
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
   int64_t candidates = 4;            // candidates started per returned grasp; the best after screening goes on
   double candidate_fraction = 0.05;  // share of the steps every candidate runs before the choice
+  int64_t finalists = 1;             // candidates that run to the end; the lowest final score wins
   int64_t object_points = 0;         // object surface points L_inter keeps out of the links (0: none;
                                      // 2048 measured, docs/method.md#object-points-inside-the-hand)
   double object_margin = 0.003;      // [m] depth inside a link an object point may reach for free
@@ -74,8 +75,10 @@ using SynthProgress = std::function<bool(int64_t, int64_t)>;
 // N grasps from seeds[0..N): each grasp is optimised on one thread by itself, so its result
 // depends only on its seed (never on N, the other seeds or the thread count). With
 // candidates = P > 1, grasp k starts P candidates (candidate_seed(seeds[k], c)), runs each
-// candidate_fraction x steps, and finishes the one with the lowest candidate_score; progress
-// then counts N (P screen + steps - screen) steps.
+// candidate_fraction x steps, and finishes the F = min(finalists, P) with the lowest
+// candidate_score (ties: the lower candidate index); of those, the one with the lowest
+// candidate_score at its final parameters is the grasp. progress then counts
+// N (P screen + F (steps - screen)) steps.
 void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
                 const EnergySetup& setup, const SynthOptions& o, int64_t N, const uint64_t* seeds,
                 std::vector<SynthResult>& out, const SynthProgress& progress);

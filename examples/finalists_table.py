@@ -1,0 +1,145 @@
+"""What the number of finalists buys (docs/method.md#candidates): every candidate of every grasp
+run to the end on its own and judged, so that the grasp any setting of `candidates` (up to the
+pool's), `candidate_fraction` and `finalists` would return can be read off exactly.
+
+    python examples/finalists_table.py run HAND OUT [--objects rand20] [--seeds 0,1] [--steps 7000]
+    python examples/finalists_table.py table NAME=OUT[:MJ_RECORDS] ...
+
+`run` synthesises, for each object of the set (examples/hands_table.py's sets, or `results`: the
+mug, box, cylinder and sphere of examples/results_table.py with the Allegro hand's hand-spec when
+HAND is allegro_r_spec) and each seed s, the candidates c = 0..3 alone (`candidates=1`, seed
+`graspd.synth.candidate_seed(s, c)`), which is bit for bit the run candidate c makes inside a pool
+(tests_py/test_candidates.py), and judges them with the PyBullet hold test. OUT/<object>.json
+holds one row per candidate: its task term after the screening steps (5% of the steps), its final
+loss terms and its verdict; OUT/<object>.grasps.json the grasps (judge them with
+examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.py NAME=OUT
+--metrics mj_hold --out MJ`, then pass its records folder MJ/<setting>/NAME as MJ_RECORDS).
+
+`table` prints, per set, how many grasps hold when each grasp is the one synthesis returns with 4
+candidates and 1, 2, 3 or 4 finalists, with a single candidate, and with the best of the 4 (the
+oracle: a grasp for which any candidate holds).
+"""
+
+import argparse
+import glob
+import json
+import os
+import sys
+import time
+import warnings
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import graspd  # noqa: E402
+from graspd.synth import candidate_seed  # noqa: E402
+
+CANDIDATES = 4
+FRACTION = 0.05
+
+
+def run(args):
+    import hands_table as ht
+
+    urdf, base, spec = ht.hands()[args.hand]
+    hand = graspd.Hand.from_urdf(urdf, base_link=base, n_points=3000)
+    if args.objects == "results":
+        import results_table as rt
+
+        objs = {k: (v, None) for k, v in rt.objects(os.path.join(args.out, "meshes")).items()}
+    else:
+        objs = ht.objects(args.objects.split(","), os.path.join(args.out, "meshes"))
+    seeds = [int(s) for s in args.seeds.split(",")]
+    screen = int(round(FRACTION * args.steps))
+    os.makedirs(args.out, exist_ok=True)
+    for oname, (opath, scale) in objs.items():
+        out = os.path.join(args.out, f"{oname}.json")
+        if os.path.exists(out):
+            continue
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            obj = (graspd.Object.from_mesh(opath) if scale is None
+                   else graspd.Object.from_mesh(opath, scale=scale, resolution=128))
+            t0 = time.time()
+            gs = graspd.synthesize(hand, obj, seeds=[candidate_seed(s, c) for s in seeds for c in range(CANDIDATES)],
+                                   steps=args.steps, candidates=1, history_every=screen, hand_spec=spec,
+                                   progress=False)
+            ts = time.time() - t0
+            recs = graspd.evaluate(gs, hand, opath, scale=scale or 1.0, metrics=("iv", "hold"), workers=2)
+        rows = []
+        for k, (g, r) in enumerate(zip(gs, recs)):
+            h = g.extra["history"]
+            rows.append(dict(object=oname, seed=seeds[k // CANDIDATES], cand=k % CANDIDATES,
+                             task_screen=h["values"][0][h["terms"].index("task")], losses=g.extra["losses"],
+                             hold=bool(r["hold"]), hold_passed=r["hold_passed"], iv=r["iv_cm3"]))
+        graspd.save_grasps(os.path.join(args.out, f"{oname}.grasps.json"),
+                           dict(urdf=urdf, base_link=base, geometry="collision"),
+                           dict(mesh=os.path.abspath(opath), scale=scale or 1.0), gs)
+        Path(out).write_text(json.dumps(rows, indent=1))
+        print(f"{oname}: {len(gs)} candidates, {ts:.1f} s, hold {sum(r['hold'] for r in rows)}/{len(rows)}",
+              flush=True)
+
+
+def pick(cands, finalists, candidates=CANDIDATES):
+    """The candidate synthesis returns: the `finalists` lowest after screening (ties: the lower
+    index) run to the end, the lowest final task term wins (ties: the better screened)."""
+    pool = sorted(cands[:candidates], key=lambda r: (r["task_screen"], r["cand"]))[:finalists]
+    return min(pool, key=lambda r: r["losses"]["task"])
+
+
+def load(folder, mj=None):
+    """{(object, seed): [row of candidate 0..3]}; with mj (judge_table records of the grasp
+    files in folder), each row's verdict is MuJoCo's instead."""
+    by = {}
+    for f in sorted(glob.glob(os.path.join(folder, "*.json"))):
+        if f.endswith(".grasps.json"):
+            continue
+        rows = json.loads(Path(f).read_text())
+        if mj:
+            recs = json.loads(Path(mj, Path(f).name).read_text())
+            if len(recs) != len(rows):
+                raise SystemExit(f"{mj}/{Path(f).name}: {len(recs)} records for {len(rows)} candidates")
+            for r, m in zip(rows, recs):
+                r["hold"] = bool(m["mj_hold"])
+        for r in rows:
+            by.setdefault((r["object"], r["seed"]), []).append(r)
+    return {k: sorted(v, key=lambda r: r["cand"]) for k, v in by.items() if len(v) == CANDIDATES}
+
+
+def table(sets):
+    cols = [("1 candidate", lambda c: c[0])] + [
+        (f"4, {f} finalist{'s' if f > 1 else ''}", lambda c, f=f: pick(c, f)) for f in range(1, CANDIDATES + 1)] + [
+        ("any of the 4 (oracle)", lambda c: max(c, key=lambda r: r["hold"]))]
+    print("| set | judge | grasps | " + " | ".join(n for n, _ in cols) + " |")
+    print("|---|---|---|" + "---|" * len(cols))
+    for spec in sets:
+        name, _, rest = spec.partition("=")
+        folder, _, mj = rest.partition(":")
+        for judge, m in (("PyBullet hold", None), ("MuJoCo hold", mj or None)):
+            if judge.startswith("MuJoCo") and not m:
+                continue
+            by = load(folder, m)
+            cells = [sum(f(c)["hold"] for c in by.values()) for _, f in cols]
+            print(f"| {name} | {judge} | {len(by)} | " + " | ".join(str(x) for x in cells) + " |")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    r = sub.add_parser("run")
+    r.add_argument("hand")
+    r.add_argument("out")
+    r.add_argument("--objects", default="rand20")
+    r.add_argument("--seeds", default="0,1")
+    r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
+    t = sub.add_parser("table")
+    t.add_argument("sets", nargs="+")
+    args = ap.parse_args()
+    if args.cmd == "run":
+        run(args)
+    else:
+        table(args.sets)
+
+
+if __name__ == "__main__":
+    main()
