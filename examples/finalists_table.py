@@ -15,9 +15,15 @@ loss terms and its verdict; OUT/<object>.grasps.json the grasps (judge them with
 examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.py NAME=OUT
 --metrics mj_hold --out MJ`, then pass its records folder MJ/<setting>/NAME as MJ_RECORDS).
 
+    python examples/finalists_table.py metrics OUT
+
+`metrics` adds each candidate's SD (the largest of the six gravity directions), contact area and
+Ferrari-Canny epsilon (docs/evaluation.md) to OUT/<object>.metrics.json.
+
 `table` prints, per set, how many grasps hold when each grasp is the one synthesis returns with 4
 candidates and 1, 2, 3 or 4 finalists, with a single candidate, and with the best of the 4 (the
-oracle: a grasp for which any candidate holds).
+oracle: a grasp for which any candidate holds); where `metrics` ran, also the best of the four
+by the largest epsilon and by the smallest SD (all four run to the end).
 """
 
 import argparse
@@ -80,6 +86,21 @@ def run(args):
               flush=True)
 
 
+def metrics(args):
+    for gp in sorted(glob.glob(os.path.join(args.out, "*.grasps.json"))):
+        out = gp[: -len(".grasps.json")] + ".metrics.json"
+        if os.path.exists(out):
+            continue
+        gf = graspd.load_grasps(gp)
+        hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            recs = graspd.evaluate(gf.grasps, hand, gf.object["mesh"], scale=gf.object["scale"],
+                                   metrics=("sd", "ca", "epsilon"), workers=2)
+        Path(out).write_text(json.dumps([{k: r.get(k) for k in ("sd_max_cm", "ca_cm2", "epsilon")} for r in recs]))
+        print(out, flush=True)
+
+
 def pick(cands, finalists, candidates=CANDIDATES):
     """The candidate synthesis returns: the `finalists` lowest after screening (ties: the lower
     index) run to the end, the lowest final task term wins (ties: the better screened)."""
@@ -92,9 +113,13 @@ def load(folder, mj=None):
     files in folder), each row's verdict is MuJoCo's instead."""
     by = {}
     for f in sorted(glob.glob(os.path.join(folder, "*.json"))):
-        if f.endswith(".grasps.json"):
+        if f.endswith((".grasps.json", ".metrics.json")):
             continue
         rows = json.loads(Path(f).read_text())
+        mf = f[: -len(".json")] + ".metrics.json"
+        if os.path.exists(mf):
+            for r, m in zip(rows, json.loads(Path(mf).read_text())):
+                r.update(m)
         if mj:
             recs = json.loads(Path(mj, Path(f).name).read_text())
             if len(recs) != len(rows):
@@ -109,7 +134,9 @@ def load(folder, mj=None):
 def table(sets):
     cols = [("1 candidate", lambda c: c[0])] + [
         (f"4, {f} finalist{'s' if f > 1 else ''}", lambda c, f=f: pick(c, f)) for f in range(1, CANDIDATES + 1)] + [
-        ("any of the 4 (oracle)", lambda c: max(c, key=lambda r: r["hold"]))]
+        ("any of the 4 (oracle)", lambda c: max(c, key=lambda r: r["hold"])),
+        ("4 to the end, largest epsilon", lambda c: max(c, key=lambda r: r["epsilon"]) if "epsilon" in c[0] else None),
+        ("4 to the end, smallest SD", lambda c: min(c, key=lambda r: r["sd_max_cm"]) if "epsilon" in c[0] else None)]
     print("| set | judge | grasps | " + " | ".join(n for n, _ in cols) + " |")
     print("|---|---|---|" + "---|" * len(cols))
     for spec in sets:
@@ -119,7 +146,8 @@ def table(sets):
             if judge.startswith("MuJoCo") and not m:
                 continue
             by = load(folder, m)
-            cells = [sum(f(c)["hold"] for c in by.values()) for _, f in cols]
+            cells = [sum(f(c)["hold"] for c in by.values()) if f(next(iter(by.values()))) is not None else "-"
+                     for _, f in cols]
             print(f"| {name} | {judge} | {len(by)} | " + " | ".join(str(x) for x in cells) + " |")
 
 
@@ -132,11 +160,15 @@ def main():
     r.add_argument("--objects", default="rand20")
     r.add_argument("--seeds", default="0,1")
     r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
+    m = sub.add_parser("metrics")
+    m.add_argument("out")
     t = sub.add_parser("table")
     t.add_argument("sets", nargs="+")
     args = ap.parse_args()
     if args.cmd == "run":
         run(args)
+    elif args.cmd == "metrics":
+        metrics(args)
     else:
         table(args.sets)
 
