@@ -15,7 +15,6 @@ changes: docs/evaluation.md, "The object's shape in the hold test".
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 import numpy as np
@@ -67,10 +66,12 @@ def convex_parts(vertices, faces, settings=None):
     parts = [(np.asarray(pv, dtype=np.float64), np.asarray(pf, dtype=np.int64)) for pv, pf in parts]
     if not parts:
         raise GraspdError("CoACD returned no convex parts for a mesh", "INTERNAL")
-    tmp = str(path) + f".{os.getpid()}.tmp.npz"  # atomic publish: pool workers may race
-    np.savez(tmp, n=len(parts), **{f"v{i}": pv for i, (pv, _) in enumerate(parts)},
-             **{f"f{i}": pf for i, (_, pf) in enumerate(parts)})
-    os.replace(tmp, path)
+    def write(tmp):  # (a file object: np.savez adds no suffix)
+        with open(tmp, "wb") as fh:
+            np.savez(fh, n=len(parts), **{f"v{i}": pv for i, (pv, _) in enumerate(parts)},
+                     **{f"f{i}": pf for i, (_, pf) in enumerate(parts)})
+
+    publish(path, write)  # atomic: pool workers may race
     return parts
 
 

@@ -17,7 +17,7 @@ from ._capi import GraspdError
 from .grasps import Grasp
 from .hand import Hand
 from .mesh import ExactMesh
-from .sim import HOLD_OBJECT_SHAPES
+from .sim import check_hold_object
 # The metrics and the tables, importable from here as before.
 from .metrics import (DEFAULTS, METRICS, OPTIONAL_METRICS, _evaluate_one, _hold_parts, _make_context, _posed,  # noqa: F401
                       _surface_samples, contact_area, contacts, epsilon_and_volume, grasp_wrenches,
@@ -108,9 +108,7 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
     if bad:
         raise GraspdError(f"unknown evaluation parameters {sorted(bad)}; known: {sorted(DEFAULTS)}")
     p = dict(DEFAULTS, **params)
-    if p["hold_object"] not in HOLD_OBJECT_SHAPES:
-        raise GraspdError(f"hold_object must be one of {list(HOLD_OBJECT_SHAPES)}, not {p['hold_object']!r}",
-                          "INVALID_ARGUMENT")
+    check_hold_object(p["hold_object"], "hold_object")
     h = _as_hand(hand)
     mesh, name = _as_mesh(object_mesh, scale)
     name = object_name or name

@@ -98,14 +98,19 @@ def vhacd_decomposition(vertices, faces) -> str:
     return str(out)
 
 
+def check_hold_object(object_shape, name="the hold test's object shape"):
+    """object_shape when it is one of HOLD_OBJECT_SHAPES, else a GraspdError naming it as `name`."""
+    if object_shape not in HOLD_OBJECT_SHAPES:
+        raise GraspdError(f"{name} must be one of {list(HOLD_OBJECT_SHAPES)}, not {object_shape!r}",
+                          "INVALID_ARGUMENT")
+    return object_shape
+
+
 def hold_object_shape(vertices, faces, object_shape="vhacd") -> str:
     """Path of the hold test's object shape, an OBJ of convex pieces (cached on disk): "vhacd"
     (vhacd_decomposition, SD's shape) or "coacd" (graspd.convex.hold_object_decomposition);
-    anything else is a GraspdError."""
-    if object_shape not in HOLD_OBJECT_SHAPES:
-        raise GraspdError(f"the hold test's object shape must be one of {HOLD_OBJECT_SHAPES}, not {object_shape!r}",
-                          "INVALID_ARGUMENT")
-    if object_shape == "coacd":
+    anything else is a GraspdError (check_hold_object)."""
+    if check_hold_object(object_shape) == "coacd":
         return hold_object_decomposition(vertices, faces)
     return vhacd_decomposition(vertices, faces)
 
