@@ -53,6 +53,7 @@ def hands():
         "baxter": (_erd("baxter_description", "urdf", "baxter.urdf"), "right_gripper_base_link", None),
         "so100": (_erd("so_arm_description", "urdf", "so100.urdf"), "gripper", None),
         "three_finger": (str(ROOT / "tests_py" / "data" / "three_finger_hand.urdf"), None, None),
+        "three_jaw": (str(ROOT / "tests_py" / "data" / "three_jaw_gripper.urdf"), None, None),
     }
 
 

@@ -30,8 +30,9 @@ HANDS = {
     "pr2": lambda: (_erd("pr2_description", "urdf", "pr2.urdf"), "r_gripper_palm_link"),
     "baxter": lambda: (_erd("baxter_description", "urdf", "baxter.urdf"), "right_gripper_base_link"),
     "three_finger": lambda: (str(DATA / "three_finger_hand.urdf"), None),
+    "three_jaw": lambda: (str(DATA / "three_jaw_gripper.urdf"), None),
 }
-GRIPPERS = {"panda", "pr2", "baxter"}
+GRIPPERS = {"panda", "pr2", "baxter", "three_jaw"}
 
 
 def _hand(name, n_points=400):
@@ -129,6 +130,39 @@ def test_three_finger_hand_roles():
     assert roles["a_spread"] == "spread" and roles["t_roll"] == "oppose"
     assert roles["a_proximal"] == roles["b_proximal"] == roles["t_flex"] == roles["t_slide"] == "close"
     assert m.frame.palm_link == "palm" and m.frame.normal[0] > 0.99  # the palm faces +x
+
+
+def _angle(a, b):
+    return float(np.degrees(np.arccos(np.clip(a @ b / np.linalg.norm(a) / np.linalg.norm(b), -1, 1))))
+
+
+def test_three_jaw_gripper_frame():
+    """Two jaws against one, splayed open: the lone jaw points 50 degrees from the pair, so it is
+    a thumb, and the pair alone closes sideways, not over a palm. All three close against each
+    other, so it is a gripper: it approaches along the jaws (-z; within 2 degrees), its grasp
+    axis runs from the pair to the lone jaw (-y; within 2 degrees), and its centre lies on the
+    base's face (z = -0.015, within 1 cm) between the jaws. (Taken for a hand before
+    2026-12-17: normal 66 degrees off the jaws.)"""
+    hand = _hand("three_jaw")
+    m = graspd.InferredHand.of(hand)
+    assert m.gripper and m.frame.palm_link == "base"
+    assert _angle(m.frame.normal, np.array([0, 0, -1.0])) < 2, m.frame.normal
+    assert _angle(m.frame.finger, np.array([0, -1.0, 0])) < 2, m.frame.finger
+    assert np.linalg.norm(m.frame.center - np.array([0, 0, -0.015])) < 0.01, m.frame.center
+    assert m.roles == ["close"] and m.close_sign[0] == -1
+
+
+def test_talos_gripper_is_a_gripper():
+    """A regression test of the same rule on a real three-jaw gripper (talos_full_v2.urdf,
+    gripper_right_base_link; not a development hand: found by loading hands outside the set).
+    Its jaws hang along the base link's -z (tolerance 8 degrees); taken for a hand, its frame was tilted 49 degrees
+    and synthesis pressed the base's side against the object with the jaws open."""
+    hand = graspd.Hand.from_urdf(_erd("talos_data", "robots", "talos_full_v2.urdf"),
+                                 base_link="gripper_right_base_link", n_points=1000)
+    m = graspd.InferredHand.of(hand)
+    assert m.gripper
+    assert _angle(m.frame.normal, np.array([0, 0, -1.0])) < 8, m.frame.normal  # 4 degrees here, 3 at 3,000 points
+    assert abs(m.frame.finger[1]) > 0.99, m.frame.finger  # across the jaws: the pair at +y, the lone one at -y
 
 
 @pytest.fixture(scope="module")

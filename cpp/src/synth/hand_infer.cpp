@@ -279,17 +279,63 @@ HandInference infer_hand(const HandModel& h) {
     }
   // A jaw closing on a fixed jaw that points the same way is a gripper too.
   const bool jaw_pair = one_jaw && r.tip_is_finger[0] && r.tip_is_finger[1];
-  if (!jaw_pair && w.norm() > 0.5 * w_sum && w.norm() > 1e-9) {
+  // So is a hand whose thumbs close against its fingers: the motions of all tips, across the
+  // mean direction of all chains, cancel (a three-jaw gripper, two fingers against one, whose
+  // fingers alone do not). Its jaws are the tips on either side of that motion (each tip's
+  // side: the sign of its motion along the largest one); it approaches between the two
+  // sides' mean directions, each weighing the same, and its grasp axis joins their tips.
+  const bool over_palm = !jaw_pair && w.norm() > 0.5 * w_sum && w.norm() > 1e-9;
+  bool thumbs_cancel = false;
+  Vec3 jaw_dir = Vec3::Zero(), jaw_axis = Vec3::Zero();
+  if (over_palm && std::find(r.tip_is_finger.begin(), r.tip_is_finger.end(), 0) != r.tip_is_finger.end()) {
+    Vec3 mean_dir = Vec3::Zero();
+    for (size_t k = 0; k < nt; ++k) mean_dir += u[k];
+    if (mean_dir.norm() > 1e-9) {
+      mean_dir.normalize();
+      std::vector<Vec3> p(nt);
+      Vec3 wa = Vec3::Zero();
+      double wa_sum = 0;
+      size_t largest = 0;
+      for (size_t k = 0; k < nt; ++k) {
+        const Vec3 d = Tclose[k] - T0[k];
+        p[k] = d - d.dot(mean_dir) * mean_dir;
+        wa += p[k];
+        wa_sum += p[k].norm();
+        if (p[k].norm() > p[largest].norm()) largest = k;
+      }
+      thumbs_cancel = wa_sum > 1e-9 && wa.norm() <= 0.5 * wa_sum;
+      Vec3 dir[2] = {Vec3::Zero(), Vec3::Zero()}, at[2] = {Vec3::Zero(), Vec3::Zero()};
+      int count[2] = {0, 0};
+      for (size_t k = 0; k < nt && thumbs_cancel; ++k) {
+        const double along = p[k].dot(p[largest]);
+        if (std::abs(along) <= 1e-3 * p[largest].squaredNorm()) continue;  // a tip that does not close
+        const int side = along > 0 ? 0 : 1;
+        dir[side] += u[k], at[side] += T0[k], ++count[side];
+      }
+      if (count[0] && count[1] && dir[0].norm() > 1e-9 && dir[1].norm() > 1e-9) {
+        jaw_dir = dir[0].normalized() + dir[1].normalized();
+        jaw_axis = at[1] / double(count[1]) - at[0] / double(count[0]);
+      }
+      if (!(jaw_dir.norm() > 1e-9)) jaw_dir = mean_dir;
+      jaw_dir.normalize();
+    }
+  }
+  if (over_palm && !thumbs_cancel) {
     r.normal = w.normalized();
     r.finger = fd;
   } else {
     r.gripper = true;
+    if (thumbs_cancel) fd = jaw_dir;
     r.normal = fd;
     Vec3 across = Vec3::Zero();
     double far = -1;
-    for (size_t a = 0; a < nt; ++a)
-      for (size_t b = a + 1; b < nt; ++b)
-        if ((T0[a] - T0[b]).norm() > far) far = (T0[a] - T0[b]).norm(), across = T0[a] - T0[b];
+    if (thumbs_cancel && jaw_axis.norm() > 1e-9) {
+      across = jaw_axis;
+    } else {
+      for (size_t a = 0; a < nt; ++a)
+        for (size_t b = a + 1; b < nt; ++b)
+          if ((T0[a] - T0[b]).norm() > far) far = (T0[a] - T0[b]).norm(), across = T0[a] - T0[b];
+    }
     across -= across.dot(fd) * fd;
     if (!(across.norm() > 1e-9)) {  // one jaw (against the palm): across = its motion
       for (size_t k = 0; k < nt; ++k) across += work[k] - work[k].dot(fd) * fd;
