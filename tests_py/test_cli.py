@@ -390,6 +390,39 @@ def test_synth_warns_when_the_object_is_in_other_units(tmp_path, plates_urdf):
             assert "--scale" in py[0] and "never rescales" in py[0]
 
 
+def test_synth_warns_when_the_hand_cannot_close(tmp_path, plates_urdf):
+    """A hand whose fingers are fixed (0 degrees of freedom), or whose only joint moves no tip
+    toward another, draws one warning on both front ends, in the same words; the plates (a
+    slide that closes them) draw none."""
+    import warnings
+
+    import trimesh
+
+    fixed = tmp_path / "fixed.urdf"
+    fixed.write_text(plates_urdf.read_text().replace("type='prismatic'", "type='fixed'"))
+    turning = tmp_path / "turning.urdf"  # the second plate turns about the line joining the two
+    turning.write_text(plates_urdf.read_text().replace("type='prismatic'", "type='continuous'")
+                       .replace("<axis xyz='1 0 0'/><limit lower='0' upper='0.02'/>", "<axis xyz='1 0 0'/>"))
+    mesh = tmp_path / "ball.stl"
+    trimesh.creation.icosphere(1, 0.03).export(mesh)
+    obj = graspd.Object.from_mesh(str(mesh), resolution=16)
+    for urdf, expect in ((fixed, True), (turning, True), (plates_urdf, False)):
+        r = cli("synth", "--hand", urdf, "--object", mesh, "--num", "1", "--steps", "1", "--points", "100",
+                "--resolution", "16", "--quiet", "--out", tmp_path / "g.json")
+        assert r.returncode == 0, r.stderr
+        lines = [ln for ln in r.stderr.splitlines() if "no joint that closes it" in ln]
+        assert len(lines) == int(expect), (urdf.name, r.stderr)
+        hand = graspd.Hand.from_urdf(urdf, n_points=100)
+        with warnings.catch_warnings(record=True) as w:
+            warnings.simplefilter("always")
+            graspd.synthesize(hand, obj, num=1, steps=1, progress=False)
+        py = [str(x.message) for x in w if "no joint that closes it" in str(x.message)]
+        assert len(py) == int(expect), urdf.name
+        if expect:
+            assert lines[0] == "graspd_cli synth: warning: " + py[0]
+            assert f"of its {hand.num_dofs} degrees of freedom" in py[0]
+
+
 def _plates_on_box(tmp_path, plates_urdf):
     """A grasp file: the two plates 0.3 mm into a 4 cm box on both sides."""
     import trimesh

@@ -390,6 +390,7 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     if hand_frame is None:
         hand_frame = HandFrame.from_spec(hand, hand_spec) if hand_spec else HandFrame.default(hand)
     warn_scale(hand, obj)
+    warn_cannot_close(hand)
     fc, q = hand_frame._c(hand)
     if seeds is None:
         seeds = [int(seed) + k for k in range(int(num))]
@@ -492,6 +493,23 @@ def scale_mismatch(hand_size, object_size):
 def warn_scale(hand, obj):
     """GraspdWarning scale_mismatch's message, if any, for this hand and object."""
     msg = scale_mismatch(InferredHand.of(hand).size, float(np.max(obj.bbox_max - obj.bbox_min)))
+    if msg:
+        warnings.warn(msg, GraspdWarning, stacklevel=3)
+
+
+def cannot_close(hand):
+    """The warning for a hand none of whose degrees of freedom closes it (InferredHand.roles
+    has no "close": no joints, or none that brings a fingertip toward the others), else None."""
+    if "close" in InferredHand.of(hand).roles:
+        return None
+    return (f"the hand has no joint that closes it (of its {hand.num_dofs} degrees of freedom none brings a fingertip "
+            "toward the others): synthesis can only press its rigid links against the object; are its finger joints "
+            "fixed in the URDF, or is the base link above the fingers?")
+
+
+def warn_cannot_close(hand):
+    """GraspdWarning cannot_close's message, if any."""
+    msg = cannot_close(hand)
     if msg:
         warnings.warn(msg, GraspdWarning, stacklevel=3)
 
