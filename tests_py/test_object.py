@@ -23,6 +23,25 @@ def test_box_grid_matches_analytic():
     assert np.all(np.sign(v[np.abs(exact) > 1e-9]) == np.sign(exact[np.abs(exact) > 1e-9]))
 
 
+def test_a_shell_written_twice_is_one_shell():
+    """A box whose every triangle appears twice, with vertices of its own and the second copy
+    wound the other way and rotated (as an exporter writing per-face attributes can leave it;
+    pybullet_data's toys/cube.obj is one): the sign counts each triangle once, so the grid is
+    the box's: the same signs, distances to 1e-12 m (the copy's corners come in another order,
+    so the closest-point arithmetic rounds differently). Before, every ray crossed twice and
+    the box enclosed nothing."""
+    box = trimesh.creation.box(extents=[0.06, 0.04, 0.03])
+    n = len(box.vertices)
+    faces = np.vstack([box.faces, box.faces[:, [1, 0, 2]][:, [1, 2, 0]] + n])
+    twice = trimesh.Trimesh(np.vstack([box.vertices, box.vertices]), faces, process=False)
+    a = graspd.Object.from_mesh(box, resolution=32)
+    b = graspd.Object.from_mesh(twice, resolution=32)
+    np.testing.assert_allclose(b.values, a.values, rtol=0, atol=1e-12)
+    nonzero = np.abs(a.values) > 1e-9
+    assert np.array_equal(np.sign(a.values[nonzero]), np.sign(b.values[nonzero]))
+    assert a.values.min() < -0.01
+
+
 def brute_force_distance(mesh, points, chunk=200):
     """Exact unsigned distance: trimesh's closest point on every triangle, for every point."""
     from trimesh.triangles import closest_point

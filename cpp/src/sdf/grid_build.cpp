@@ -13,8 +13,10 @@
 //    (exact 2-D edge tests with a canonical edge order and symbolic perturbation,
 //    so a ray through a shared edge or vertex counts once). A line that crosses
 //    an odd number of times passed through a hole and casts no vote; a node is
-//    inside when most voting lines say so. Winding order plays no part.
+//    inside when most voting lines say so. Winding order plays no part; a triangle
+//    repeated (a shell written twice) counts once.
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
@@ -35,6 +37,30 @@ inline uint64_t pack(float d, uint32_t tri) {
   uint32_t bits;
   std::memcpy(&bits, &d, 4);
   return (uint64_t(bits) << 32) | tri;
+}
+
+// Indices of the triangles whose set of corner positions no earlier triangle has (exact
+// comparison of the coordinates), in increasing order.
+std::vector<int64_t> distinct_triangles(const std::vector<Vec3>& V, const std::vector<Eigen::Vector3i>& F) {
+  using Key = std::array<double, 9>;
+  std::vector<std::pair<Key, int64_t>> keys(F.size());
+  for (size_t t = 0; t < F.size(); ++t) {
+    std::array<Vec3, 3> c = {V[size_t(F[t][0])], V[size_t(F[t][1])], V[size_t(F[t][2])]};
+    std::sort(c.begin(), c.end(), [](const Vec3& a, const Vec3& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    Key k;
+    for (int m = 0; m < 3; ++m)
+      for (int d = 0; d < 3; ++d) k[size_t(3 * m + d)] = c[size_t(m)][d];
+    keys[t] = {k, int64_t(t)};
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<int64_t> out;
+  out.reserve(F.size());
+  for (size_t i = 0; i < keys.size(); ++i)
+    if (i == 0 || keys[i].first != keys[i - 1].first) out.push_back(keys[i].second);
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 inline void atomic_min(std::atomic<uint64_t>& a, uint64_t v) {
@@ -235,6 +261,11 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
   std::vector<int32_t>().swap(Fe2);
 
   // ---- 3. sign by ray-parity votes -------------------------------------------
+  // A triangle repeated (the same three corner positions, in any order or winding: a shell
+  // written twice, as exporters do with per-face attributes) would cross every ray twice and
+  // turn the inside out; the sign counts each triangle once.
+  const std::vector<int64_t> sign_faces = distinct_triangles(V, F);
+  const int64_t nsf = int64_t(sign_faces.size());
   std::vector<uint8_t> votes_in(N, 0), votes(N, 0);
   int64_t lines_total = 0, lines_odd = 0;
   for (int axis = 0; axis < 3; ++axis) {
@@ -254,7 +285,8 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
       auto& out = local[0];
 #endif
 #pragma omp for schedule(dynamic, 256)
-      for (int64_t t = 0; t < nf; ++t) {
+      for (int64_t st = 0; st < nsf; ++st) {
+        const int64_t t = sign_faces[size_t(st)];
         double P[3][3];
         for (int m = 0; m < 3; ++m)
           for (int k = 0; k < 3; ++k) P[m][k] = (V[F[t][m]][k] - g.origin[k]) / g.h;
