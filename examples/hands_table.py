@@ -54,6 +54,9 @@ def hands():
         "so100": (_erd("so_arm_description", "urdf", "so100.urdf"), "gripper", None),
         "three_finger": (str(ROOT / "tests_py" / "data" / "three_finger_hand.urdf"), None, None),
         "three_jaw": (str(ROOT / "tests_py" / "data" / "three_jaw_gripper.urdf"), None, None),
+        "barrett_like": (str(ROOT / "tests_py" / "data" / "barrett_like_hand.urdf"), None, None),
+        "linkage": (str(ROOT / "tests_py" / "data" / "linkage_gripper.urdf"), None, None),
+        "palm_on_child": (str(ROOT / "tests_py" / "data" / "palm_on_child_hand.urdf"), None, None),
     }
 
 

@@ -31,8 +31,11 @@ HANDS = {
     "baxter": lambda: (_erd("baxter_description", "urdf", "baxter.urdf"), "right_gripper_base_link"),
     "three_finger": lambda: (str(DATA / "three_finger_hand.urdf"), None),
     "three_jaw": lambda: (str(DATA / "three_jaw_gripper.urdf"), None),
+    "barrett_like": lambda: (str(DATA / "barrett_like_hand.urdf"), None),
+    "linkage": lambda: (str(DATA / "linkage_gripper.urdf"), None),
+    "palm_on_child": lambda: (str(DATA / "palm_on_child_hand.urdf"), None),
 }
-GRIPPERS = {"panda", "pr2", "baxter", "three_jaw"}
+GRIPPERS = {"panda", "pr2", "baxter", "three_jaw", "barrett_like", "linkage"}
 
 
 def _hand(name, n_points=400):
@@ -150,6 +153,48 @@ def test_three_jaw_gripper_frame():
     assert _angle(m.frame.finger, np.array([0, -1.0, 0])) < 2, m.frame.finger
     assert np.linalg.norm(m.frame.center - np.array([0, 0, -0.015])) < 0.01, m.frame.center
     assert m.roles == ["close"] and m.close_sign[0] == -1
+
+
+def test_structures_that_misled_the_inference():
+    """Three primitive hands whose structure the rule got wrong before 2026-12-17:
+    - a palm whose geometry sits on a fixed child of a root without geometry: that child was
+      taken for a fingertip and the palm centre was the root's origin, 5 cm inside the palm;
+      links no dof moves relative to the palm are now part of it, and the centre lies on the
+      palm's face (x = 0.01, z 0..0.1; within 1 cm), the normal within 10 degrees of +x;
+    - a Barrett-like hand (three jaws that all point out of the palm): its flexion was taken
+      for a twist about the line between the two farthest tips and nothing closed; with three
+      or more jaws the grasp axis is the line the jaws close along;
+    - a linkage gripper whose levers are leaf links: taken for a hand facing 60 degrees off its
+      jaws; it is a gripper approaching along +z (within 5 degrees);
+    - a one-jaw gripper whose fixed jaw is a link of its own (below)."""
+    m = graspd.InferredHand.of(_hand("palm_on_child", n_points=1000))
+    assert m.frame.palm_link == "root" and not m.gripper
+    assert abs(m.frame.center[0] - 0.01) < 0.01 and 0.0 < m.frame.center[2] < 0.1, m.frame.center
+    assert _angle(m.frame.normal, np.array([1.0, 0, 0])) < 10, m.frame.normal
+    hand = _hand("barrett_like", n_points=1000)
+    m = graspd.InferredHand.of(hand)
+    roles = dict(zip(hand.joint_names, m.roles))
+    assert m.gripper and roles["p0"] == "close" and roles["s0"] == "spread", roles
+    assert _angle(m.frame.normal, np.array([0, 0, 1.0])) < 10, m.frame.normal
+    m = graspd.InferredHand.of(_hand("linkage", n_points=1000))
+    assert m.gripper and _angle(m.frame.normal, np.array([0, 0, 1.0])) < 5, m.frame.normal
+    # A sliding jaw against a fixed jaw on a fixed child link (no geometry on the base): the
+    # fixed jaw was a fingertip that never moved and the frame faced along the slide.
+    m = graspd.InferredHand.of(graspd.Hand.from_urdf_string(ONE_JAW_ON_A_FIXED_LINK, n_points=1000))
+    assert m.gripper and m.close_sign[0] == 1, m
+    assert _angle(m.frame.normal, np.array([0, 0, 1.0])) < 5 and abs(m.frame.finger[1]) > 0.99, m.frame
+
+
+ONE_JAW_ON_A_FIXED_LINK = """<robot name="one_jaw">
+  <link name="base"/>
+  <link name="body"><collision><origin xyz="0 0 0.02"/><geometry><box size="0.04 0.04 0.04"/></geometry></collision></link>
+  <joint name="body_fix" type="fixed"><parent link="base"/><child link="body"/></joint>
+  <link name="fixed_jaw"><collision><origin xyz="0 0.02 0.07"/><geometry><box size="0.02 0.006 0.06"/></geometry></collision></link>
+  <joint name="jaw_fix" type="fixed"><parent link="base"/><child link="fixed_jaw"/></joint>
+  <link name="jaw"><collision><origin xyz="0 0 0.03"/><geometry><box size="0.02 0.006 0.06"/></geometry></collision></link>
+  <joint name="slide" type="prismatic"><parent link="base"/><child link="jaw"/><origin xyz="0 -0.02 0.04"/>
+    <axis xyz="0 1 0"/><limit lower="-0.03" upper="0.035" effort="1" velocity="1"/></joint>
+</robot>"""
 
 
 def test_talos_gripper_is_a_gripper():

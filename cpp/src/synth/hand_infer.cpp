@@ -60,6 +60,39 @@ int find_palm(const HandModel& h, const std::vector<int>& tips) {
   return palm;
 }
 
+// Whether a dof moves link l relative to its ancestor a (a joint with a dof on the way up).
+bool moves_relative_to(const HandModel& h, int l, int a) {
+  for (; l > 0 && l != a; l = h.link_parent[size_t(l)])
+    if (h.joints[size_t(l) - 1].dof >= 0) return true;
+  return false;
+}
+
+// Points of the palm's rigid body, in the palm frame: its own and those of the links fixed
+// to it (a palm whose geometry sits on a fixed child link, a fixed jaw).
+std::vector<Vec3> palm_body_points(const HandModel& h, int palm) {
+  std::vector<Pose> ps(size_t(h.num_links()));
+  const std::vector<double> q(size_t(std::max(h.num_dofs(), 1)), 0.0);
+  const double id[7] = {0, 0, 0, 0, 0, 0, 1};
+  fk_link_poses(h, id, q.data(), ps.data());
+  const Pose inv = ps[size_t(palm)].inverse();
+  std::vector<Vec3> out;
+  for (int l = 0; l < h.num_links(); ++l) {
+    int a = l;
+    while (a > 0 && a != palm && h.joints[size_t(a) - 1].dof < 0) a = h.link_parent[size_t(a)];
+    if (a != palm) continue;
+    const Pose rel = l == palm ? Pose() : inv * ps[size_t(l)];
+    for (int i = h.link_point_begin[size_t(l)]; i < h.link_point_begin[size_t(l) + 1]; ++i)
+      out.push_back(l == palm ? h.point_local[size_t(i)] : rel.apply(h.point_local[size_t(i)]));
+  }
+  return out;
+}
+
+Vec3 mean_of(const std::vector<Vec3>& pts) {
+  Vec3 c = Vec3::Zero();
+  for (const Vec3& p : pts) c += p;
+  return pts.empty() ? c : Vec3(c / double(pts.size()));
+}
+
 Vec3 link_centre_local(const HandModel& h, int l) {
   const int b = h.link_point_begin[size_t(l)], e = h.link_point_begin[size_t(l) + 1];
   Vec3 c = Vec3::Zero();
@@ -117,8 +150,20 @@ HandInference infer_hand(const HandModel& h) {
   HandInference r;
   r.tips = find_tips(h);
   r.palm_link = find_palm(h, r.tips);
+  // Tips that no dof moves relative to the palm are part of it (a palm whose geometry sits
+  // on a fixed child link, a fixed jaw), unless no tip moves at all.
+  {
+    std::vector<int> moving;
+    for (int t : r.tips)
+      if (moves_relative_to(h, t, r.palm_link)) moving.push_back(t);
+    if (!moving.empty() && moving.size() < r.tips.size()) {
+      r.tips = moving;
+      r.palm_link = find_palm(h, r.tips);
+    }
+  }
   // Tips on the palm link itself (a hand of one link) are not fingers.
   r.tips.erase(std::remove(r.tips.begin(), r.tips.end(), r.palm_link), r.tips.end());
+  const std::vector<Vec3> palm_pts = palm_body_points(h, r.palm_link);
   const size_t nt0 = r.tips.size();
   std::vector<double> lo(static_cast<size_t>(nd)), up(static_cast<size_t>(nd));
   r.neutral_q.resize(size_t(nd));
@@ -143,7 +188,7 @@ HandInference infer_hand(const HandModel& h) {
   // One jaw against the palm (a fixed jaw on the palm link): the palm's points farthest out
   // along the jaw stand for a second, fixed fingertip.
   Vec3 fixed_tip = Vec3::Zero();
-  const bool one_jaw = nt0 == 1 && has_points(h, r.palm_link) && chain_root[0] > 0;
+  const bool one_jaw = nt0 == 1 && !palm_pts.empty() && chain_root[0] > 0;
   if (one_jaw) {
     std::vector<Pose> ps(static_cast<size_t>(nl));
     const double id[7] = {0, 0, 0, 0, 0, 0, 1};
@@ -152,15 +197,14 @@ HandInference infer_hand(const HandModel& h) {
     const Vec3 root = inv.apply(ps[size_t(chain_root[0])].p);
     Vec3 dir = inv.apply(ps[size_t(r.tips[0])].apply(link_centre_local(h, r.tips[0]))) - root;
     dir = dir.norm() > 1e-9 ? Vec3(dir.normalized()) : Vec3::UnitZ();
-    const int pb = h.link_point_begin[size_t(r.palm_link)], pe = h.link_point_begin[size_t(r.palm_link) + 1];
     double smin = INFINITY, smax = -INFINITY;
-    for (int i = pb; i < pe; ++i) {
-      const double sp = (h.point_local[size_t(i)] - root).dot(dir);
+    for (const Vec3& x : palm_pts) {
+      const double sp = (x - root).dot(dir);
       smin = std::min(smin, sp), smax = std::max(smax, sp);
     }
     int cnt = 0;
-    for (int i = pb; i < pe; ++i)
-      if ((h.point_local[size_t(i)] - root).dot(dir) >= smax - 0.2 * (smax - smin)) fixed_tip += h.point_local[size_t(i)], ++cnt;
+    for (const Vec3& x : palm_pts)
+      if ((x - root).dot(dir) >= smax - 0.2 * (smax - smin)) fixed_tip += x, ++cnt;
     fixed_tip /= double(std::max(cnt, 1));
     r.tips.push_back(r.palm_link);
     chain.emplace_back();
@@ -199,7 +243,7 @@ HandInference infer_hand(const HandModel& h) {
   std::vector<Vec3> u(nt, Vec3::Zero());
   std::vector<Pose> poses(static_cast<size_t>(nl));
   const double base[7] = {0, 0, 0, 0, 0, 0, 1};
-  const Vec3 palm_c = link_centre_local(h, r.palm_link);
+  const Vec3 palm_c = mean_of(palm_pts);
   Pose palm_inv;
   auto directions = [&](const std::vector<double>& q, std::vector<Vec3>& T) {
     tipk(q.data(), T);
@@ -331,6 +375,17 @@ HandInference infer_hand(const HandModel& h) {
     double far = -1;
     if (thumbs_cancel && jaw_axis.norm() > 1e-9) {
       across = jaw_axis;
+    } else if (nt >= 3 && !one_jaw) {
+      // Three or more jaws (a Barrett-like hand): the line they close along, the tips' closing
+      // motions across the approach, each turned to the side of the largest one.
+      std::vector<Vec3> p(nt);
+      size_t largest = 0;
+      for (size_t k = 0; k < nt; ++k) {
+        const Vec3 d = Tclose[k] - T0[k];
+        p[k] = d - d.dot(fd) * fd;
+        if (p[k].norm() > p[largest].norm()) largest = k;
+      }
+      for (size_t k = 0; k < nt; ++k) across += p[k].dot(p[largest]) >= 0 ? p[k] : Vec3(-p[k]);
     } else {
       for (size_t a = 0; a < nt; ++a)
         for (size_t b = a + 1; b < nt; ++b)
@@ -355,22 +410,21 @@ HandInference infer_hand(const HandModel& h) {
         length += (T0[k] - b).dot(fd);
         ++nf;
       }
-    const int pb = h.link_point_begin[size_t(r.palm_link)], pe = h.link_point_begin[size_t(r.palm_link) + 1];
     Vec3 c = Vec3::Zero();
     int nc = 0;
     if (nf > 0 && length > 0) {
       base_mean /= double(nf);
       length /= double(nf);
-      for (int i = pb; i < pe; ++i) {
-        const double s = (h.point_local[size_t(i)] - base_mean).dot(fd);
-        if (s >= -length) c += h.point_local[size_t(i)], ++nc;
+      for (const Vec3& x : palm_pts) {
+        const double s = (x - base_mean).dot(fd);
+        if (s >= -length) c += x, ++nc;
       }
     }
     c = nc > 0 ? Vec3(c / double(nc)) : palm_c;
     double off = 0;
-    for (int i = pb; i < pe; ++i) {
-      const double s = nc > 0 ? (h.point_local[size_t(i)] - base_mean).dot(fd) : -1.0;
-      if (nc == 0 || s >= -length) off = std::max(off, (h.point_local[size_t(i)] - c).dot(r.normal));
+    for (const Vec3& x : palm_pts) {
+      const double s = nc > 0 ? (x - base_mean).dot(fd) : -1.0;
+      if (nc == 0 || s >= -length) off = std::max(off, (x - c).dot(r.normal));
     }
     r.center = c + off * r.normal;
   }
