@@ -420,7 +420,8 @@ def test_synth_warns_when_the_hand_cannot_close(tmp_path, plates_urdf):
         assert len(py) == int(expect), urdf.name
         if expect:
             assert lines[0] == "graspd_cli synth: warning: " + py[0]
-            assert f"of its {hand.num_dofs} degrees of freedom" in py[0]
+            n = hand.num_dofs
+            assert f"({n} degree{'' if n == 1 else 's'} of freedom, none" in py[0]
 
 
 def _plates_on_box(tmp_path, plates_urdf):

@@ -150,7 +150,7 @@ def test_three_jaw_gripper_frame():
     m = graspd.InferredHand.of(hand)
     assert m.gripper and m.frame.palm_link == "base"
     assert _angle(m.frame.normal, np.array([0, 0, -1.0])) < 2, m.frame.normal
-    assert _angle(m.frame.finger, np.array([0, -1.0, 0])) < 2, m.frame.finger
+    assert _angle(m.frame.finger, np.array([0, -1.0, 0])) < 2, m.frame.finger  # from the pair to the lone jaw
     assert np.linalg.norm(m.frame.center - np.array([0, 0, -0.015])) < 0.01, m.frame.center
     assert m.roles == ["close"] and m.close_sign[0] == -1
 
@@ -176,13 +176,19 @@ def test_structures_that_misled_the_inference():
     roles = dict(zip(hand.joint_names, m.roles))
     assert m.gripper and roles["p0"] == "close" and roles["s0"] == "spread", roles
     assert _angle(m.frame.normal, np.array([0, 0, 1.0])) < 10, m.frame.normal
+    assert abs(m.frame.finger[0]) > 0.99, m.frame.finger  # the jaws close along x (the line of two tips was y)
     m = graspd.InferredHand.of(_hand("linkage", n_points=1000))
     assert m.gripper and _angle(m.frame.normal, np.array([0, 0, 1.0])) < 5, m.frame.normal
     # A sliding jaw against a fixed jaw on a fixed child link (no geometry on the base): the
     # fixed jaw was a fingertip that never moved and the frame faced along the slide.
-    m = graspd.InferredHand.of(graspd.Hand.from_urdf_string(ONE_JAW_ON_A_FIXED_LINK, n_points=1000))
-    assert m.gripper and m.close_sign[0] == 1, m
-    assert _angle(m.frame.normal, np.array([0, 0, 1.0])) < 5 and abs(m.frame.finger[1]) > 0.99, m.frame
+    # Also with a pad fixed on the sliding jaw (its one moving tip keeps the palm: the nearest
+    # ancestor with points of the pad is the jaw, on its own chain).
+    padded = ONE_JAW_ON_A_FIXED_LINK.replace("</robot>", JAW_PAD + "</robot>")
+    for urdf in (ONE_JAW_ON_A_FIXED_LINK, padded):
+        hand = graspd.Hand.from_urdf_string(urdf, n_points=1000)
+        m = graspd.InferredHand.of(hand)
+        assert m.frame.palm_link == "base" and m.gripper and m.close_sign[0] == 1, m
+        assert _angle(m.frame.normal, np.array([0, 0, 1.0])) < 5 and abs(m.frame.finger[1]) > 0.99, m.frame
 
 
 ONE_JAW_ON_A_FIXED_LINK = """<robot name="one_jaw">
@@ -195,6 +201,9 @@ ONE_JAW_ON_A_FIXED_LINK = """<robot name="one_jaw">
   <joint name="slide" type="prismatic"><parent link="base"/><child link="jaw"/><origin xyz="0 -0.02 0.04"/>
     <axis xyz="0 1 0"/><limit lower="-0.03" upper="0.035" effort="1" velocity="1"/></joint>
 </robot>"""
+JAW_PAD = """  <link name="pad"><collision><origin xyz="0 0.004 0.05"/><geometry><box size="0.02 0.004 0.02"/></geometry></collision></link>
+  <joint name="pad_fix" type="fixed"><parent link="jaw"/><child link="pad"/></joint>
+"""
 
 
 def test_talos_gripper_is_a_gripper():

@@ -26,10 +26,11 @@ def test_box_grid_matches_analytic():
 def test_a_shell_written_twice_is_one_shell():
     """A box whose every triangle appears twice, with vertices of its own and the second copy
     wound the other way and rotated (as an exporter writing per-face attributes can leave it;
-    pybullet_data's toys/cube.obj is one): the sign counts each triangle once, so the grid is
-    the box's: the same signs, distances to 1e-12 m (the copy's corners come in another order,
-    so the closest-point arithmetic rounds differently). Before, every ray crossed twice and
-    the box enclosed nothing."""
+    pybullet_data's toys/cube.obj is one): every line crosses it an even number of times and
+    nothing would be inside, so the sign is voted again with each distinct triangle once, and
+    the grid is the box's: the same signs, distances to 1e-12 m (the copy's corners come in
+    another order, so the closest-point arithmetic rounds differently). Before, the mesh was
+    refused as enclosing no volume."""
     box = trimesh.creation.box(extents=[0.06, 0.04, 0.03])
     n = len(box.vertices)
     faces = np.vstack([box.faces, box.faces[:, [1, 0, 2]][:, [1, 2, 0]] + n])
@@ -40,6 +41,21 @@ def test_a_shell_written_twice_is_one_shell():
     nonzero = np.abs(a.values) > 1e-9
     assert np.array_equal(np.sign(a.values[nonzero]), np.sign(b.values[nonzero]))
     assert a.values.min() < -0.01
+
+
+def test_two_closed_parts_sharing_a_face_stay_right():
+    """Two closed boxes that touch along a face, each written whole (the shared wall's triangles
+    twice, the same corners):
+    every line crosses an even number of times, so the repeats are kept (removing them would
+    make a third of the lines odd); both boxes are inside, the world around them outside."""
+    a = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
+    bv = a.vertices * [-1, 1, 1] + [0.04, 0, 0]  # a mirrored about x = 0.02: the shared wall's triangles coincide
+    both = trimesh.Trimesh(np.vstack([a.vertices, bv]), np.vstack([a.faces, a.faces[:, ::-1] + len(a.vertices)]),
+                           process=False)
+    obj = graspd.Object.from_mesh(both, resolution=48)
+    assert obj.unreliable_line_fraction == 0
+    d = obj.sdf([[0, 0, 0], [0.04, 0, 0], [0.014, 0.01, 0.005], [0.02, 0.03, 0], [-0.03, 0, 0]])[0]
+    assert np.all(d[:3] < -0.004) and np.all(d[3:] > 0.005), d
 
 
 def brute_force_distance(mesh, points, chunk=200):

@@ -61,10 +61,11 @@ static void warn_cannot_close(const graspd_hand* hand, int64_t nd) {
   for (int64_t j = 0; j < nd; ++j)
     if (role[size_t(j)] == GRASPD_DOF_CLOSE) return;
   std::fprintf(stderr,
-               "graspd_cli synth: warning: the hand has no joint that closes it (of its %lld degrees of freedom none "
-               "brings a fingertip toward the others): synthesis can only press its rigid links against the object; "
-               "are its finger joints fixed in the URDF, or is the base link above the fingers?\n",
-               static_cast<long long>(nd));
+               "graspd_cli synth: warning: the hand has no joint that closes it (%lld degree%s of freedom, none "
+               "bringing a fingertip toward the others): synthesis can only press its rigid links against the object; "
+               "are its finger joints fixed in the URDF, or is the base link past the finger joints (a link of a "
+               "finger, not the palm)?\n",
+               static_cast<long long>(nd), nd == 1 ? "" : "s");
 }
 
 int run_synthesis(const SynthArgs& a, SynthRun* run) {

@@ -502,9 +502,10 @@ def cannot_close(hand):
     has no "close": no joints, or none that brings a fingertip toward the others), else None."""
     if "close" in InferredHand.of(hand).roles:
         return None
-    return (f"the hand has no joint that closes it (of its {hand.num_dofs} degrees of freedom none brings a fingertip "
-            "toward the others): synthesis can only press its rigid links against the object; are its finger joints "
-            "fixed in the URDF, or is the base link above the fingers?")
+    n = hand.num_dofs
+    return (f"the hand has no joint that closes it ({n} degree{'' if n == 1 else 's'} of freedom, none bringing a "
+            "fingertip toward the others): synthesis can only press its rigid links against the object; are its finger "
+            "joints fixed in the URDF, or is the base link past the finger joints (a link of a finger, not the palm)?")
 
 
 def warn_cannot_close(hand):

@@ -13,8 +13,9 @@
 //    (exact 2-D edge tests with a canonical edge order and symbolic perturbation,
 //    so a ray through a shared edge or vertex counts once). A line that crosses
 //    an odd number of times passed through a hole and casts no vote; a node is
-//    inside when most voting lines say so. Winding order plays no part; a triangle
-//    repeated (a shell written twice) counts once.
+//    inside when most voting lines say so. Winding order plays no part. A mesh that
+//    would be refused (nothing inside, most lines odd) and has repeated triangles (a
+//    shell written twice) is voted again with each distinct triangle once.
 #include <algorithm>
 #include <array>
 #include <atomic>
@@ -261,12 +262,13 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
   std::vector<int32_t>().swap(Fe2);
 
   // ---- 3. sign by ray-parity votes -------------------------------------------
-  // A triangle repeated (the same three corner positions, in any order or winding: a shell
-  // written twice, as exporters do with per-face attributes) would cross every ray twice and
-  // turn the inside out; the sign counts each triangle once.
-  const std::vector<int64_t> sign_faces = distinct_triangles(V, F);
-  const int64_t nsf = int64_t(sign_faces.size());
+  // vote(faces): the votes of the lines through every node, from the triangles listed (all
+  // when faces is empty); the share of odd lines goes to g.unreliable_line_fraction.
   std::vector<uint8_t> votes_in(N, 0), votes(N, 0);
+  auto vote = [&](const std::vector<int64_t>& faces) {
+  std::fill(votes_in.begin(), votes_in.end(), uint8_t(0));
+  std::fill(votes.begin(), votes.end(), uint8_t(0));
+  const int64_t nsf = faces.empty() ? nf : int64_t(faces.size());
   int64_t lines_total = 0, lines_odd = 0;
   for (int axis = 0; axis < 3; ++axis) {
     const int b = (axis + 1) % 3, c = (axis + 2) % 3;
@@ -286,7 +288,7 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
 #endif
 #pragma omp for schedule(dynamic, 256)
       for (int64_t st = 0; st < nsf; ++st) {
-        const int64_t t = sign_faces[size_t(st)];
+        const int64_t t = faces.empty() ? st : faces[size_t(st)];
         double P[3][3];
         for (int m = 0; m < 3; ++m)
           for (int k = 0; k < 3; ++k) P[m][k] = (V[F[t][m]][k] - g.origin[k]) / g.h;
@@ -356,7 +358,11 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
     lines_odd += odd;
   }
   g.unreliable_line_fraction = lines_total ? double(lines_odd) / double(lines_total) : 0.0;
-
+  };
+  // inside_flags(): whether each node is inside by its votes (a tie or no vote: the side of
+  // its closest triangle's face); returns how many are.
+  std::vector<uint8_t> is_in(N, 0);
+  auto inside_flags = [&]() {
   int64_t inside = 0;
 #pragma omp parallel for num_threads(nt) schedule(static) reduction(+ : inside)
   for (int64_t k = 0; k < nz; ++k)
@@ -374,11 +380,28 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
           const Vec3 n = (V[f[1]] - V[f[0]]).cross(V[f[2]] - V[f[0]]);
           in = (p - q).dot(n) < 0;
         }
-        if (in) {
-          g.values[id] = -g.values[id];
-          ++inside;
-        }
+        is_in[id] = uint8_t(in);
+        inside += in;
       }
+  return inside;
+  };
+  vote({});
+  int64_t inside = inside_flags();
+  if (inside == 0 || g.unreliable_line_fraction > 0.5) {
+    // A mesh the sign would refuse may be a shell written twice (every triangle repeated, as
+    // exporters that write per-face attributes can leave it): each line crosses it an even
+    // number of times and nothing is inside. Counted once, each distinct triangle (the same
+    // three corner positions in any order) decides again. Only such meshes take this path:
+    // two closed parts that share a face are right as they are and stay so.
+    const std::vector<int64_t> distinct = distinct_triangles(V, F);
+    if (int64_t(distinct.size()) < nf) {
+      vote(distinct);
+      inside = inside_flags();
+    }
+  }
+#pragma omp parallel for num_threads(nt) schedule(static)
+  for (int64_t id = 0; id < N; ++id)
+    if (is_in[id]) g.values[id] = -g.values[id];
   if (inside == 0)
     fail(GRASPD_ERR_INVALID_MESH,
          "object mesh encloses no volume at this grid resolution (is it an open surface, or "

@@ -151,14 +151,17 @@ HandInference infer_hand(const HandModel& h) {
   r.tips = find_tips(h);
   r.palm_link = find_palm(h, r.tips);
   // Tips that no dof moves relative to the palm are part of it (a palm whose geometry sits
-  // on a fixed child link, a fixed jaw), unless no tip moves at all.
+  // on a fixed child link, a fixed jaw), unless no tip moves at all. With two moving tips or
+  // more the palm is their deepest common ancestor again (below a wrist the fixed tips hung
+  // above); one moving tip keeps the palm (its nearest ancestor with points could lie on its
+  // own chain).
   {
     std::vector<int> moving;
     for (int t : r.tips)
       if (moves_relative_to(h, t, r.palm_link)) moving.push_back(t);
     if (!moving.empty() && moving.size() < r.tips.size()) {
       r.tips = moving;
-      r.palm_link = find_palm(h, r.tips);
+      if (moving.size() >= 2) r.palm_link = find_palm(h, r.tips);
     }
   }
   // Tips on the palm link itself (a hand of one link) are not fingers.
@@ -349,16 +352,19 @@ HandInference infer_hand(const HandModel& h) {
       }
       thumbs_cancel = wa_sum > 1e-9 && wa.norm() <= 0.5 * wa_sum;
       Vec3 dir[2] = {Vec3::Zero(), Vec3::Zero()}, at[2] = {Vec3::Zero(), Vec3::Zero()};
-      int count[2] = {0, 0};
+      int count[2] = {0, 0}, side_of_first = -1;
       for (size_t k = 0; k < nt && thumbs_cancel; ++k) {
         const double along = p[k].dot(p[largest]);
         if (std::abs(along) <= 1e-3 * p[largest].squaredNorm()) continue;  // a tip that does not close
         const int side = along > 0 ? 0 : 1;
+        if (side_of_first < 0) side_of_first = side;
         dir[side] += u[k], at[side] += T0[k], ++count[side];
       }
       if (count[0] && count[1] && dir[0].norm() > 1e-9 && dir[1].norm() > 1e-9) {
         jaw_dir = dir[0].normalized() + dir[1].normalized();
-        jaw_axis = at[1] / double(count[1]) - at[0] / double(count[0]);
+        // From the side of more tips to the other (a tie: from the side of the first tip).
+        const int from = count[0] != count[1] ? (count[0] > count[1] ? 0 : 1) : side_of_first;
+        jaw_axis = at[1 - from] / double(count[1 - from]) - at[from] / double(count[from]);
       }
       if (!(jaw_dir.norm() > 1e-9)) jaw_dir = mean_dir;
       jaw_dir.normalize();
