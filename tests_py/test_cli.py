@@ -3,7 +3,9 @@
 import re
 import subprocess
 import sys
+from pathlib import Path
 
+import numpy as np
 import pytest
 
 import graspd
@@ -30,6 +32,32 @@ def test_hand_command():
     assert "joint_12.0" in r.stdout and "[0.2630, 1.3960]" in r.stdout
     r = cli("hand", "/no/such.urdf")
     assert r.returncode == 1 and "cannot open URDF file" in r.stderr
+
+
+def test_hand_command_prints_the_inferred_model(tmp_path, plates_urdf):
+    """`graspd_cli hand` ends with the hand model synthesis infers, the values of
+    graspd.InferredHand to the printed digits; a hand that cannot close gets synth's warning."""
+    urdf = Path(__file__).resolve().parent / "data" / "three_jaw_gripper.urdf"
+    r = cli("hand", urdf, "--points", "500")
+    assert r.returncode == 0, r.stderr
+    text = r.stdout.split("inferred hand model")[1]
+    m = graspd.InferredHand.of(graspd.Hand.from_urdf(urdf, n_points=500))
+    assert "a gripper" in text.splitlines()[0] and m.gripper
+    rows = {ln.split()[0]: ln.split()[1:] for ln in text.splitlines()[1:] if ln.strip()}
+    assert rows["palm"] == ["link", m.frame.palm_link]
+    np.testing.assert_allclose([float(x) for x in rows["normal"]], m.frame.normal, atol=6e-5)
+    np.testing.assert_allclose([float(x) for x in rows["finger"]], m.frame.finger, atol=6e-5)
+    np.testing.assert_allclose([float(x) for x in rows["centre"][1:4]], m.frame.center, atol=6e-5)
+    assert abs(float(rows["size"][1]) - m.size) < 6e-5
+    assert rows["close"][:2] == ["close", "down"] and m.close_sign[0] == -1
+    np.testing.assert_allclose([float(x) for x in rows["close"][2:]], [m.frame.open_q[0], m.closed_q[0]], atol=6e-5)
+    assert "warning" not in r.stderr
+    fixed = tmp_path / "fixed.urdf"
+    fixed.write_text(plates_urdf.read_text().replace("type='prismatic'", "type='fixed'"))
+    r = cli("hand", fixed, "--points", "100")
+    assert r.returncode == 0, r.stderr
+    msg = graspd.synth.cannot_close(graspd.Hand.from_urdf(fixed, n_points=100))
+    assert r.stderr.strip() == "graspd_cli hand: warning: " + msg
 
 
 def test_sdf_build_info_query(tmp_path):

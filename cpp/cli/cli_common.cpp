@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
+#include <vector>
 
 #include <unistd.h>
 
@@ -32,6 +34,22 @@ bool parse_int(const char* s, long long* out, long long lo, long long hi) {
 int fail(const char* cmd, const char* what) {
   std::fprintf(stderr, "graspd_cli%s%s: %s: %s\n", cmd ? " " : "", cmd ? cmd : "", what, graspd_last_error());
   return 1;
+}
+
+bool warn_cannot_close(const char* cmd, const graspd_hand* hand, int64_t nd) {
+  std::vector<int32_t> role(size_t(std::max<int64_t>(nd, 1)));
+  if (graspd_hand_inferred(hand, nullptr, 0, role.data(), int64_t(role.size()), nullptr, 0, nullptr, nullptr) !=
+      GRASPD_OK)
+    return false;
+  for (int64_t j = 0; j < nd; ++j)
+    if (role[size_t(j)] == GRASPD_DOF_CLOSE) return false;
+  std::fprintf(stderr,
+               "graspd_cli %s: warning: the hand has no joint that closes it (%lld degree%s of freedom, none "
+               "bringing a fingertip toward the others): synthesis can only press its rigid links against the object; "
+               "are its finger joints fixed in the URDF, or is the base link past the finger joints (a link of a "
+               "finger, not the palm)?\n",
+               cmd, static_cast<long long>(nd), nd == 1 ? "" : "s");
+  return true;
 }
 
 int usage_error(const char* cmd, const std::string& msg) {

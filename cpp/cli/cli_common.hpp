@@ -21,6 +21,10 @@ int fail(const char* cmd, const char* what);
 // A usage error: the message and where the help is, on stderr; returns 2.
 int usage_error(const char* cmd, const std::string& msg);
 
+// A hand none of whose dofs has the role close: one warning line on stderr, "graspd_cli CMD:
+// warning: ..." (graspd.synth.cannot_close, the same rule and words); true when it warned.
+bool warn_cannot_close(const char* cmd, const graspd_hand* hand, int64_t nd);
+
 // The options of one command, read left to right: value() hands out the argument after the
 // current option (nullptr when there is none), so "--x" at the end is caught as missing.
 class ArgCursor {

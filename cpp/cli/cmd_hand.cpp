@@ -1,4 +1,6 @@
-// graspd_cli hand: the links, joints, limits and contact points of a URDF hand.
+// graspd_cli hand: the links, joints, limits and contact points of a URDF hand, and the hand
+// model synthesis infers from them.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <string>
@@ -18,6 +20,44 @@ const char* joint_type_name(int t) {
     case GRASPD_JOINT_PRISMATIC: return "prismatic";
   }
   return "?";
+}
+const char* role_name(int32_t r) {
+  switch (r) {
+    case GRASPD_DOF_CLOSE: return "close";
+    case GRASPD_DOF_SPREAD: return "spread";
+    case GRASPD_DOF_OPPOSE: return "oppose";
+    case GRASPD_DOF_INACTIVE: return "inactive";
+  }
+  return "?";
+}
+
+// The hand model synthesis infers (graspd.InferredHand): palm frame, size, each dof's role,
+// closing direction, open and closed value.
+int print_inferred(const graspd_hand* hand, int64_t nd) {
+  graspd_hand_frame f;
+  const size_t n = size_t(std::max<int64_t>(nd, 1));
+  std::vector<double> open_q(n), closed_q(n);
+  std::vector<int32_t> sign(n), role(n);
+  double size = 0;
+  int32_t gripper = 0;
+  if (graspd_hand_frame_default(hand, &f, open_q.data(), int64_t(n)) != GRASPD_OK ||
+      graspd_hand_inferred(hand, sign.data(), int64_t(n), role.data(), int64_t(n), closed_q.data(), int64_t(n), &size,
+                           &gripper) != GRASPD_OK)
+    return fail("hand", "cannot infer the hand model");
+  std::printf("\ninferred hand model (docs/method.md#hand-model): %s\n",
+              gripper ? "a gripper (its jaws close toward each other; it approaches along them)"
+                      : "a hand (its fingers close over the palm)");
+  std::printf("  palm link    %s\n", graspd_hand_link_name(hand, f.palm_link));
+  std::printf("  centre [m]   %+.4f %+.4f %+.4f   (palm-link frame)\n", f.center[0], f.center[1], f.center[2]);
+  std::printf("  normal       %+.4f %+.4f %+.4f\n", f.normal[0], f.normal[1], f.normal[2]);
+  std::printf("  finger       %+.4f %+.4f %+.4f\n", f.finger[0], f.finger[1], f.finger[2]);
+  std::printf("  size [m]     %.4f\n", size);
+  if (nd > 0) std::printf("  %-28s %-8s %-7s %-10s %s\n", "dof", "role", "closes", "open", "closed");
+  for (int64_t j = 0; j < nd; ++j)
+    std::printf("  %-28s %-8s %-7s %+-10.4f %+.4f\n", graspd_hand_dof_name(hand, j), role_name(role[size_t(j)]),
+                sign[size_t(j)] > 0 ? "up" : sign[size_t(j)] < 0 ? "down" : "-", open_q[size_t(j)], closed_q[size_t(j)]);
+  warn_cannot_close("hand", hand, nd);
+  return 0;
 }
 }  // namespace
 
@@ -90,7 +130,7 @@ int cmd_hand(int argc, char** argv) {
                   info.offset);
     else std::printf("dof %-3lld [%.4f, %.4f]\n", (long long)info.dof, info.lower, info.upper);
   }
-  return 0;
+  return print_inferred(hand.get(), nd);
 }
 
 }  // namespace graspd_cli

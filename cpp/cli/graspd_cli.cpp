@@ -26,7 +26,7 @@ const Command kCommands[] = {
     {"hand",
      "  hand URDF [--base-link L] [--geometry collision|visual] [--points N] [--seed S]\n"
      "            [--package-dir DIR]...\n"
-     "      print the hand's links, joints, limits and contact-point counts\n",
+     "      print the hand's links, joints, limits, contact-point counts and inferred hand model\n",
      cmd_hand},
     {"sdf",
      "  sdf build MESH -o OUT [--scale S] [--resolution R] [--padding P]\n"

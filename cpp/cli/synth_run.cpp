@@ -52,22 +52,6 @@ static void warn_scale(const graspd_hand* hand, const graspd_sdf* sdf) {
                size, hand_size, ratio);
 }
 
-// A hand none of whose dofs closes it (graspd.synth.cannot_close, the same rule and words).
-static void warn_cannot_close(const graspd_hand* hand, int64_t nd) {
-  std::vector<int32_t> role(size_t(std::max<int64_t>(nd, 1)));
-  if (graspd_hand_inferred(hand, nullptr, 0, role.data(), int64_t(role.size()), nullptr, 0, nullptr, nullptr) !=
-      GRASPD_OK)
-    return;
-  for (int64_t j = 0; j < nd; ++j)
-    if (role[size_t(j)] == GRASPD_DOF_CLOSE) return;
-  std::fprintf(stderr,
-               "graspd_cli synth: warning: the hand has no joint that closes it (%lld degree%s of freedom, none "
-               "bringing a fingertip toward the others): synthesis can only press its rigid links against the object; "
-               "are its finger joints fixed in the URDF, or is the base link past the finger joints (a link of a "
-               "finger, not the palm)?\n",
-               static_cast<long long>(nd), nd == 1 ? "" : "s");
-}
-
 int run_synthesis(const SynthArgs& a, SynthRun* run) {
   graspd_hand_options ho;
   graspd_hand_options_default(&ho);
@@ -94,7 +78,7 @@ int run_synthesis(const SynthArgs& a, SynthRun* run) {
     return fail("synth", "cannot build the object");
   const SdfPtr sdf(sdf_raw);
   warn_scale(hand.get(), sdf.get());
-  warn_cannot_close(hand.get(), nd);
+  warn_cannot_close("synth", hand.get(), nd);
   // Object dynamics: mass properties of a closed mesh, else a solid box of its bounds.
   graspd_energy_setup setup{};
   graspd_contact_params_default(&setup.contact);
