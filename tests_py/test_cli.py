@@ -52,10 +52,25 @@ def test_hand_command_prints_the_inferred_model(tmp_path, plates_urdf):
     assert rows["close"][:2] == ["close", "down"] and m.close_sign[0] == -1
     np.testing.assert_allclose([float(x) for x in rows["close"][2:]], [m.frame.open_q[0], m.closed_q[0]], atol=6e-5)
     assert "warning" not in r.stderr
+    # A hand with every role: each dof's row says what graspd.InferredHand says.
+    urdf = Path(__file__).resolve().parent / "data" / "three_finger_hand.urdf"
+    r = cli("hand", urdf, "--points", "500")
+    assert r.returncode == 0, r.stderr
+    text = r.stdout.split("inferred hand model")[1]
+    hand = graspd.Hand.from_urdf(urdf, n_points=500)
+    m = graspd.InferredHand.of(hand)
+    assert "a hand (its fingers close over the palm)" in text.splitlines()[0] and not m.gripper
+    rows = {ln.split()[0]: ln.split()[1:] for ln in text.splitlines()[1:] if ln.strip()}
+    for j, name in enumerate(hand.joint_names):
+        role, way = rows[name][:2]
+        assert role == m.roles[j]
+        assert way == ("-" if role != "close" else {1: "up", -1: "down"}[int(m.close_sign[j])]), (name, way)
+    assert {"close", "spread", "oppose"} <= set(m.roles)
     fixed = tmp_path / "fixed.urdf"
     fixed.write_text(plates_urdf.read_text().replace("type='prismatic'", "type='fixed'"))
     r = cli("hand", fixed, "--points", "100")
     assert r.returncode == 0, r.stderr
+    assert "inferred hand model (docs/method.md#hand-model): rigid (no joint closes it)" in r.stdout
     msg = graspd.synth.cannot_close(graspd.Hand.from_urdf(fixed, n_points=100))
     assert r.stderr.strip() == "graspd_cli hand: warning: " + msg
 

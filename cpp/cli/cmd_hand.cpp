@@ -44,9 +44,12 @@ int print_inferred(const graspd_hand* hand, int64_t nd) {
       graspd_hand_inferred(hand, sign.data(), int64_t(n), role.data(), int64_t(n), closed_q.data(), int64_t(n), &size,
                            &gripper) != GRASPD_OK)
     return fail("hand", "cannot infer the hand model");
+  bool closes = false;
+  for (int64_t j = 0; j < nd; ++j) closes = closes || role[size_t(j)] == GRASPD_DOF_CLOSE;
   std::printf("\ninferred hand model (docs/method.md#hand-model): %s\n",
-              gripper ? "a gripper (its jaws close toward each other; it approaches along them)"
-                      : "a hand (its fingers close over the palm)");
+              !closes   ? "rigid (no joint closes it)"
+              : gripper ? "a gripper (its jaws close toward each other; it approaches along them)"
+                        : "a hand (its fingers close over the palm)");
   std::printf("  palm link    %s\n", graspd_hand_link_name(hand, f.palm_link));
   std::printf("  centre [m]   %+.4f %+.4f %+.4f   (palm-link frame)\n", f.center[0], f.center[1], f.center[2]);
   std::printf("  normal       %+.4f %+.4f %+.4f\n", f.normal[0], f.normal[1], f.normal[2]);
@@ -55,7 +58,8 @@ int print_inferred(const graspd_hand* hand, int64_t nd) {
   if (nd > 0) std::printf("  %-28s %-8s %-7s %-10s %s\n", "dof", "role", "closes", "open", "closed");
   for (int64_t j = 0; j < nd; ++j)
     std::printf("  %-28s %-8s %-7s %+-10.4f %+.4f\n", graspd_hand_dof_name(hand, j), role_name(role[size_t(j)]),
-                sign[size_t(j)] > 0 ? "up" : sign[size_t(j)] < 0 ? "down" : "-", open_q[size_t(j)], closed_q[size_t(j)]);
+                role[size_t(j)] != GRASPD_DOF_CLOSE ? "-" : sign[size_t(j)] > 0 ? "up" : sign[size_t(j)] < 0 ? "down" : "-",
+                open_q[size_t(j)], closed_q[size_t(j)]);
   warn_cannot_close("hand", hand, nd);
   return 0;
 }
