@@ -41,8 +41,12 @@ bool warn_cannot_close(const char* cmd, const graspd_hand* hand, int64_t nd) {
   if (graspd_hand_inferred(hand, nullptr, 0, role.data(), int64_t(role.size()), nullptr, 0, nullptr, nullptr) !=
       GRASPD_OK)
     return false;
+  return warn_cannot_close(cmd, role.data(), nd);
+}
+
+bool warn_cannot_close(const char* cmd, const int32_t* role, int64_t nd) {
   for (int64_t j = 0; j < nd; ++j)
-    if (role[size_t(j)] == GRASPD_DOF_CLOSE) return false;
+    if (role[j] == GRASPD_DOF_CLOSE) return false;
   std::fprintf(stderr,
                "graspd_cli %s: warning: the hand has no joint that closes it (%lld degree%s of freedom, none "
                "bringing a fingertip toward the others): synthesis can only press its rigid links against the object; "

@@ -23,6 +23,8 @@ int usage_error(const char* cmd, const std::string& msg);
 
 // A hand none of whose dofs has the role close: one warning line on stderr, "graspd_cli CMD:
 // warning: ..." (graspd.synth.cannot_close, the same rule and words); true when it warned.
+// role: the nd roles of graspd_hand_inferred, or the hand to infer them from.
+bool warn_cannot_close(const char* cmd, const int32_t* role, int64_t nd);
 bool warn_cannot_close(const char* cmd, const graspd_hand* hand, int64_t nd);
 
 // The options of one command, read left to right: value() hands out the argument after the

@@ -44,8 +44,7 @@ int print_inferred(const graspd_hand* hand, int64_t nd) {
       graspd_hand_inferred(hand, sign.data(), int64_t(n), role.data(), int64_t(n), closed_q.data(), int64_t(n), &size,
                            &gripper) != GRASPD_OK)
     return fail("hand", "cannot infer the hand model");
-  bool closes = false;
-  for (int64_t j = 0; j < nd; ++j) closes = closes || role[size_t(j)] == GRASPD_DOF_CLOSE;
+  const bool closes = std::find(role.begin(), role.begin() + nd, GRASPD_DOF_CLOSE) != role.begin() + nd;
   std::printf("\ninferred hand model (docs/method.md#hand-model): %s\n",
               !closes   ? "rigid (no joint closes it)"
               : gripper ? "a gripper (its jaws close toward each other; it approaches along them)"
@@ -60,7 +59,7 @@ int print_inferred(const graspd_hand* hand, int64_t nd) {
     std::printf("  %-28s %-8s %-7s %+-10.4f %+.4f\n", graspd_hand_dof_name(hand, j), role_name(role[size_t(j)]),
                 role[size_t(j)] != GRASPD_DOF_CLOSE ? "-" : sign[size_t(j)] > 0 ? "up" : sign[size_t(j)] < 0 ? "down" : "-",
                 open_q[size_t(j)], closed_q[size_t(j)]);
-  warn_cannot_close("hand", hand, nd);
+  warn_cannot_close("hand", role.data(), nd);
   return 0;
 }
 }  // namespace

@@ -387,10 +387,11 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
     if not leaky:
         c = ContactParams(c.k_n, c.k_f, c.mu, 0.0, c.r)
     energy = GraspEnergy(hand, obj, relaxed=relaxed, disturbances=disturbances, contact=c, mass=mass)
+    inferred = InferredHand.of(hand)
     if hand_frame is None:
-        hand_frame = HandFrame.from_spec(hand, hand_spec) if hand_spec else HandFrame.default(hand)
-    warn_scale(hand, obj)
-    warn_cannot_close(hand)
+        hand_frame = HandFrame.from_spec(hand, hand_spec) if hand_spec else inferred.frame
+    warn_scale(hand, obj, inferred)
+    warn_cannot_close(hand, inferred)
     fc, q = hand_frame._c(hand)
     if seeds is None:
         seeds = [int(seed) + k for k in range(int(num))]
@@ -490,17 +491,19 @@ def scale_mismatch(hand_size, object_size):
             "(--scale, Object.from_mesh(scale=)); graspd never rescales an object by itself")
 
 
-def warn_scale(hand, obj):
-    """GraspdWarning scale_mismatch's message, if any, for this hand and object."""
-    msg = scale_mismatch(InferredHand.of(hand).size, float(np.max(obj.bbox_max - obj.bbox_min)))
+def warn_scale(hand, obj, inferred=None):
+    """GraspdWarning scale_mismatch's message, if any, for this hand (inferred: its
+    InferredHand, when already at hand) and object."""
+    msg = scale_mismatch((inferred or InferredHand.of(hand)).size, float(np.max(obj.bbox_max - obj.bbox_min)))
     if msg:
         warnings.warn(msg, GraspdWarning, stacklevel=3)
 
 
-def cannot_close(hand):
+def cannot_close(hand, inferred=None):
     """The warning for a hand none of whose degrees of freedom closes it (InferredHand.roles
-    has no "close": no joints, or none that brings a fingertip toward the others), else None."""
-    if "close" in InferredHand.of(hand).roles:
+    has no "close": no joints, or none that brings a fingertip toward the others), else None;
+    inferred: the hand's InferredHand, when already at hand."""
+    if "close" in (inferred or InferredHand.of(hand)).roles:
         return None
     n = hand.num_dofs
     return (f"the hand has no joint that closes it ({n} degree{'' if n == 1 else 's'} of freedom, none bringing a "
@@ -508,9 +511,9 @@ def cannot_close(hand):
             "joints fixed in the URDF, or is the base link past the finger joints (a link of a finger, not the palm)?")
 
 
-def warn_cannot_close(hand):
+def warn_cannot_close(hand, inferred=None):
     """GraspdWarning cannot_close's message, if any."""
-    msg = cannot_close(hand)
+    msg = cannot_close(hand, inferred)
     if msg:
         warnings.warn(msg, GraspdWarning, stacklevel=3)
 

@@ -266,124 +266,124 @@ SdfGrid build_sdf(const TriMesh& mesh, int64_t resolution, double padding) {
   // when faces is empty); the share of odd lines goes to g.unreliable_line_fraction.
   std::vector<uint8_t> votes_in(N, 0), votes(N, 0);
   auto vote = [&](const std::vector<int64_t>& faces) {
-  std::fill(votes_in.begin(), votes_in.end(), uint8_t(0));
-  std::fill(votes.begin(), votes.end(), uint8_t(0));
-  const int64_t nsf = faces.empty() ? nf : int64_t(faces.size());
-  int64_t lines_total = 0, lines_odd = 0;
-  for (int axis = 0; axis < 3; ++axis) {
-    const int b = (axis + 1) % 3, c = (axis + 2) % 3;
-    const int64_t nb = g.dims[b], nc = g.dims[c], len = g.dims[axis];
-    const int64_t stride = axis == 0 ? 1 : (axis == 1 ? nx : nx * ny);
-    const int64_t sb = b == 0 ? 1 : (b == 1 ? nx : nx * ny);
-    const int64_t sc = c == 0 ? 1 : (c == 1 ? nx : nx * ny);
-    const int64_t nlines = nb * nc;
-    std::vector<std::vector<Crossing>> local(nt);
-    bool oom = false;
+    std::fill(votes_in.begin(), votes_in.end(), uint8_t(0));
+    std::fill(votes.begin(), votes.end(), uint8_t(0));
+    const int64_t nsf = faces.empty() ? nf : int64_t(faces.size());
+    int64_t lines_total = 0, lines_odd = 0;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int b = (axis + 1) % 3, c = (axis + 2) % 3;
+      const int64_t nb = g.dims[b], nc = g.dims[c], len = g.dims[axis];
+      const int64_t stride = axis == 0 ? 1 : (axis == 1 ? nx : nx * ny);
+      const int64_t sb = b == 0 ? 1 : (b == 1 ? nx : nx * ny);
+      const int64_t sc = c == 0 ? 1 : (c == 1 ? nx : nx * ny);
+      const int64_t nlines = nb * nc;
+      std::vector<std::vector<Crossing>> local(nt);
+      bool oom = false;
 #pragma omp parallel num_threads(nt) reduction(|| : oom)
-    {
+      {
 #ifdef _OPENMP
-      auto& out = local[omp_get_thread_num()];
+        auto& out = local[omp_get_thread_num()];
 #else
-      auto& out = local[0];
+        auto& out = local[0];
 #endif
 #pragma omp for schedule(dynamic, 256)
-      for (int64_t st = 0; st < nsf; ++st) {
-        const int64_t t = faces.empty() ? st : faces[size_t(st)];
-        double P[3][3];
-        for (int m = 0; m < 3; ++m)
-          for (int k = 0; k < 3; ++k) P[m][k] = (V[F[t][m]][k] - g.origin[k]) / g.h;
-        const double lob = std::min({P[0][b], P[1][b], P[2][b]}), hib = std::max({P[0][b], P[1][b], P[2][b]});
-        const double loc = std::min({P[0][c], P[1][c], P[2][c]}), hic = std::max({P[0][c], P[1][c], P[2][c]});
-        const int64_t jb0 = std::max<int64_t>(0, int64_t(std::ceil(lob))), jb1 = std::min<int64_t>(nb - 1, int64_t(std::floor(hib)));
-        const int64_t jc0 = std::max<int64_t>(0, int64_t(std::ceil(loc))), jc1 = std::min<int64_t>(nc - 1, int64_t(std::floor(hic)));
-        for (int64_t jc = jc0; jc <= jc1; ++jc)
-          for (int64_t jb = jb0; jb <= jb1; ++jb) {
-            const double px = double(jb), py = double(jc);
-            const int s0 = edge_sign(P[1][b], P[1][c], P[2][b], P[2][c], px, py);
-            const int s1 = edge_sign(P[2][b], P[2][c], P[0][b], P[0][c], px, py);
-            const int s2 = edge_sign(P[0][b], P[0][c], P[1][b], P[1][c], px, py);
-            if (!(s0 == s1 && s1 == s2)) continue;
-            const double e0 = edge_value(P[1][b], P[1][c], P[2][b], P[2][c], px, py);
-            const double e1 = edge_value(P[2][b], P[2][c], P[0][b], P[0][c], px, py);
-            const double e2 = edge_value(P[0][b], P[0][c], P[1][b], P[1][c], px, py);
-            const double sum = e0 + e1 + e2;
-            double s;
-            if (sum != 0) s = (e0 * P[0][axis] + e1 * P[1][axis] + e2 * P[2][axis]) / sum;
-            else s = (P[0][axis] + P[1][axis] + P[2][axis]) / 3.0;
-            try {
-              out.push_back(Crossing{jb + nb * jc, float(s)});
-            } catch (...) {  // out of memory: reported after the region
-              oom = true;
+        for (int64_t st = 0; st < nsf; ++st) {
+          const int64_t t = faces.empty() ? st : faces[size_t(st)];
+          double P[3][3];
+          for (int m = 0; m < 3; ++m)
+            for (int k = 0; k < 3; ++k) P[m][k] = (V[F[t][m]][k] - g.origin[k]) / g.h;
+          const double lob = std::min({P[0][b], P[1][b], P[2][b]}), hib = std::max({P[0][b], P[1][b], P[2][b]});
+          const double loc = std::min({P[0][c], P[1][c], P[2][c]}), hic = std::max({P[0][c], P[1][c], P[2][c]});
+          const int64_t jb0 = std::max<int64_t>(0, int64_t(std::ceil(lob))), jb1 = std::min<int64_t>(nb - 1, int64_t(std::floor(hib)));
+          const int64_t jc0 = std::max<int64_t>(0, int64_t(std::ceil(loc))), jc1 = std::min<int64_t>(nc - 1, int64_t(std::floor(hic)));
+          for (int64_t jc = jc0; jc <= jc1; ++jc)
+            for (int64_t jb = jb0; jb <= jb1; ++jb) {
+              const double px = double(jb), py = double(jc);
+              const int s0 = edge_sign(P[1][b], P[1][c], P[2][b], P[2][c], px, py);
+              const int s1 = edge_sign(P[2][b], P[2][c], P[0][b], P[0][c], px, py);
+              const int s2 = edge_sign(P[0][b], P[0][c], P[1][b], P[1][c], px, py);
+              if (!(s0 == s1 && s1 == s2)) continue;
+              const double e0 = edge_value(P[1][b], P[1][c], P[2][b], P[2][c], px, py);
+              const double e1 = edge_value(P[2][b], P[2][c], P[0][b], P[0][c], px, py);
+              const double e2 = edge_value(P[0][b], P[0][c], P[1][b], P[1][c], px, py);
+              const double sum = e0 + e1 + e2;
+              double s;
+              if (sum != 0) s = (e0 * P[0][axis] + e1 * P[1][axis] + e2 * P[2][axis]) / sum;
+              else s = (P[0][axis] + P[1][axis] + P[2][axis]) / 3.0;
+              try {
+                out.push_back(Crossing{jb + nb * jc, float(s)});
+              } catch (...) {  // out of memory: reported after the region
+                oom = true;
+              }
             }
-          }
-      }
-    }
-    if (oom) throw std::bad_alloc();
-    // Counting sort of the crossings by line.
-    std::vector<int64_t> start(nlines + 1, 0);
-    for (auto& l : local)
-      for (auto& x : l) ++start[x.line + 1];
-    for (int64_t i = 0; i < nlines; ++i) start[i + 1] += start[i];
-    std::vector<float> svals(start[nlines]);
-    {
-      std::vector<int64_t> fill(start.begin(), start.end() - 1);
-      for (auto& l : local)
-        for (auto& x : l) svals[fill[x.line]++] = x.s;
-    }
-    local.clear();
-    int64_t odd = 0, total = 0;
-#pragma omp parallel for num_threads(nt) schedule(dynamic, 64) reduction(+ : odd, total)
-    for (int64_t line = 0; line < nlines; ++line) {
-      const int64_t s0 = start[line], s1 = start[line + 1];
-      if (s1 > s0) ++total;
-      const int64_t base = (line % nb) * sb + (line / nb) * sc;
-      if ((s1 - s0) % 2 == 1) {
-        ++odd;
-        continue;
-      }
-      std::sort(svals.begin() + s0, svals.begin() + s1);
-      int64_t next = s0;
-      int parity = 0;
-      for (int64_t q = 0; q < len; ++q) {
-        while (next < s1 && double(svals[next]) < double(q)) {
-          parity ^= 1;
-          ++next;
         }
-        const int64_t id = base + q * stride;
-        votes[id] += 1;
-        votes_in[id] += uint8_t(parity);
       }
+      if (oom) throw std::bad_alloc();
+      // Counting sort of the crossings by line.
+      std::vector<int64_t> start(nlines + 1, 0);
+      for (auto& l : local)
+        for (auto& x : l) ++start[x.line + 1];
+      for (int64_t i = 0; i < nlines; ++i) start[i + 1] += start[i];
+      std::vector<float> svals(start[nlines]);
+      {
+        std::vector<int64_t> fill(start.begin(), start.end() - 1);
+        for (auto& l : local)
+          for (auto& x : l) svals[fill[x.line]++] = x.s;
+      }
+      local.clear();
+      int64_t odd = 0, total = 0;
+#pragma omp parallel for num_threads(nt) schedule(dynamic, 64) reduction(+ : odd, total)
+      for (int64_t line = 0; line < nlines; ++line) {
+        const int64_t s0 = start[line], s1 = start[line + 1];
+        if (s1 > s0) ++total;
+        const int64_t base = (line % nb) * sb + (line / nb) * sc;
+        if ((s1 - s0) % 2 == 1) {
+          ++odd;
+          continue;
+        }
+        std::sort(svals.begin() + s0, svals.begin() + s1);
+        int64_t next = s0;
+        int parity = 0;
+        for (int64_t q = 0; q < len; ++q) {
+          while (next < s1 && double(svals[next]) < double(q)) {
+            parity ^= 1;
+            ++next;
+          }
+          const int64_t id = base + q * stride;
+          votes[id] += 1;
+          votes_in[id] += uint8_t(parity);
+        }
+      }
+      lines_total += total;
+      lines_odd += odd;
     }
-    lines_total += total;
-    lines_odd += odd;
-  }
-  g.unreliable_line_fraction = lines_total ? double(lines_odd) / double(lines_total) : 0.0;
+    g.unreliable_line_fraction = lines_total ? double(lines_odd) / double(lines_total) : 0.0;
   };
   // inside_flags(): whether each node is inside by its votes (a tie or no vote: the side of
   // its closest triangle's face); returns how many are.
   std::vector<uint8_t> is_in(N, 0);
   auto inside_flags = [&]() {
-  int64_t inside = 0;
+    int64_t inside = 0;
 #pragma omp parallel for num_threads(nt) schedule(static) reduction(+ : inside)
-  for (int64_t k = 0; k < nz; ++k)
-    for (int64_t j = 0; j < ny; ++j)
-      for (int64_t i = 0; i < nx; ++i) {
-        const int64_t id = g.index(i, j, k);
-        bool in;
-        if (2 * votes_in[id] > votes[id]) in = true;
-        else if (2 * votes_in[id] < votes[id]) in = false;
-        else {  // no reliable vote or a tie: side of the closest triangle's face
-          const auto& f = F[tri_of[id]];
-          const Vec3 p = g.node(i, j, k);
-          Vec3 q;
-          closest_point_triangle(p, V[f[0]], V[f[1]], V[f[2]], &q);
-          const Vec3 n = (V[f[1]] - V[f[0]]).cross(V[f[2]] - V[f[0]]);
-          in = (p - q).dot(n) < 0;
+    for (int64_t k = 0; k < nz; ++k)
+      for (int64_t j = 0; j < ny; ++j)
+        for (int64_t i = 0; i < nx; ++i) {
+          const int64_t id = g.index(i, j, k);
+          bool in;
+          if (2 * votes_in[id] > votes[id]) in = true;
+          else if (2 * votes_in[id] < votes[id]) in = false;
+          else {  // no reliable vote or a tie: side of the closest triangle's face
+            const auto& f = F[tri_of[id]];
+            const Vec3 p = g.node(i, j, k);
+            Vec3 q;
+            closest_point_triangle(p, V[f[0]], V[f[1]], V[f[2]], &q);
+            const Vec3 n = (V[f[1]] - V[f[0]]).cross(V[f[2]] - V[f[0]]);
+            in = (p - q).dot(n) < 0;
+          }
+          is_in[id] = uint8_t(in);
+          inside += in;
         }
-        is_in[id] = uint8_t(in);
-        inside += in;
-      }
-  return inside;
+    return inside;
   };
   vote({});
   int64_t inside = inside_flags();

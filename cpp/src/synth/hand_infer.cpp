@@ -332,6 +332,18 @@ HandInference infer_hand(const HandModel& h) {
   // side: the sign of its motion along the largest one); it approaches between the two
   // sides' mean directions, each weighing the same, and its grasp axis joins their tips.
   const bool over_palm = !jaw_pair && w.norm() > 0.5 * w_sum && w.norm() > 1e-9;
+  // Each tip's closing motion (opened hand to Tclose) across a unit axis; largest: the index
+  // of the longest.
+  auto motions_across = [&](const Vec3& axis, size_t& largest) {
+    std::vector<Vec3> p(nt);
+    largest = 0;
+    for (size_t k = 0; k < nt; ++k) {
+      const Vec3 d = Tclose[k] - T0[k];
+      p[k] = d - d.dot(axis) * axis;
+      if (p[k].norm() > p[largest].norm()) largest = k;
+    }
+    return p;
+  };
   bool thumbs_cancel = false;
   Vec3 jaw_dir = Vec3::Zero(), jaw_axis = Vec3::Zero();
   if (over_palm && std::find(r.tip_is_finger.begin(), r.tip_is_finger.end(), 0) != r.tip_is_finger.end()) {
@@ -339,17 +351,11 @@ HandInference infer_hand(const HandModel& h) {
     for (size_t k = 0; k < nt; ++k) mean_dir += u[k];
     if (mean_dir.norm() > 1e-9) {
       mean_dir.normalize();
-      std::vector<Vec3> p(nt);
+      size_t largest = 0;
+      const std::vector<Vec3> p = motions_across(mean_dir, largest);
       Vec3 wa = Vec3::Zero();
       double wa_sum = 0;
-      size_t largest = 0;
-      for (size_t k = 0; k < nt; ++k) {
-        const Vec3 d = Tclose[k] - T0[k];
-        p[k] = d - d.dot(mean_dir) * mean_dir;
-        wa += p[k];
-        wa_sum += p[k].norm();
-        if (p[k].norm() > p[largest].norm()) largest = k;
-      }
+      for (size_t k = 0; k < nt; ++k) wa += p[k], wa_sum += p[k].norm();
       thumbs_cancel = wa_sum > 1e-9 && wa.norm() <= 0.5 * wa_sum;
       Vec3 dir[2] = {Vec3::Zero(), Vec3::Zero()}, at[2] = {Vec3::Zero(), Vec3::Zero()};
       int count[2] = {0, 0}, side_of_first = -1;
@@ -384,13 +390,8 @@ HandInference infer_hand(const HandModel& h) {
     } else if (nt >= 3 && !one_jaw) {
       // Three or more jaws (a Barrett-like hand): the line they close along, the tips' closing
       // motions across the approach, each turned to the side of the largest one.
-      std::vector<Vec3> p(nt);
       size_t largest = 0;
-      for (size_t k = 0; k < nt; ++k) {
-        const Vec3 d = Tclose[k] - T0[k];
-        p[k] = d - d.dot(fd) * fd;
-        if (p[k].norm() > p[largest].norm()) largest = k;
-      }
+      const std::vector<Vec3> p = motions_across(fd, largest);
       for (size_t k = 0; k < nt; ++k) across += p[k].dot(p[largest]) >= 0 ? p[k] : Vec3(-p[k]);
     } else {
       for (size_t a = 0; a < nt; ++a)
