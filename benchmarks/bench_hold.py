@@ -11,6 +11,14 @@ Allegro right hand on the pybullet_data mug, the Panda gripper on a 4 x 10 cm cy
 Romeo's right hand (71 box elements) on a 5 cm cube. Prints per grasp the hold counts
 (which must agree) and both times.
 
+    python benchmarks/bench_hold.py --shift 1e-4 [GRASPS.json ...]
+
+measures the judges' own verdict noise: per grasp the hold test (the evaluation's default hand)
+and, when the mujoco extra is there, the MuJoCo judge, at the stored pose and with the hand's
+base moved by the given distance [m] in two fixed random directions. A verdict that flips
+under a 0.1 mm move is not a property of the grasp; comparisons of two hold tests grasp by
+grasp are read against this floor.
+
     python benchmarks/bench_hold.py --hand [GRASPS.json ...]
 
 compares instead, in the evaluation's world (reused, early stop), the hand as triangle meshes
@@ -20,12 +28,14 @@ equals the mesh run's, and the times.
 """
 
 import argparse
+import dataclasses
 import os
 import subprocess
 import sys
 import tempfile
 import time
 
+import numpy as np
 import trimesh
 
 import graspd
@@ -139,16 +149,64 @@ def main_hand(files):
               f"CoACD/hulls (first use) {sum(r['pieces_s'] for r in sel):.1f} s")
 
 
+SHIFT_SEEDS = (1, 2)  # the directions of --shift: unit normals drawn from these seeds
+
+
+def shifted(grasps, distance, seed):
+    d = np.random.default_rng(seed).normal(size=3)
+    d *= distance / np.linalg.norm(d)
+    return [dataclasses.replace(g, base_position=(np.asarray(g.base_position, dtype=float) + d).tolist())
+            for g in grasps]
+
+
+def main_shift(files, distance):
+    try:
+        import mujoco  # noqa: F401
+        judges = ("hold", "mj_hold")
+    except ImportError:
+        judges = ("hold",)
+    rows = []
+    for path in files:
+        gf = load_grasps(path)
+        hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"), n_points=0)
+        runs = [gf.grasps] + [shifted(gf.grasps, distance, s) for s in SHIFT_SEEDS]
+        recs = [graspd.evaluate(gs, hand, gf.object["mesh"], scale=gf.object["scale"], metrics=judges, workers=1)
+                for gs in runs]
+        for k, g in enumerate(gf.grasps):
+            rows.append(dict(obj=os.path.basename(gf.object["mesh"]), id=g.id,
+                             **{j: [bool(r[k][j]) for r in recs] for j in judges},
+                             dirs=[[d["passed"] for d in r[k]["hold_by_direction"].values()] for r in recs]))
+    print(f"{cpu_model()}, {os.cpu_count()} cores, one used; the hand moved by {1000 * distance:g} mm\n")
+    print("| object | grasp | " + " | ".join(f"{j}: as stored, moved {', '.join(map(str, SHIFT_SEEDS))}"
+                                           for j in judges) + " |")
+    print("|---|---|" + "---|" * len(judges))
+    for r in rows:
+        print(f"| {r['obj']} | {r['id']} | " + " | ".join(" ".join("1" if v else "0" for v in r[j]) for j in judges)
+              + " |")
+    n = len(rows)
+    for j in judges:
+        held = [sum(r[j][k] for r in rows) for k in range(1 + len(SHIFT_SEEDS))]
+        same = [sum(r[j][k] == r[j][0] for r in rows) for k in range(1, 1 + len(SHIFT_SEEDS))]
+        print(f"\n{j}: {n} grasps; holding {' / '.join(map(str, held))} (as stored / moved); "
+              f"verdicts equal to the stored pose's: {', '.join(f'{x}/{n}' for x in same)}")
+    same = [sum(a == b for r in rows for a, b in zip(r["dirs"][0], r["dirs"][k])) for k in range(1, 1 + len(SHIFT_SEEDS))]
+    print(f"hold directions equal to the stored pose's: {', '.join(f'{x}/{6 * n}' for x in same)}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("files", nargs="*")
     ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--shift", type=float, default=None, metavar="M",
+                    help="the judges' verdicts with the hand moved by M metres (two directions) instead")
     ap.add_argument("--hand", action="store_true",
                     help="compare hold_hand 'mesh' with 'convex' (and convex at 50 solver iterations) instead")
     args = ap.parse_args()
     graspd.set_num_threads(1)
     with tempfile.TemporaryDirectory() as tmp:
         files = args.files or synthesise(tmp, args.steps)
+        if args.shift is not None:
+            return main_shift(files, args.shift)
         if args.hand:
             return main_hand(files)
         rows = [r for f in files for r in bench(f)]

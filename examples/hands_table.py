@@ -128,6 +128,8 @@ def run_pair(hname, spec, oname, opath, scale, args, outdir):
     opts = {k: v for k, v in (("candidates", args.candidates), ("approach_distance", args.approach_distance),
                               ("disturbances", args.disturbances), ("mass", args.mass),
                               ("object_points", args.object_points)) if v is not None}
+    if args.contact_r is not None:
+        opts["contact"] = graspd.ContactParams(r=args.contact_r)
     grasps = graspd.synthesize(hand, obj, num=args.num, steps=args.steps, seed=args.seed, hand_spec=hand_spec,
                                threads=args.threads, progress=False, **opts)
     synth_s = time.time() - t0
@@ -199,6 +201,8 @@ def main():
     ap.add_argument("--approach-distance", type=float, default=None, help="[m] (default: graspd's, from the hand)")
     ap.add_argument("--disturbances", default=None, help="a set of graspd.DISTURBANCES (default: graspd's)")
     ap.add_argument("--mass", type=float, default=None, help="[kg] object mass of the synthesis (default: graspd's)")
+    ap.add_argument("--contact-r", type=float, default=None,
+                    help="[m] level-set offset of the synthesis contacts (graspd.ContactParams.r; default 0)")
     ap.add_argument("--object-points", type=int, default=None,
                     help="object surface points kept out of the links (default: graspd's; 0: none)")
     ap.add_argument("--results", default=None, help="write the table into this Markdown file")

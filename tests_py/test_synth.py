@@ -367,3 +367,24 @@ def test_grasp_files_find_an_object_given_by_a_relative_path(tmp_path, monkeypat
     graspd.save_grasps("sub/g.json", {"urdf": graspd.assets.allegro_right_hand_urdf()}, {"mesh": str(tmp_path / "ball.stl")}, gs)
     g = graspd.load_grasps("sub/g.json").grasps[0]
     assert g.object["mesh"] == str(tmp_path / "ball.stl")
+
+
+def test_synthesis_keeps_the_contact_offset(hand1k, ball):
+    # ContactParams.r is the level set the contacts push against (phi = r, docs/contact.md): a
+    # synthesis with r = 4 mm leaves the hand's deepest point about 4 mm farther out than with
+    # r = 0 (the same seed, the same steps), and r = 0 equals the default bit for bit.
+    _, obj = ball
+    kw = dict(num=1, steps=400, seed=3, hand_spec=assets.allegro_right_hand_spec(), threads=1, candidates=1)
+    (g0,) = graspd.synthesize(hand1k, obj, **kw)
+    (gz,) = graspd.synthesize(hand1k, obj, contact=graspd.ContactParams(r=0.0), **kw)
+    (g4,) = graspd.synthesize(hand1k, obj, contact=graspd.ContactParams(r=0.004), **kw)
+    assert gz.to_dict() == {**g0.to_dict(), "synthesis": gz.to_dict()["synthesis"]}
+    assert g4.extra["synthesis"]["contact_r"] == 0.004 and g0.extra["synthesis"]["contact_r"] == 0.0
+
+    def deepest(g):
+        pts = hand1k.points_world(g.base_pose(), hand1k.q_from_dict(g.joint_positions))
+        return float(obj.sdf(pts)[0].min())
+
+    d0, d4 = deepest(g0), deepest(g4)
+    assert d0 < 0.0015  # touching (or pressed into) the ball
+    assert 0.002 < d4 - d0 < 0.006

@@ -60,6 +60,9 @@ def test_coarse_radius_is_the_schedule_synthesis_ran(hand, box):
     s = dict(r0=0.02, steps=10, coarse_to_fine=True, c2f_fraction=0.5)
     assert view_data.coarse_radius(s, [1, 3, 6, 10]).tolist() == [0.02, 0.012, 0.0, 0.0]
     assert view_data.coarse_radius(dict(s, coarse_to_fine=False), 1) == 0
+    # a standing offset (ContactParams.r) adds to the schedule
+    assert view_data.coarse_radius(dict(s, contact_r=0.001), [1, 10]).tolist() == [0.021, 0.001]
+    assert view_data.coarse_radius(dict(s, coarse_to_fine=False, contact_r=0.001), 1) == 0.001
     assert view_data.coarse_radius({"steps": 10}, 1) is None
 
 

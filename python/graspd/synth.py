@@ -432,7 +432,7 @@ def synthesize(hand, obj, num=10, steps=SynthOptions.steps, seed=0, *, seeds=Non
                                     wall_s_batch=wall, candidates=o.candidates,
                                     candidate_fraction=o.candidate_fraction, finalists=o.finalists,
                                     object_points=o.object_points,
-                                    object_margin=o.object_margin))
+                                    object_margin=o.object_margin, contact_r=float(c.r)))
         extra["constraints"] = constraint_status(terms[k], relaxed, o.c_task, o.c_limit, energy.v_ref)
         if H:
             extra["history"] = dict(every=o.history_every, terms=list(("step",) + TERMS),

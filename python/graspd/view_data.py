@@ -261,12 +261,13 @@ class History:
 
 
 def coarse_radius(synthesis, step):
-    """The coarse-to-fine radius [m] synthesis used at the recorded `step` (1-based, as in
-    history values; array or int): r0 max(0, 1 - (step - 1) / c) with c = round(c2f_fraction
-    steps) (cpp/src/synth/synthesize.cpp, run_steps), 0 without coarse-to-fine. synthesis: the
-    grasp's synthesis record (r0, steps, coarse_to_fine, c2f_fraction; files written before
-    c2f_fraction was recorded get the library default, the only value graspd_cli synth uses).
-    None when the record lacks r0 or steps."""
+    """The level-set offset [m] synthesis used at the recorded `step` (1-based, as in history
+    values; array or int): contact_r + r0 max(0, 1 - (step - 1) / c) with c = round(c2f_fraction
+    steps) (cpp/src/synth/synthesize.cpp, run_steps), the schedule's part 0 without
+    coarse-to-fine. synthesis: the grasp's synthesis record (r0, steps, coarse_to_fine,
+    c2f_fraction, contact_r; files written before c2f_fraction was recorded get the library
+    default, the only value graspd_cli synth uses; before contact_r, 0). None when the record
+    lacks r0 or steps."""
     from .synth import SynthOptions
 
     if not isinstance(synthesis, dict) or "r0" not in synthesis or "steps" not in synthesis:
@@ -275,9 +276,10 @@ def coarse_radius(synthesis, step):
     r0 = float(synthesis["r0"])
     frac = float(synthesis.get("c2f_fraction", SynthOptions.c2f_fraction))
     c = math.floor(frac * float(synthesis["steps"]) + 0.5)  # llround of a non-negative value
+    base = float(synthesis.get("contact_r", 0.0))
     if not synthesis.get("coarse_to_fine", True) or r0 == 0 or c <= 0:
-        return np.zeros_like(s)
-    return r0 * np.maximum(0.0, 1.0 - (s - 1.0) / c)
+        return np.full_like(s, base)
+    return base + r0 * np.maximum(0.0, 1.0 - (s - 1.0) / c)
 
 
 def history(grasp, num_dofs):

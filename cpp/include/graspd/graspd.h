@@ -614,7 +614,7 @@ typedef struct graspd_synth_options {
   int64_t steps;            /* optimiser steps (7000) */
   double c2f_fraction;      /* share of steps over which r falls linearly to 0 (5/7) */
   double c2f_margin;        /* [m] r0 = initial hand-object distance - margin (0.01) */
-  int coarse_to_fine;       /* 1: the paper's schedule; 0 (default): r = 0 throughout */
+  int coarse_to_fine;       /* 1: the paper's schedule; 0 (default): r = setup's contact.r throughout */
   double lr_pose;           /* Adamax learning rate, base pose and joints (3e-3) */
   double lr_force;          /* Adamax learning rate, lambda [N] (1e-2) */
   double lr_multiplier;     /* MDMM multiplier ascent rate (1e-2) */
@@ -664,7 +664,8 @@ GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const gra
 /*
  * N grasps from seeds (N), in parallel; each depends only on its seed. Outputs: params
  * (N x n, n from graspd_energy_num_params; params_capacity >= N n elements), terms (N x
- * GRASPD_NUM_TERMS) at r = 0 (GRASP always computed), r0 (N) [m] initial radius or NULL,
+ * GRASPD_NUM_TERMS) at the setup's contact.r (GRASP always computed), r0 (N) [m] initial radius
+ * (the schedule's, added to contact.r) or NULL,
  * history (N x H x (1 + GRASPD_NUM_TERMS + 7 + num_dofs) = N x H x (14 + num_dofs), H =
  * steps / history_every (0 when history_every is 0): the step, the terms during that step,
  * then the base pose and joints after it; history_capacity >= N H (14 + num_dofs)

@@ -166,7 +166,7 @@ namespace {
 struct Run {
   std::vector<double> x, grad, history;
   double terms[kNumTerms] = {};
-  double r0 = 0;
+  double r0 = 0, base_r = 0;  // coarse-to-fine start offset; the setup's contact.r [m]
   EnergySetup s;
   EnergyWork w;
   Mdmm md;
@@ -181,6 +181,7 @@ void run_init(Run& run, const HandModel& h, const SdfGrid& g, const TriMesh& sur
   initial_hand_params(h, g, surface, f, o.approach_distance, seed, run.x.data());
   run.r0 = o.coarse_to_fine ? std::max(closest_distance(h, g, run.x.data(), run.x.data() + 7) - o.c2f_margin, 0.0) : 0.0;
   run.s = setup;
+  run.base_r = setup.contact.r;
   run.md.task_term = setup.relaxed ? kTermTask : kTermGrasp;
   run.md.c_task = o.c_task / setup.v_ref;
   run.md.c_limit = o.c_limit;
@@ -202,7 +203,7 @@ void run_steps(Run& run, const HandModel& h, const SdfGrid& g, const SynthOption
   double* x = run.x.data();
   for (int64_t step = from; step < to; ++step) {
     const double frac = c2f_steps > 0 ? std::max(0.0, 1.0 - double(step) / double(c2f_steps)) : 0.0;
-    run.s.contact.r = run.r0 * frac;
+    run.s.contact.r = run.base_r + run.r0 * frac;  // the setup's r: a standing offset under the schedule
     grasp_energy(h, g, run.s, x, nullptr, need, run.terms, run.grad.data(), run.w, mdmm_weigh, &run.md);
     if (!all_finite(run.grad.data(), n)) fail(GRASPD_ERR_NON_FINITE, "synthesis produced a non-finite gradient at step ", step);
     ++run.opt.t;
@@ -319,7 +320,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
         Run& run = runs[size_t(ranked[size_t(j)].second)];
         run_steps(run, h, g, o, lr_dof, screen, o.steps, c2f_steps, hist_n, tick);
         if (cancelled) return;
-        run.s.contact.r = 0;
+        run.s.contact.r = run.base_r;
         grasp_energy(h, g, run.s, run.x.data(), nullptr, all, final_terms.data(), nullptr, run.w);
         const double sc = candidate_score(final_terms.data(), setup.relaxed);
         if (j == 0 || sc < best_score) {
