@@ -33,13 +33,20 @@ def grasp_files(folder):
 
 
 def setting_tag(args, po, sq):
-    return "file" if args.approach == "file" else f"open{po:g}_squeeze{sq:g}"
+    travel = "" if args.squeeze_travel is None else f"_travel{args.squeeze_travel:g}"
+    return "file" if args.approach == "file" else f"open{po:g}_squeeze{sq:g}{travel}"
+
+
+def travel_param(args):
+    """The rule's squeeze_travel [m] of these runs: --squeeze-travel, else graspd's default."""
+    return graspd.ApproachOptions().squeeze_travel if args.squeeze_travel is None else args.squeeze_travel
 
 
 def judge(sets, args, po, sq):
     tag = setting_tag(args, po, sq)
     metrics = tuple(args.metrics.split(","))
-    params = dict(approach=args.approach, pregrasp_open=po, squeeze=sq) if "mj_hold" in metrics else {}
+    params = (dict(approach=args.approach, pregrasp_open=po, squeeze=sq, squeeze_travel=travel_param(args))
+              if "mj_hold" in metrics else {})
     for name, folder in sets:
         for f in grasp_files(folder):
             out = Path(args.out) / tag / name / (f.name.replace(".grasps", ""))
@@ -83,7 +90,7 @@ def sensitivity(sets, args, grid):
                 warnings.simplefilter("ignore")
                 ctx = _make_context(hand, mesh, gf.object["name"], dict(DEFAULTS, approach="compute"))
                 for (po, sq), out in outs.items():
-                    ctx.params.update(pregrasp_open=po, squeeze=sq)
+                    ctx.params.update(pregrasp_open=po, squeeze=sq, squeeze_travel=travel_param(args))
                     recs = []
                     for g in gf.grasps:
                         r = mj_hold(ctx, g, hand.q_from_dict(g.joint_positions), g.base_pose())
@@ -182,6 +189,9 @@ def main():
     ap.add_argument("--approach", choices=("file", "compute"), default="file")
     ap.add_argument("--pregrasp-open", default=None, help="comma-separated shares (with --approach compute)")
     ap.add_argument("--squeeze", default=None, help="comma-separated shares (with --approach compute)")
+    ap.add_argument("--squeeze-travel", type=float, default=None, metavar="M",
+                    help="the rule's least fingertip travel of the squeeze [m] (with --approach compute; "
+                         "default graspd's, 0: off)")
     ap.add_argument("--out", default="out/judges")
     ap.add_argument("-j", "--workers", type=int, default=1)
     ap.add_argument("--fresh", action="store_true")

@@ -22,7 +22,7 @@ static const int32_t kCubeFaces[] = {0, 2, 1, 1, 2, 3, 4, 5, 6, 5, 7, 6, 0, 1, 4
 
 TEST(version_and_destroy_null) {
   CHECK(graspd_version() == GRASPD_VERSION_NUMBER);
-  CHECK(std::string(graspd_version_string()) == "0.7.0");
+  CHECK(std::string(graspd_version_string()) == "0.8.0");
   graspd_sdf_destroy(nullptr);
   graspd_hand_destroy(nullptr);
   CHECK(std::string(graspd_last_error()).empty() || true);

@@ -53,10 +53,14 @@ def test_pregrasp_clears_the_object_and_squeeze_mirrors_it(which, allegro, three
         assert np.all(pre[way == 0] == q[way == 0])
         share = (pre - q)[way != 0] / way[way != 0]
         assert np.all(share >= opts.open_min - 1e-12) and np.all(share <= 1 + 1e-12), (share, way, q, hand.lower, hand.upper)
-        # The squeeze: squeeze x the way the other way, clamped into the limits.
-        np.testing.assert_array_equal(sq, np.clip(q - opts.squeeze * way, hand.lower, hand.upper))
+        # The squeeze without the travel rule: squeeze x the way the other way, clamped into the
+        # limits; synthesis writes the rule's squeeze with it.
+        by_share = graspd.approach_poses(hand, sphere_obj, base, q, graspd.ApproachOptions(squeeze_travel=0.0))
+        np.testing.assert_array_equal(by_share.squeeze[0], np.clip(q - opts.squeeze * way, hand.lower, hand.upper))
+        np.testing.assert_array_equal(sq, graspd.approach_poses(hand, sphere_obj, base, q).squeeze[0])
         a = g.extra["approach"]
         assert a["depth_grasp_m"] >= 0 and a["open_min"] == opts.open_min and a["squeeze"] == opts.squeeze
+        assert a["squeeze_travel"] == opts.squeeze_travel
         if a["open_fraction"] < 1:  # every finger cleared: no moved contact point inside the object
             cleared += 1
             assert a["depth_pregrasp_m"] == 0
@@ -133,6 +137,55 @@ def test_gripper_jaws_open_and_squeeze(sphere_obj):
     assert a.depth[0, 1] > 0  # inside at the grasp
     if a.open_fraction[0] < 1:
         assert a.depth[0, 0] == 0
+
+
+def test_squeeze_travels_at_least_squeeze_travel(allegro, sphere_obj):
+    """A gripper grasping wide: 40% of its way to the opening limit is 2 mm, so the squeeze
+    closes the jaw by squeeze_travel instead (or to its closing limit); 0 keeps the share. On
+    the Allegro hand every finger's contact points travel at least squeeze_travel from the
+    grasp, or its closing dofs reach their limits, and only toward closing."""
+    urdf = ("<robot name='g'><link name='palm'><collision><geometry><box size='0.02 0.12 0.02'/></geometry>"
+            "</collision></link>"
+            "<link name='l'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
+            "<link name='r'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
+            "<joint name='jl' type='prismatic'><parent link='palm'/><child link='l'/><origin xyz='0.03 0 0'/>"
+            "<axis xyz='0 1 0'/><limit lower='0' upper='0.06'/></joint>"
+            "<joint name='jr' type='prismatic'><parent link='palm'/><child link='r'/><origin xyz='0.03 0 0'/>"
+            "<axis xyz='0 -1 0'/><limit lower='0' upper='0.06'/><mimic joint='jl'/></joint></robot>")
+    hand = graspd.Hand.from_urdf_string(urdf, n_points=400)
+    assert graspd.InferredHand.of(hand).close_sign[0] == -1  # the jaws open as q grows
+    base = np.array([-0.03, 0, 0, 0, 0, 0, 1.0])
+
+    def squeeze(q, **kw):
+        return graspd.approach_poses(hand, sphere_obj, base, np.array([q]), graspd.ApproachOptions(**kw)).squeeze[0, 0]
+
+    assert squeeze(0.055) == pytest.approx(0.055 - 0.02, abs=1e-9)  # the default travel, 2 cm
+    assert squeeze(0.055, squeeze_travel=0.0) == pytest.approx(0.055 - 0.4 * 0.005, abs=1e-15)
+    assert squeeze(0.055, squeeze_travel=0.1) == 0.0  # to the closing limit
+    assert squeeze(0.01) == pytest.approx(0.01 - 0.4 * 0.05, abs=1e-15) or squeeze(0.01) == 0.0
+    assert squeeze(0.005, squeeze=0.1) == 0.0  # 5.5 mm of share, 5 mm to the limit: closed
+    # The Allegro hand: its fingers are the palm's child chains.
+    gs = _grasps(allegro, sphere_obj, 2, 100)
+    inf = graspd.InferredHand.of(allegro)
+    travel = 0.03
+    for g in gs:
+        base, q = g.base_pose(), allegro.q_from_dict(g.joint_positions)
+        sq = graspd.approach_poses(allegro, sphere_obj, base, q, graspd.ApproachOptions(squeeze_travel=travel)).squeeze[0]
+        moved = sq != q
+        assert np.all(np.sign(sq - q)[moved] == inf.close_sign[moved])
+        p0, p1 = allegro.points_world(base, q), allegro.points_world(base, sq)
+        for top in np.flatnonzero(allegro.link_parents == 0):
+            links = {int(top)}
+            for i in range(allegro.num_links):  # links are numbered parents first
+                if allegro.link_parents[i] in links:
+                    links.add(i)
+            dofs = [j["dof"] for j in allegro.joints if j["child"] in links and j["dof"] >= 0
+                    and inf.close_sign[j["dof"]] != 0]
+            sel = np.isin(allegro.contact_links, list(links))
+            at_limit = all(sq[d] == (allegro.upper[d] if inf.close_sign[d] > 0 else allegro.lower[d]) for d in dofs)
+            assert dofs and (np.linalg.norm(p1[sel] - p0[sel], axis=1).max() >= travel - 1e-6 or at_limit)
+    with pytest.raises(graspd.GraspdError, match="squeeze_travel"):
+        graspd.approach_poses(allegro, sphere_obj, gs[0].base_pose(), q, graspd.ApproachOptions(squeeze_travel=-1))
 
 
 def test_grasp_files_of_both_versions(tmp_path, allegro, sphere_obj):

@@ -22,4 +22,4 @@ def test_version_handshake():
     from graspd import _capi
 
     assert _capi.lib.graspd_version() == _capi.ABI_VERSION
-    assert graspd.__version__ == "0.7.0"
+    assert graspd.__version__ == "0.8.0"

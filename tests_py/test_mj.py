@@ -286,10 +286,14 @@ def test_pre_grasp_and_squeeze_come_from_the_grasp_or_the_rule(vice, tmp_path):
     own = dict(g, pregrasp_joint_positions={"slide": 0.005}, squeeze_joint_positions={"slide": 0.03})
     r = graspd.evaluate(own, hand, BOX, metrics=("mj_hold",))
     assert r["mj_approach"] == "file" and r["mj_hold"]
-    # Without them, the rule on the evaluation's grid: 5% of the 15 mm way out, 40% in: 6 mm of
-    # squeeze, 0.72 N a plate, friction 2 x 0.6 x 0.72 N, too little against the 1 N push sideways.
-    r = graspd.evaluate(g, hand, BOX, metrics=("mj_hold",))
+    # Without them, the rule on the evaluation's grid without its least travel: 5% of the 15 mm
+    # way out, 40% in: 6 mm of squeeze, 0.72 N a plate, friction 2 x 0.6 x 0.72 N, too little
+    # against the 1 N push sideways.
+    r = graspd.evaluate(g, hand, BOX, metrics=("mj_hold",), squeeze_travel=0.0)
     assert r["mj_approach"] == "computed" and r["mj_penetration_mm"] == 0.0 and not r["mj_hold"]
+    # The rule as it is: the plate travels at least 2 cm past the grasp (2.4 N): it holds.
+    r = graspd.evaluate(g, hand, BOX, metrics=("mj_hold",))
+    assert r["mj_approach"] == "computed" and r["mj_hold"]
     # The rule with the whole way as squeeze (15 mm, as the file's) holds, even over the file's poses.
     r = graspd.evaluate(own, hand, BOX, metrics=("mj_hold",), approach="compute", squeeze=1.0)
     assert r["mj_approach"] == "computed" and r["mj_hold"]

@@ -146,7 +146,7 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
     g["approach"] = Json{{"open_fraction", r.open_fraction[k]}, {"depth_pregrasp_m", r.depth[2 * k]},
                          {"depth_grasp_m", r.depth[2 * k + 1]}, {"open_min", a.approach.open_min},
                          {"open_step", a.approach.open_step}, {"clearance", a.approach.clearance},
-                         {"squeeze", a.approach.squeeze}};
+                         {"squeeze", a.approach.squeeze}, {"squeeze_travel", a.approach.squeeze_travel}};
     if (r.history_rows) g["history"] = history_of(a, r, int64_t(k));
     grasps.push_back(std::move(g));
   }

@@ -90,6 +90,8 @@ std::string synth_usage() {
       shortest(d.approach.open_min) + ")\n"
       "  --squeeze F            share of that way the squeeze closes past the grasp (" +
       shortest(d.approach.squeeze) + ")\n"
+      "  --squeeze-travel M     [m] the least travel of a finger's contact points in the squeeze (" +
+      shortest(d.approach.squeeze_travel) + "; 0: off)\n"
       "  --history-every K      record the loss terms and the hand every K steps (0: off)\n"
       "  --out FILE             output grasp file (required)\n"
       "  --quiet                no progress display\n";
@@ -159,6 +161,7 @@ int parse_synth_args(int argc, char** argv, SynthArgs* out, bool* help) {
     else if (a == "--c-limit") ok = dbl(s.c_limit) && s.c_limit >= 0;
     else if (a == "--pregrasp-open") ok = dbl(s.approach.open_min) && s.approach.open_min >= 0 && s.approach.open_min <= 1;
     else if (a == "--squeeze") ok = dbl(s.approach.squeeze) && s.approach.squeeze >= 0;
+    else if (a == "--squeeze-travel") ok = dbl(s.approach.squeeze_travel) && s.approach.squeeze_travel >= 0;
     else if (a == "--history-every") ok = integer(s.history_every, 0);
     else if (a == "--out" || a == "-o") ok = str(s.out);
     else if (a == "--quiet") s.quiet = true;

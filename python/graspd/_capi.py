@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 #: The C ABI version this package was written against (GRASPD_VERSION_NUMBER).
-ABI_VERSION = 700  # 0.7.0
+ABI_VERSION = 800  # 0.8.0
 
 STATUS_NAMES = {
     0: "OK",
@@ -153,7 +153,8 @@ class EnergySetupC(ctypes.Structure):
 
 
 class ApproachOptionsC(ctypes.Structure):
-    _fields_ = [("open_min", c_double), ("open_step", c_double), ("clearance", c_double), ("squeeze", c_double)]
+    _fields_ = [("open_min", c_double), ("open_step", c_double), ("clearance", c_double), ("squeeze", c_double),
+                ("squeeze_travel", c_double)]
 
 
 class SynthOptionsC(ctypes.Structure):

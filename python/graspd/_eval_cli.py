@@ -36,6 +36,8 @@ def eval_main(argv) -> int:
                     help="the rule's smallest share of a finger's way to its opening limits (0.05)")
     ap.add_argument("--squeeze", type=float, default=None, metavar="F",
                     help="the rule's share of that way the squeeze closes past the grasp (0.4)")
+    ap.add_argument("--squeeze-travel", type=float, default=None, metavar="M",
+                    help="the rule's least travel of a finger's contact points in the squeeze [m] (0.02; 0: off)")
     ap.add_argument("--mj-tip-stiffness", type=float, default=None, metavar="N_PER_M",
                     help="mj_hold's position gains as a fingertip stiffness [N/m] (120, DexGraspBench's Allegro gains)")
     ap.add_argument("--hold-hand", choices=("auto", "mesh", "convex"), default=None,
@@ -63,7 +65,7 @@ def eval_main(argv) -> int:
         params["voxel_size"] = args.voxel_size
     if args.mu is not None:
         params["mu"] = args.mu
-    for k in ("approach", "pregrasp_open", "squeeze", "mj_tip_stiffness", "hold_hand", "hold_object"):
+    for k in ("approach", "pregrasp_open", "squeeze", "squeeze_travel", "mj_tip_stiffness", "hold_hand", "hold_object"):
         if getattr(args, k) is not None:
             params[k] = getattr(args, k)
     t0 = time.perf_counter()

@@ -30,16 +30,20 @@ class ApproachOptions:
     open_min: smallest share of its way a finger opens for the pre-grasp; open_step: the shares
     tried (open_min, open_min + step, ..., 1) until none of the finger's contact points is
     inside the object (signed distance >= clearance [m]); squeeze: share of the way every
-    closing dof moves past the grasp the other way (clamped into the limits)."""
+    closing dof moves past the grasp the other way (clamped into the limits); squeeze_travel
+    [m]: a finger whose contact points that squeeze moves less than this far closes instead
+    toward its closing limits until they travel it (or reach them); 0 turns that off, and so
+    does squeeze 0 (no squeeze at all)."""
 
     open_min: float = _D.open_min
     open_step: float = _D.open_step
     clearance: float = _D.clearance
     squeeze: float = _D.squeeze
+    squeeze_travel: float = _D.squeeze_travel
 
     def _c(self):
         return _capi.ApproachOptionsC(float(self.open_min), float(self.open_step), float(self.clearance),
-                                      float(self.squeeze))
+                                      float(self.squeeze), float(self.squeeze_travel))
 
     def as_dict(self):
         return asdict(self)
@@ -94,4 +98,4 @@ def approach_record(a: Approach, k: int, options: ApproachOptions | None = None)
     o = options or ApproachOptions()
     return dict(open_fraction=float(a.open_fraction[k]), depth_pregrasp_m=float(a.depth[k, 0]),
                 depth_grasp_m=float(a.depth[k, 1]), open_min=float(o.open_min), open_step=float(o.open_step),
-                clearance=float(o.clearance), squeeze=float(o.squeeze))
+                clearance=float(o.clearance), squeeze=float(o.squeeze), squeeze_travel=float(o.squeeze_travel))

@@ -71,7 +71,8 @@ def _approach_q(hand, mesh, grasps, cache):
     base = np.array([g.base_pose() for g in grasps])
     q = np.array([hand.q_from_dict(g.joint_positions) for g in grasps])
     a = approach_poses(cache["hand"], grid, base, q,
-                       ApproachOptions(open_min=DEFAULTS["pregrasp_open"], squeeze=DEFAULTS["squeeze"]))
+                       ApproachOptions(open_min=DEFAULTS["pregrasp_open"], squeeze=DEFAULTS["squeeze"],
+                                       squeeze_travel=DEFAULTS["squeeze_travel"]))
     return a.pregrasp, a.squeeze
 
 

@@ -38,10 +38,11 @@ DEFAULTS = dict(
     seed=0,
     # Pre-grasp and squeeze of the MuJoCo judge (docs/method.md#pre-grasp-and-squeeze): "file"
     # uses a grasp's own poses where it carries them, "compute" always derives them by the rule
-    # with these two shares (graspd.ApproachOptions open_min and squeeze).
+    # with these settings (graspd.ApproachOptions open_min, squeeze and squeeze_travel [m]).
     approach="file",
     pregrasp_open=ApproachOptions().open_min,
     squeeze=ApproachOptions().squeeze,
+    squeeze_travel=ApproachOptions().squeeze_travel,
     # The MuJoCo judge's position gains: fingertip stiffness [N/m] (graspd.mj_scene.SCENE_PARAMS;
     # 120 gives DexGraspBench's Allegro gains; docs/evaluation.md#grippers-and-the-gains).
     mj_tip_stiffness=_MJ_SCENE["tip_stiffness"],

@@ -214,7 +214,8 @@ def _approach_joint_arrays(ctx, grasp, q, base):
     if ctx.grid is None or hand is None:
         return q, q, q, "none"
     a = approach_poses(hand, ctx.grid, base, q,
-                       ApproachOptions(open_min=P["pregrasp_open"], squeeze=P["squeeze"]))
+                       ApproachOptions(open_min=P["pregrasp_open"], squeeze=P["squeeze"],
+                                       squeeze_travel=P["squeeze_travel"]))
     return a.pregrasp[0], q, a.squeeze[0], "computed"
 
 

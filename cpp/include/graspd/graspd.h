@@ -51,7 +51,7 @@
 #endif
 
 #define GRASPD_VERSION_MAJOR 0
-#define GRASPD_VERSION_MINOR 7
+#define GRASPD_VERSION_MINOR 8
 #define GRASPD_VERSION_PATCH 0
 /* MAJOR * 10000 + MINOR * 100 + PATCH */
 #define GRASPD_VERSION_NUMBER \
@@ -559,12 +559,16 @@ GRASPD_API graspd_status graspd_hand_inferred(const graspd_hand* hand, int32_t* 
  * or 5 cm, where that side is unbounded); a finger is the closing dofs that move a common link.
  * Pre-grasp: each finger opens the smallest share (open_min, open_min + open_step, ..., 1) of
  * its way that leaves none of its contact points inside the object. Squeeze: every closing
- * dof moves squeeze x its way the other way. Both clamped into the joint limits. */
+ * dof moves squeeze x its way the other way; a finger whose contact points then travel less
+ * than squeeze_travel from the grasp moves instead toward its closing limits (its dofs by one
+ * share of their remaining range) until they travel squeeze_travel, or to the limits. Both
+ * clamped into the joint limits. ABI 0.8.0 added squeeze_travel. */
 typedef struct graspd_approach_options {
   double open_min;  /* smallest share of the way a finger opens (0.05) */
   double open_step; /* the shares tried step by this (0.05) */
   double clearance; /* [m] a finger's points' smallest signed distance must reach this (0) */
   double squeeze;   /* share of the way the squeeze closes past the grasp (0.4) */
+  double squeeze_travel; /* [m] the least travel of a finger's contact points in a squeeze (0.02; 0: off; squeeze 0: none) */
 } graspd_approach_options;
 
 GRASPD_API void graspd_approach_options_default(graspd_approach_options* o);

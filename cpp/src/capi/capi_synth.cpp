@@ -205,6 +205,7 @@ void graspd_approach_options_default(graspd_approach_options* o) {
   o->open_step = d.open_step;
   o->clearance = d.clearance;
   o->squeeze = d.squeeze;
+  o->squeeze_travel = d.squeeze_travel;
 }
 
 graspd_status graspd_grasp_approach(const graspd_hand* hand, const graspd_sdf* sdf,
@@ -218,15 +219,19 @@ graspd_status graspd_grasp_approach(const graspd_hand* hand, const graspd_sdf* s
     const int64_t nd = h.num_dofs();
     graspd::ApproachOptions o;
     if (options) {
-      o = graspd::ApproachOptions{options->open_min, options->open_step, options->clearance, options->squeeze};
+      o = graspd::ApproachOptions{options->open_min, options->open_step, options->clearance, options->squeeze,
+                                  options->squeeze_travel};
       need_finite(&o.open_min, 1, "options.open_min");
       need_finite(&o.open_step, 1, "options.open_step");
       need_finite(&o.clearance, 1, "options.clearance");
       need_finite(&o.squeeze, 1, "options.squeeze");
+      need_finite(&o.squeeze_travel, 1, "options.squeeze_travel");
       if (!(o.open_min >= 0 && o.open_min <= 1))
         fail(GRASPD_ERR_INVALID_ARGUMENT, "options.open_min ", o.open_min, " is not in [0, 1]");
       if (!(o.open_step > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.open_step ", o.open_step, " is not > 0");
       if (!(o.squeeze >= 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "options.squeeze ", o.squeeze, " is negative");
+      if (!(o.squeeze_travel >= 0))
+        fail(GRASPD_ERR_INVALID_ARGUMENT, "options.squeeze_travel ", o.squeeze_travel, " is negative");
     }
     if (B == 0) return;
     check_base(base, B);

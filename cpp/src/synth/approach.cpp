@@ -79,6 +79,75 @@ double finger_phi(const HandModel& h, const SdfGrid& g, const std::vector<int>& 
   return m;
 }
 
+// Largest distance [m] finger f's contact points move from p0 (their positions at the grasp) at (base, q).
+double finger_travel(const HandModel& h, const std::vector<int>& link_finger, int f, const double* base,
+                     const std::vector<double>& q, const std::vector<Vec3>& p0, std::vector<Pose>& poses) {
+  fk_link_poses(h, base, q.data(), poses.data());
+  double m = 0;
+  for (int l = 0; l < h.num_links(); ++l) {
+    if (link_finger[size_t(l)] != f) continue;
+    for (int i = h.link_point_begin[size_t(l)]; i < h.link_point_begin[size_t(l) + 1]; ++i)
+      m = std::max(m, (link_point(poses[size_t(l)], h.point_local[size_t(i)]) - p0[size_t(i)]).norm());
+  }
+  return m;
+}
+
+// The remaining range of each closing dof toward closing (0 for the others): to its closing
+// limit, or a quarter turn (revolute) / 5 cm (prismatic) where that side is unbounded.
+std::vector<double> closing_range(const HandModel& h, const std::vector<int>& close_sign, const double* q) {
+  std::vector<double> range(size_t(h.num_dofs()), 0.0);
+  std::vector<char> prismatic(range.size(), 0);
+  for (const HandJoint& jt : h.joints)
+    if (jt.dof >= 0 && !jt.is_mimic) prismatic[size_t(jt.dof)] = jt.type == UrdfJoint::Prismatic;
+  for (int j = 0; j < h.num_dofs(); ++j) {
+    const int s = close_sign[size_t(j)];
+    if (s == 0) continue;
+    const double limit = s > 0 ? h.dof_upper[size_t(j)] : h.dof_lower[size_t(j)];
+    const double r = std::isfinite(limit) ? limit - q[j] : s * (prismatic[size_t(j)] ? 0.05 : 0.5 * M_PI);
+    if (r * s > 0) range[size_t(j)] = r;
+  }
+  return range;
+}
+
+// Each finger's squeeze at least `travel` (see grasp_approach): fingers grouped by the dofs that can close.
+void squeeze_travel(const HandModel& h, const std::vector<int>& close_sign, const double* base, const double* q,
+                    double travel, std::vector<double>& squeeze) {
+  const int nd = h.num_dofs();
+  const std::vector<double> range = closing_range(h, close_sign, q);
+  std::vector<int> dof_finger, link_finger;
+  const int nf = group_fingers(h, range, dof_finger, link_finger);
+  std::vector<Pose> poses(size_t(h.num_links()));
+  fk_link_poses(h, base, q, poses.data());
+  std::vector<Vec3> p0(h.point_local.size());
+  for (int l = 0; l < h.num_links(); ++l)
+    for (int i = h.link_point_begin[size_t(l)]; i < h.link_point_begin[size_t(l) + 1]; ++i)
+      p0[size_t(i)] = link_point(poses[size_t(l)], h.point_local[size_t(i)]);
+  std::vector<double> trial(static_cast<size_t>(nd));
+  for (int f = 0; f < nf; ++f) {
+    trial.assign(q, q + nd);
+    for (int j = 0; j < nd; ++j)
+      if (dof_finger[size_t(j)] == f) trial[size_t(j)] = squeeze[size_t(j)];
+    if (finger_travel(h, link_finger, f, base, trial, p0, poses) >= travel) continue;  // the share presses enough
+    auto at = [&](double t) {
+      for (int j = 0; j < nd; ++j)
+        if (dof_finger[size_t(j)] == f) trial[size_t(j)] = clamp_dof(h, j, q[j] + t * range[size_t(j)]);
+      return finger_travel(h, link_finger, f, base, trial, p0, poses);
+    };
+    double t = 1.0;
+    if (at(1.0) > travel) {  // bisection on the share of the range: travel grows along the closing path
+      double lo = 0.0, hi = 1.0;
+      for (int k = 0; k < 40; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        (at(mid) < travel ? lo : hi) = mid;
+      }
+      t = hi;
+    }
+    at(t);
+    for (int j = 0; j < nd; ++j)
+      if (dof_finger[size_t(j)] == f) squeeze[size_t(j)] = trial[size_t(j)];
+  }
+}
+
 }  // namespace
 
 Approach grasp_approach(const HandModel& h, const SdfGrid& g, const std::vector<int>& close_sign,
@@ -112,6 +181,7 @@ Approach grasp_approach(const HandModel& h, const SdfGrid& g, const std::vector<
   }
   a.squeeze.resize(size_t(nd));
   for (int j = 0; j < nd; ++j) a.squeeze[size_t(j)] = clamp_dof(h, j, q[j] - o.squeeze * way[size_t(j)]);
+  if (o.squeeze > 0 && o.squeeze_travel > 0) squeeze_travel(h, close_sign, base, q, o.squeeze_travel, a.squeeze);
   return a;
 }
 

@@ -2,7 +2,8 @@
 // position-controlled hand closes onto the object. Each finger (the closing dofs that move
 // the same links, HandInference::close_sign) opens part of the way from the grasp toward its
 // opening limits until none of its contact points is inside the object; the squeeze moves
-// every closing dof the other way by a fixed share of that way, so position targets press.
+// every closing dof the other way by a fixed share of that way, and each finger at least far
+// enough that its contact points travel squeeze_travel, so position targets press.
 #pragma once
 #include <vector>
 
@@ -16,6 +17,7 @@ struct ApproachOptions {
   double open_step = 0.05;  // the shares tried: open_min, open_min + step, ..., 1
   double clearance = 0.0;   // [m] a finger's smallest signed distance must reach this
   double squeeze = 0.4;     // squeeze = grasp - squeeze (way to the opening limits), clamped
+  double squeeze_travel = 0.02;  // [m] each finger's squeeze (squeeze > 0) moves its contact points at least this far
 };
 
 struct Approach {
@@ -29,7 +31,11 @@ struct Approach {
 // q), or a quarter turn (revolute) / 5 cm (prismatic) beyond q_j when that side is unbounded.
 // Fingers: closing dofs grouped when one link is moved by both. base (7): root pose in the
 // object frame, position + quaternion (x, y, z, w); q (nd) the grasp; close_sign (nd) as in
-// HandInference. A finger that no share clears opens fully (share 1).
+// HandInference. A finger that no share clears opens fully (share 1). Squeeze: the share rule,
+// unless a finger's contact points then travel less than squeeze_travel from the grasp; that
+// finger's closing dofs then move together toward their closing limits (each by the same share
+// of its remaining range: a quarter turn or 5 cm where unbounded) until its points travel
+// squeeze_travel, or to the limits.
 Approach grasp_approach(const HandModel& h, const SdfGrid& g, const std::vector<int>& close_sign,
                         const double* base, const double* q, const ApproachOptions& o);
 
