@@ -33,8 +33,10 @@ def grasp_files(folder):
 
 
 def setting_tag(args, po, sq):
-    travel = "" if args.squeeze_travel is None else f"_travel{args.squeeze_travel:g}"
-    return "file" if args.approach == "file" else f"open{po:g}_squeeze{sq:g}{travel}"
+    """The output folder of a setting; a least travel of 0 (the rule before 2026-12-17) keeps the
+    name folders of before have, so their records are read as what they are."""
+    t = travel_param(args)
+    return "file" if args.approach == "file" else f"open{po:g}_squeeze{sq:g}" + (f"_travel{t:g}" if t else "")
 
 
 def travel_param(args):
@@ -190,8 +192,8 @@ def main():
     ap.add_argument("--pregrasp-open", default=None, help="comma-separated shares (with --approach compute)")
     ap.add_argument("--squeeze", default=None, help="comma-separated shares (with --approach compute)")
     ap.add_argument("--squeeze-travel", type=float, default=None, metavar="M",
-                    help="the rule's least fingertip travel of the squeeze [m] (with --approach compute; "
-                         "default graspd's, 0: off)")
+                    help="the rule's least fingertip travel of the squeeze [m], where poses are computed "
+                         "(default graspd's; 0: off, the rule before 2026-12-17)")
     ap.add_argument("--out", default="out/judges")
     ap.add_argument("-j", "--workers", type=int, default=1)
     ap.add_argument("--fresh", action="store_true")

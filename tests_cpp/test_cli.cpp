@@ -98,6 +98,11 @@ TEST(synth_args_defaults_and_errors) {
   CHECK(parse_synth_args(8, const_cast<char**>(unknown), &c, &help) == 2);
   const char* nan_alpha[] = {"--hand", "h", "--object", "o", "--out", "g", "--alpha", "nan"};
   CHECK(parse_synth_args(8, const_cast<char**>(nan_alpha), &c, &help) == 2);
+  const char* bad_travel[] = {"--hand", "h", "--object", "o", "--out", "g", "--squeeze-travel", "-0.01"};
+  CHECK(parse_synth_args(8, const_cast<char**>(bad_travel), &c, &help) == 2);
+  SynthArgs d;
+  const char* travel[] = {"--hand", "h", "--object", "o", "--out", "g", "--squeeze-travel", "0.03"};
+  CHECK(parse_synth_args(8, const_cast<char**>(travel), &d, &help) == 0 && d.approach.squeeze_travel == 0.03);
   const char* missing[] = {"--hand", "h", "--object"};
   CHECK(parse_synth_args(3, const_cast<char**>(missing), &c, &help) == 2);
   CHECK(synth_usage().find("axes | axes+spin | paper | diagonals") != std::string::npos);
@@ -130,6 +135,8 @@ TEST(grasp_file_round_trips_every_double) {
     CHECK(g["approach"]["open_fraction"].get<double>() == r.open_fraction[k]);
     CHECK(g["approach"]["depth_grasp_m"].get<double>() == r.depth[2 * k + 1]);
     CHECK(g["approach"]["squeeze"].get<double>() == a.approach.squeeze);
+    CHECK(g["approach"]["squeeze_travel"].get<double>() == a.approach.squeeze_travel && a.approach.squeeze_travel == 0.02);
+    CHECK(g["synthesis"]["contact_r"].get<double>() == 0.0);
     const auto& h = g["history"];
     CHECK(h["every"] == 10 && h["values"].size() == 3 && h["terms"][0] == "step" && h["terms"].size() == 7);
     const int64_t row = 1 + GRASPD_NUM_TERMS + 7 + 2;

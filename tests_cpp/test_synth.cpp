@@ -11,6 +11,8 @@
 #include "common/parallel.hpp"
 #include "common/rng.hpp"
 #include "mesh/mass_properties.hpp"
+#include "kinematics/fk.hpp"
+#include "synth/approach.hpp"
 #include "synth/relaxed_kernel.hpp"
 #include "synth/hand_infer.hpp"
 #include "synth/synthesize.hpp"
@@ -322,6 +324,62 @@ static const char* kSpinner = R"(<robot name="spinner">
   <joint name="spin" type="continuous"><parent link="p1"/><child link="p2"/><origin xyz="0 0 0.04"/><axis xyz="0 1 0"/></joint>
   <joint name="t" type="revolute"><parent link="palm"/><child link="t1"/><origin xyz="-0.02 0 0"/><axis xyz="0 1 0"/><limit lower="-1.5" upper="0.2"/></joint>
 </robot>)";
+
+// The squeeze's least travel (docs/method.md#pre-grasp-and-squeeze): a finger whose share squeeze
+// moves its contact points less than squeeze_travel closes until they travel it, or to its limits;
+// travel 0 keeps the share rule; every moved dof moves toward closing and stays in its limits.
+TEST(squeeze_least_travel) {
+  auto h = finger(300);
+  const HandInference inf = infer_hand(*h);
+  const SdfGrid& g = object_grid();
+  const double base[7] = {0, 0, 0.06, 1, 0, 0, 0};
+  const int nd = h->num_dofs();
+  std::vector<Pose> poses(size_t(h->num_links()));
+  auto travel_of = [&](const std::vector<double>& q0, const std::vector<double>& q1) {
+    std::vector<Pose> p1(poses.size());
+    fk_link_poses(*h, base, q0.data(), poses.data());
+    fk_link_poses(*h, base, q1.data(), p1.data());
+    double m = 0;
+    for (int l = 0; l < h->num_links(); ++l)
+      for (int i = h->link_point_begin[size_t(l)]; i < h->link_point_begin[size_t(l) + 1]; ++i)
+        m = std::max(m, (link_point(p1[size_t(l)], h->point_local[size_t(i)]) -
+                         link_point(poses[size_t(l)], h->point_local[size_t(i)])).norm());
+    return m;
+  };
+  int closing = 0;
+  for (int j = 0; j < nd; ++j) closing += inf.close_sign[size_t(j)] != 0;
+  CHECK(closing >= 2);
+  Rng rng(5);
+  for (int trial = 0; trial < 6; ++trial) {
+    std::vector<double> q(static_cast<size_t>(nd));
+    for (int j = 0; j < nd; ++j) {
+      // near the opening limit: the share of the way is small
+      const double open = inf.close_sign[size_t(j)] > 0 ? h->dof_lower[size_t(j)] : h->dof_upper[size_t(j)];
+      const double close = inf.close_sign[size_t(j)] > 0 ? h->dof_upper[size_t(j)] : h->dof_lower[size_t(j)];
+      q[size_t(j)] = inf.close_sign[size_t(j)] ? open + (0.02 + 0.05 * rng.uniform()) * (close - open)
+                                               : 0.5 * (h->dof_lower[size_t(j)] + h->dof_upper[size_t(j)]);
+    }
+    ApproachOptions o;
+    o.squeeze_travel = 0;
+    const Approach share = grasp_approach(*h, g, inf.close_sign, base, q.data(), o);
+    o.squeeze_travel = 0.02;
+    const Approach a = grasp_approach(*h, g, inf.close_sign, base, q.data(), o);
+    for (int j = 0; j < nd; ++j) {
+      CHECK(a.pregrasp[size_t(j)] == share.pregrasp[size_t(j)]);
+      CHECK(a.squeeze[size_t(j)] >= h->dof_lower[size_t(j)] && a.squeeze[size_t(j)] <= h->dof_upper[size_t(j)]);
+      if (a.squeeze[size_t(j)] != q[size_t(j)])
+        CHECK((a.squeeze[size_t(j)] - q[size_t(j)]) * inf.close_sign[size_t(j)] > 0);
+      if (!inf.close_sign[size_t(j)]) CHECK(a.squeeze[size_t(j)] == q[size_t(j)]);
+    }
+    // Far from the closing limits, the squeeze moves the points 2 cm (the share alone: less).
+    const double t = travel_of(q, a.squeeze);
+    CHECK(t >= 0.02 - 1e-6);
+    CHECK(travel_of(q, share.squeeze) < t);
+    o.squeeze = 0;  // no squeeze at all
+    const Approach none = grasp_approach(*h, g, inf.close_sign, base, q.data(), o);
+    for (int j = 0; j < nd; ++j) CHECK(none.squeeze[size_t(j)] == q[size_t(j)]);
+  }
+}
 
 TEST(energy_with_a_continuous_joint) {
   HandOptions ho;

@@ -13,6 +13,17 @@ import graspd
 DATA = Path(__file__).parent / "data"
 
 
+#: Two plates on a slide (the second mimics the first), 6 cm of travel each.
+GRIPPER = ("<robot name='g'><link name='palm'><collision><geometry><box size='0.02 0.12 0.02'/></geometry>"
+           "</collision></link>"
+           "<link name='l'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
+           "<link name='r'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
+           "<joint name='jl' type='prismatic'><parent link='palm'/><child link='l'/><origin xyz='0.03 0 0'/>"
+           "<axis xyz='0 1 0'/><limit lower='0' upper='0.06'/></joint>"
+           "<joint name='jr' type='prismatic'><parent link='palm'/><child link='r'/><origin xyz='0.03 0 0'/>"
+           "<axis xyz='0 -1 0'/><limit lower='0' upper='0.06'/><mimic joint='jl'/></joint></robot>")
+
+
 @pytest.fixture(scope="module")
 def three_finger():
     return graspd.Hand.from_urdf(str(DATA / "three_finger_hand.urdf"), n_points=600)
@@ -115,16 +126,8 @@ def test_approach_refuses_bad_input(allegro, sphere_obj):
 
 
 def test_gripper_jaws_open_and_squeeze(sphere_obj):
-    """A two-plate gripper on a mimic-free slide: the jaw opens toward its limit, the squeeze closes."""
-    urdf = ("<robot name='g'><link name='palm'><collision><geometry><box size='0.02 0.12 0.02'/></geometry>"
-            "</collision></link>"
-            "<link name='l'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
-            "<link name='r'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
-            "<joint name='jl' type='prismatic'><parent link='palm'/><child link='l'/><origin xyz='0.03 0 0'/>"
-            "<axis xyz='0 1 0'/><limit lower='0' upper='0.06'/></joint>"
-            "<joint name='jr' type='prismatic'><parent link='palm'/><child link='r'/><origin xyz='0.03 0 0'/>"
-            "<axis xyz='0 -1 0'/><limit lower='0' upper='0.06'/><mimic joint='jl'/></joint></robot>")
-    hand = graspd.Hand.from_urdf_string(urdf, n_points=400)
+    """A two-plate gripper (GRIPPER): the jaw opens toward its limit, the squeeze closes."""
+    hand = graspd.Hand.from_urdf_string(GRIPPER, n_points=400)
     inf = graspd.InferredHand.of(hand)
     assert inf.close_sign[0] != 0
     # Jaws 4.9 cm from the centre (radius 5 cm): both plates just inside the sphere.
@@ -144,15 +147,7 @@ def test_squeeze_travels_at_least_squeeze_travel(allegro, sphere_obj):
     closes the jaw by squeeze_travel instead (or to its closing limit); 0 keeps the share. On
     the Allegro hand every finger's contact points travel at least squeeze_travel from the
     grasp, or its closing dofs reach their limits, and only toward closing."""
-    urdf = ("<robot name='g'><link name='palm'><collision><geometry><box size='0.02 0.12 0.02'/></geometry>"
-            "</collision></link>"
-            "<link name='l'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
-            "<link name='r'><collision><geometry><box size='0.04 0.005 0.04'/></geometry></collision></link>"
-            "<joint name='jl' type='prismatic'><parent link='palm'/><child link='l'/><origin xyz='0.03 0 0'/>"
-            "<axis xyz='0 1 0'/><limit lower='0' upper='0.06'/></joint>"
-            "<joint name='jr' type='prismatic'><parent link='palm'/><child link='r'/><origin xyz='0.03 0 0'/>"
-            "<axis xyz='0 -1 0'/><limit lower='0' upper='0.06'/><mimic joint='jl'/></joint></robot>")
-    hand = graspd.Hand.from_urdf_string(urdf, n_points=400)
+    hand = graspd.Hand.from_urdf_string(GRIPPER, n_points=400)
     assert graspd.InferredHand.of(hand).close_sign[0] == -1  # the jaws open as q grows
     base = np.array([-0.03, 0, 0, 0, 0, 0, 1.0])
 
@@ -162,8 +157,10 @@ def test_squeeze_travels_at_least_squeeze_travel(allegro, sphere_obj):
     assert squeeze(0.055) == pytest.approx(0.055 - 0.02, abs=1e-9)  # the default travel, 2 cm
     assert squeeze(0.055, squeeze_travel=0.0) == pytest.approx(0.055 - 0.4 * 0.005, abs=1e-15)
     assert squeeze(0.055, squeeze_travel=0.1) == 0.0  # to the closing limit
-    assert squeeze(0.01) == pytest.approx(0.01 - 0.4 * 0.05, abs=1e-15) or squeeze(0.01) == 0.0
-    assert squeeze(0.005, squeeze=0.1) == 0.0  # 5.5 mm of share, 5 mm to the limit: closed
+    assert squeeze(0.04) == pytest.approx(0.04 - 0.4 * 0.02 - 0.012, abs=1e-9)  # 8 mm of share, then 2 cm
+    assert squeeze(0.05, squeeze=1.0) == pytest.approx(0.05 - 0.02, abs=1e-9)  # 1 cm of share: the travel
+    assert squeeze(0.03, squeeze=1.0) == pytest.approx(0.0, abs=1e-15)  # 3 cm of share (to the limit) is enough
+    assert squeeze(0.015) == 0.0  # 1.5 cm to the closing limit: closed, exactly
     # The Allegro hand: its fingers are the palm's child chains.
     gs = _grasps(allegro, sphere_obj, 2, 100)
     inf = graspd.InferredHand.of(allegro)

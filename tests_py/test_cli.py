@@ -127,7 +127,7 @@ def _compare_grasp_files(a, b):
         assert ga.extra["seed"] == gb.extra["seed"]
         assert ga.extra["synthesis"]["r0"] == gb.extra["synthesis"]["r0"]
         for k in ("steps", "relaxed", "coarse_to_fine", "leaky", "disturbances", "c2f_fraction", "candidates",
-                  "candidate_fraction", "finalists", "object_points", "object_margin"):
+                  "candidate_fraction", "finalists", "object_points", "object_margin", "contact_r"):
             assert ga.extra["synthesis"][k] == gb.extra["synthesis"][k], k
         for k in ("every", "terms", "values", "base_pose", "joint_positions"):
             assert ga.extra["history"][k] == gb.extra["history"][k], k

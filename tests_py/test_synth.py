@@ -369,17 +369,26 @@ def test_grasp_files_find_an_object_given_by_a_relative_path(tmp_path, monkeypat
     assert g.object["mesh"] == str(tmp_path / "ball.stl")
 
 
+@pytest.mark.filterwarnings("ignore::graspd.GraspdWarning")
 def test_synthesis_keeps_the_contact_offset(hand1k, ball):
     # ContactParams.r is the level set the contacts push against (phi = r, docs/contact.md): a
     # synthesis with r = 4 mm leaves the hand's deepest point about 4 mm farther out than with
-    # r = 0 (the same seed, the same steps), and r = 0 equals the default bit for bit.
+    # r = 0 (the same seed, the same steps), and its final losses are the energy's at r = 4 mm.
+    # With coarse-to-fine the schedule's radius adds to it: the final losses are again at 4 mm.
     _, obj = ball
     kw = dict(num=1, steps=400, seed=3, hand_spec=assets.allegro_right_hand_spec(), threads=1, candidates=1)
+    c4 = graspd.ContactParams(r=0.004)
     (g0,) = graspd.synthesize(hand1k, obj, **kw)
-    (gz,) = graspd.synthesize(hand1k, obj, contact=graspd.ContactParams(r=0.0), **kw)
-    (g4,) = graspd.synthesize(hand1k, obj, contact=graspd.ContactParams(r=0.004), **kw)
-    assert gz.to_dict() == {**g0.to_dict(), "synthesis": gz.to_dict()["synthesis"]}
+    (g4,) = graspd.synthesize(hand1k, obj, contact=c4, **kw)
     assert g4.extra["synthesis"]["contact_r"] == 0.004 and g0.extra["synthesis"]["contact_r"] == 0.0
+    E4, E0 = graspd.GraspEnergy(hand1k, obj, contact=c4), graspd.GraspEnergy(hand1k, obj)
+    for g in (g4, graspd.synthesize(hand1k, obj, contact=c4, coarse_to_fine=True, **kw)[0]):
+        x = E4.initial_params([0])[0]
+        x[:7], x[7:7 + hand1k.num_dofs] = g.base_pose(), hand1k.q_from_dict(g.joint_positions)
+        at4, at0 = (dict(zip(graspd.TERMS, E.terms(x))) for E in (E4, E0))
+        # L_grasp (the paper's metric of the real contact forces) at 4 mm, not at 0
+        assert at4["grasp"] == pytest.approx(g.extra["losses"]["grasp"], rel=1e-9)
+        assert at0["grasp"] != pytest.approx(g.extra["losses"]["grasp"], rel=1e-3)
 
     def deepest(g):
         pts = hand1k.points_world(g.base_pose(), hand1k.q_from_dict(g.joint_positions))

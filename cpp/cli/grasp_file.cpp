@@ -129,7 +129,8 @@ Json grasp_file(const SynthArgs& a, const SynthRun& r) {
              {"candidate_fraction", a.candidate_fraction},
              {"finalists", a.finalists},
              {"object_points", a.object_points},
-             {"object_margin", a.object_margin}}}};
+             {"object_margin", a.object_margin},
+             {"contact_r", 0.0}}}};  // the contact model's standing offset: the CLI keeps the default
     ConstraintStatus cs[kNumConstraints];
     constraint_status(r, int64_t(k), cs);
     Json constraints = Json::object();

@@ -77,14 +77,14 @@ def history_of(grasp):
 
 
 def _radius_schedule(grasp, steps):
-    """The coarse-to-fine radius r [m] at each step, where the grasp ran the schedule (else None)."""
-    from .synth import SynthOptions
+    """The level-set offset r [m] at each step (graspd.view_data.coarse_radius), where the grasp
+    ran the coarse-to-fine schedule (else None)."""
+    from .view_data import coarse_radius
 
     s = (grasp.extra or {}).get("synthesis") or {}
     if not s.get("coarse_to_fine") or not s.get("r0"):
         return None
-    n = round(float(s.get("c2f_fraction", SynthOptions.c2f_fraction)) * float(s.get("steps", steps[-1])))
-    return float(s["r0"]) * np.clip(1.0 - steps / max(n, 1), 0, None)
+    return coarse_radius(dict(s, steps=s.get("steps", steps[-1])), steps)
 
 
 def plot_history(grasps, path=None, *, terms=None, log=True, max_grasps=20):

@@ -257,14 +257,15 @@ class GraspEnergy:
         out[:, :nh] = hp
         return out
 
-    def value_and_grad(self, params, weights=None, r=0.0, grasp=False):
+    def value_and_grad(self, params, weights=None, r=None, grasp=False):
         """params (B, num_params) or (num_params,) -> (terms (B, len(TERMS)), total (B),
         grad (B, num_params)).
 
         weights (len(TERMS), in the order of TERMS) multiply the terms in the total (default:
         task 1, phys 1, range 1e-2, limit 1, inter 1, grasp 0 when relaxed; grasp 1 instead of
-        task and phys otherwise); r [m] is the coarse-to-fine radius; grasp=True computes the
-        grasp term even at weight 0."""
+        task and phys otherwise); r [m] is the contact level set (None: the contact model's r;
+        synthesis adds its coarse-to-fine radius to that); grasp=True computes the grasp term even
+        at weight 0."""
         x = np.asarray(params, dtype=np.float64)
         single = x.ndim == 1
         x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")
@@ -282,8 +283,8 @@ class GraspEnergy:
         total = terms @ w
         return (terms[0], total[0], grad[0]) if single else (terms, total, grad)
 
-    def terms(self, params, r=0.0):
-        """The terms alone (B, len(TERMS)) (grasp included)."""
+    def terms(self, params, r=None):
+        """The terms alone (B, len(TERMS)) (grasp included); r as in value_and_grad."""
         x = np.asarray(params, dtype=np.float64)
         single = x.ndim == 1
         x = as_array(x.reshape(1, -1) if single else x, (None, self.num_params), "params")

@@ -37,11 +37,11 @@ class GraspEnergy(torch.autograd.Function):
     (len(TERMS),)), both of params' dtype; terms carry no gradient."""
 
     @staticmethod
-    def forward(ctx, params, energy, weights=None, r=0.0):
+    def forward(ctx, params, energy, weights=None, r=None):
         x = _check(params, energy)
         w = None if weights is None else np.asarray(
             weights.detach().cpu().numpy() if isinstance(weights, torch.Tensor) else weights, dtype=np.float64)
-        terms, total, grad = energy.value_and_grad(x, w, r=float(r))
+        terms, total, grad = energy.value_and_grad(x, w, r=None if r is None else float(r))
         ctx.save_for_backward(torch.from_numpy(np.asarray(grad)).to(params.dtype))
         terms_t = torch.from_numpy(np.asarray(terms)).to(params.dtype)
         ctx.mark_non_differentiable(terms_t)
@@ -55,7 +55,7 @@ class GraspEnergy(torch.autograd.Function):
         return (scale.unsqueeze(-1) * g if g.ndim == 2 else scale * g), None, None, None
 
 
-def energy(params, energy, weights=None, r=0.0, return_terms=False):
+def energy(params, energy, weights=None, r=None, return_terms=False):
     """The weighted total (B,) (or () for one parameter vector) of graspd.GraspEnergy `energy`
     at params, differentiable with respect to params; with return_terms also the terms
     (B, len(TERMS)) in the order of graspd.TERMS, without gradient."""

@@ -587,7 +587,8 @@ GRASPD_API graspd_status graspd_grasp_approach(const graspd_hand* hand, const gr
 
 /* The simulation set-up shared by the energy and the synthesis. */
 typedef struct graspd_energy_setup {
-  graspd_contact_params contact; /* k_n, k_f, mu, alpha; r = coarse-to-fine radius [m] */
+  graspd_contact_params contact; /* k_n, k_f, mu, alpha; r: level-set offset [m] (synthesis: a standing
+                                    offset, the coarse-to-fine radius added to it) */
   graspd_sim_params sim;         /* object dynamics */
   int64_t num_sims;              /* M */
   const double* initial;         /* (M x 6) initial (v_com [m/s], w [rad/s]) per simulation; when
@@ -616,7 +617,7 @@ GRASPD_API graspd_status graspd_energy(const graspd_hand* hand, const graspd_sdf
 
 typedef struct graspd_synth_options {
   int64_t steps;            /* optimiser steps (7000) */
-  double c2f_fraction;      /* share of steps over which r falls linearly to 0 (5/7) */
+  double c2f_fraction;      /* share of steps over which the schedule's r falls linearly to 0 (5/7) */
   double c2f_margin;        /* [m] r0 = initial hand-object distance - margin (0.01) */
   int coarse_to_fine;       /* 1: the paper's schedule; 0 (default): r = setup's contact.r throughout */
   double lr_pose;           /* Adamax learning rate, base pose and joints (3e-3) */

@@ -15,18 +15,20 @@ double clamp_dof(const HandModel& h, int j, double v) {
   return std::min(std::max(v, h.dof_lower[size_t(j)]), h.dof_upper[size_t(j)]);
 }
 
-// The way of each closing dof toward opening (0 for the others), see grasp_approach.
-std::vector<double> opening_way(const HandModel& h, const std::vector<int>& close_sign, const double* q) {
+// The way of each closing dof from q to its limit toward opening (toward = -1) or toward closing
+// (+1), a quarter turn (revolute) / 5 cm (prismatic) where that side is unbounded; 0 for the
+// other dofs and for one already at or beyond that limit. See grasp_approach.
+std::vector<double> dof_way(const HandModel& h, const std::vector<int>& close_sign, const double* q, int toward) {
   std::vector<double> way(size_t(h.num_dofs()), 0.0);
   std::vector<char> prismatic(way.size(), 0);
   for (const HandJoint& jt : h.joints)
     if (jt.dof >= 0 && !jt.is_mimic) prismatic[size_t(jt.dof)] = jt.type == UrdfJoint::Prismatic;
   for (int j = 0; j < h.num_dofs(); ++j) {
-    const int s = close_sign[size_t(j)];
-    if (s == 0) continue;
-    const double limit = s > 0 ? h.dof_lower[size_t(j)] : h.dof_upper[size_t(j)];
-    const double w = std::isfinite(limit) ? limit - q[j] : -s * (prismatic[size_t(j)] ? 0.05 : 0.5 * M_PI);
-    if (w * s < 0) way[size_t(j)] = w;  // already at or beyond the limit: nothing to open
+    const int d = toward * close_sign[size_t(j)];  // the sign of the motion toward that limit
+    if (d == 0) continue;
+    const double limit = d > 0 ? h.dof_upper[size_t(j)] : h.dof_lower[size_t(j)];
+    const double w = std::isfinite(limit) ? limit - q[j] : d * (prismatic[size_t(j)] ? 0.05 : 0.5 * M_PI);
+    if (w * d > 0) way[size_t(j)] = w;
   }
   return way;
 }
@@ -92,28 +94,11 @@ double finger_travel(const HandModel& h, const std::vector<int>& link_finger, in
   return m;
 }
 
-// The remaining range of each closing dof toward closing (0 for the others): to its closing
-// limit, or a quarter turn (revolute) / 5 cm (prismatic) where that side is unbounded.
-std::vector<double> closing_range(const HandModel& h, const std::vector<int>& close_sign, const double* q) {
-  std::vector<double> range(size_t(h.num_dofs()), 0.0);
-  std::vector<char> prismatic(range.size(), 0);
-  for (const HandJoint& jt : h.joints)
-    if (jt.dof >= 0 && !jt.is_mimic) prismatic[size_t(jt.dof)] = jt.type == UrdfJoint::Prismatic;
-  for (int j = 0; j < h.num_dofs(); ++j) {
-    const int s = close_sign[size_t(j)];
-    if (s == 0) continue;
-    const double limit = s > 0 ? h.dof_upper[size_t(j)] : h.dof_lower[size_t(j)];
-    const double r = std::isfinite(limit) ? limit - q[j] : s * (prismatic[size_t(j)] ? 0.05 : 0.5 * M_PI);
-    if (r * s > 0) range[size_t(j)] = r;
-  }
-  return range;
-}
-
 // Each finger's squeeze at least `travel` (see grasp_approach): fingers grouped by the dofs that can close.
 void squeeze_travel(const HandModel& h, const std::vector<int>& close_sign, const double* base, const double* q,
                     double travel, std::vector<double>& squeeze) {
   const int nd = h.num_dofs();
-  const std::vector<double> range = closing_range(h, close_sign, q);
+  const std::vector<double> range = dof_way(h, close_sign, q, +1);
   std::vector<int> dof_finger, link_finger;
   const int nf = group_fingers(h, range, dof_finger, link_finger);
   std::vector<Pose> poses(size_t(h.num_links()));
@@ -123,14 +108,24 @@ void squeeze_travel(const HandModel& h, const std::vector<int>& close_sign, cons
     for (int i = h.link_point_begin[size_t(l)]; i < h.link_point_begin[size_t(l) + 1]; ++i)
       p0[size_t(i)] = link_point(poses[size_t(l)], h.point_local[size_t(i)]);
   std::vector<double> trial(static_cast<size_t>(nd));
+  std::vector<char> has_points(size_t(nf), 0);
+  for (int l = 0; l < h.num_links(); ++l)
+    if (link_finger[size_t(l)] >= 0 && h.link_point_begin[size_t(l) + 1] > h.link_point_begin[size_t(l)])
+      has_points[size_t(link_finger[size_t(l)])] = 1;
   for (int f = 0; f < nf; ++f) {
+    if (!has_points[size_t(f)]) continue;  // nothing to measure the travel by: the share's squeeze
     trial.assign(q, q + nd);
     for (int j = 0; j < nd; ++j)
       if (dof_finger[size_t(j)] == f) trial[size_t(j)] = squeeze[size_t(j)];
-    if (finger_travel(h, link_finger, f, base, trial, p0, poses) >= travel) continue;  // the share presses enough
+    const double by_share = finger_travel(h, link_finger, f, base, trial, p0, poses);
+    if (by_share >= travel) continue;  // the share presses enough
     auto at = [&](double t) {
-      for (int j = 0; j < nd; ++j)
-        if (dof_finger[size_t(j)] == f) trial[size_t(j)] = clamp_dof(h, j, q[j] + t * range[size_t(j)]);
+      for (int j = 0; j < nd; ++j) {
+        if (dof_finger[size_t(j)] != f) continue;
+        const double limit = close_sign[size_t(j)] > 0 ? h.dof_upper[size_t(j)] : h.dof_lower[size_t(j)];
+        // at t = 1 the limit itself (q + (limit - q) can miss it by an ulp)
+        trial[size_t(j)] = t >= 1.0 && std::isfinite(limit) ? limit : clamp_dof(h, j, q[j] + t * range[size_t(j)]);
+      }
       return finger_travel(h, link_finger, f, base, trial, p0, poses);
     };
     double t = 1.0;
@@ -142,7 +137,7 @@ void squeeze_travel(const HandModel& h, const std::vector<int>& close_sign, cons
       }
       t = hi;
     }
-    at(t);
+    if (at(t) <= by_share) continue;  // the closing path goes no farther (an unbounded side's quarter turn)
     for (int j = 0; j < nd; ++j)
       if (dof_finger[size_t(j)] == f) squeeze[size_t(j)] = trial[size_t(j)];
   }
@@ -153,7 +148,7 @@ void squeeze_travel(const HandModel& h, const std::vector<int>& close_sign, cons
 Approach grasp_approach(const HandModel& h, const SdfGrid& g, const std::vector<int>& close_sign,
                         const double* base, const double* q, const ApproachOptions& o) {
   const int nd = h.num_dofs();
-  const std::vector<double> way = opening_way(h, close_sign, q);
+  const std::vector<double> way = dof_way(h, close_sign, q, -1);
   std::vector<int> dof_finger, link_finger;
   const int nf = group_fingers(h, way, dof_finger, link_finger);
   const std::vector<double> qg(q, q + nd);

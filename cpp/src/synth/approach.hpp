@@ -35,7 +35,8 @@ struct Approach {
 // unless a finger's contact points then travel less than squeeze_travel from the grasp; that
 // finger's closing dofs then move together toward their closing limits (each by the same share
 // of its remaining range: a quarter turn or 5 cm where unbounded) until its points travel
-// squeeze_travel, or to the limits.
+// squeeze_travel, or to the limits (kept only where that goes farther than the share; a finger
+// without contact points keeps the share).
 Approach grasp_approach(const HandModel& h, const SdfGrid& g, const std::vector<int>& close_sign,
                         const double* base, const double* q, const ApproachOptions& o);
 

@@ -46,7 +46,7 @@ inline int synth_history_row(const HandModel& h) { return 1 + kNumTerms + 7 + h.
 
 struct SynthResult {
   std::vector<double> params;        // final parameters (energy_num_params)
-  double terms[kNumTerms] = {};      // at the final parameters, with r = 0
+  double terms[kNumTerms] = {};      // at the final parameters, with r = the setup's contact.r
   double r0 = 0;                     // [m] initial coarse-to-fine radius
   std::vector<double> history;       // (steps / history_every) x synth_history_row(h)
   int64_t candidate = 0;             // which of the grasp's candidates it is (0: the seed's own start)
