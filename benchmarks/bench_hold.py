@@ -160,10 +160,12 @@ def shifted(grasps, distance, seed):
 
 
 def main_shift(files, distance):
+    from graspd.mj import require
+
     try:
-        import mujoco  # noqa: F401
+        require()  # mujoco and coacd
         judges = ("hold", "mj_hold")
-    except ImportError:
+    except graspd.GraspdError:
         judges = ("hold",)
     rows = []
     for path in files:

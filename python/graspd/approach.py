@@ -48,6 +48,12 @@ class ApproachOptions:
     def as_dict(self):
         return asdict(self)
 
+    @classmethod
+    def of_evaluation(cls, params):
+        """The rule's options an evaluation's parameters name (graspd.metrics.DEFAULTS:
+        pregrasp_open, squeeze, squeeze_travel)."""
+        return cls(open_min=params["pregrasp_open"], squeeze=params["squeeze"], squeeze_travel=params["squeeze_travel"])
+
 
 @dataclass
 class Approach:

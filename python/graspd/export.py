@@ -70,9 +70,7 @@ def _approach_q(hand, mesh, grasps, cache):
     grid = object_grid(mesh, DEFAULTS["grid_resolution"])
     base = np.array([g.base_pose() for g in grasps])
     q = np.array([hand.q_from_dict(g.joint_positions) for g in grasps])
-    a = approach_poses(cache["hand"], grid, base, q,
-                       ApproachOptions(open_min=DEFAULTS["pregrasp_open"], squeeze=DEFAULTS["squeeze"],
-                                       squeeze_travel=DEFAULTS["squeeze_travel"]))
+    a = approach_poses(cache["hand"], grid, base, q, ApproachOptions.of_evaluation(DEFAULTS))
     return a.pregrasp, a.squeeze
 
 

@@ -213,9 +213,7 @@ def _approach_joint_arrays(ctx, grasp, q, base):
     hand = _approach_hand(ctx)
     if ctx.grid is None or hand is None:
         return q, q, q, "none"
-    a = approach_poses(hand, ctx.grid, base, q,
-                       ApproachOptions(open_min=P["pregrasp_open"], squeeze=P["squeeze"],
-                                       squeeze_travel=P["squeeze_travel"]))
+    a = approach_poses(hand, ctx.grid, base, q, ApproachOptions.of_evaluation(P))
     return a.pregrasp[0], q, a.squeeze[0], "computed"
 
 
