@@ -5,7 +5,9 @@ PYTHON      ?= python3
 VENV        := .venv
 VPY         := $(VENV)/bin/python
 JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
-DEB_PKGS    := build-essential cmake ninja-build libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
+# ccache: the wheel's build (install-py) compiles the same objects as build/, flag for flag;
+# CMakeLists.txt compiles through ccache when it is installed (-DGRASPD_CCACHE=OFF: never).
+DEB_PKGS    := build-essential cmake ninja-build ccache libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
                python3-venv chromium
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
                scikit-build-core ninja mujoco coacd viser

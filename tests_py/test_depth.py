@@ -30,15 +30,30 @@ def _on_table(mesh, z):
                             np.concatenate([mesh.faces, table.faces + len(mesh.vertices)]))
 
 
+_RENDERS = {}  # the clean images of a scene, rendered once per module (the renderer is the slow part)
+
+
+def _key(mesh, *more):
+    return (len(mesh.vertices), float(np.asarray(mesh.vertices).sum()), *more)
+
+
 def _views(mesh, center, noise=False, table_z=0.0):
     K = D.intrinsics(W, H, 45)
     poses = D.turntable_poses(center, 0.45)  # the paper's 3 elevations x 5 azimuths
-    scene = _on_table(mesh, table_z)
-    imgs = []
-    for i, T in enumerate(poses):
-        d, n = D.render_depth(scene, K, T, W, H, normals=True)
-        imgs.append(D.add_sensor_noise(d, n, K, seed=i) if noise else d)
+    key = _key(mesh, tuple(np.asarray(center, dtype=float)), float(table_z))
+    if key not in _RENDERS:
+        scene = _on_table(mesh, table_z)
+        _RENDERS[key] = [D.render_depth(scene, K, T, W, H, normals=True) for T in poses]
+    imgs = [D.add_sensor_noise(d, n, K, seed=i) if noise else d.copy() for i, (d, n) in enumerate(_RENDERS[key])]
     return np.stack(imgs), K, poses
+
+
+def _masks(mesh, K, poses):
+    """The object's own pixels in each view (segmentation masks), rendered once per module."""
+    key = _key(mesh, np.asarray(K, dtype=float).tobytes(), np.asarray(poses, dtype=float).tobytes())
+    if key not in _RENDERS:
+        _RENDERS[key] = np.stack([D.render_depth(mesh, K, T, W, H) > 0 for T in poses])
+    return _RENDERS[key]
 
 
 def _surface_distances(fused, true, n=20000):
@@ -108,7 +123,7 @@ def test_fused_box_with_sensor_noise(box_views, how):
     m, _ = box_views
     imgs, K, poses = _views(m, (0, 0, 0.06), noise=True)
     assert (imgs == 0).sum() > 0 and not np.array_equal(imgs, box_views[1][0])
-    kw = dict(masks=np.stack([D.render_depth(m, K, T, W, H) > 0 for T in poses])) if how == "masks" else \
+    kw = dict(masks=_masks(m, K, poses)) if how == "masks" else \
         dict(missing="unknown")
     obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(m), plane=(0, 0, 1, 0), **kw)
     voxel = (obj.bbox_max - obj.bbox_min).max() / 127
@@ -125,7 +140,7 @@ def test_fused_mug(mug, noise):
     lo, hi = mug.bbox_min, mug.bbox_max
     imgs, K, poses = _views(true, 0.5 * (lo + hi), noise=noise, table_z=lo[2])
     # With noise, pixels dropped on the mug are not background: give its segmentation masks.
-    kw = dict(masks=np.stack([D.render_depth(true, K, T, W, H) > 0 for T in poses])) if noise else {}
+    kw = dict(masks=_masks(true, K, poses)) if noise else {}
     obj = graspd.Object.from_depth(imgs, K, poses, resolution=128, bounds=_bounds(true), plane=(0, 0, 1, -lo[2]),
                                    **kw)
     voxel = (obj.bbox_max - obj.bbox_min).max() / 127

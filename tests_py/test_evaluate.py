@@ -228,7 +228,7 @@ def test_grasp_file_cli_and_pool(tmp_path, plates_urdf):
     assert one[0]["epsilon"] > 0 and one[1]["ca_cm2"] == 0
     out = tmp_path / "out"
     res = subprocess.run([sys.executable, "-m", "graspd", "eval", str(path), "--top-k", "1", "-o", str(out), "-q",
-                          "--render", "1", "--export", "obj"], capture_output=True, text=True)
+                          "--render", "1", "--render-quality", "0.3", "--export", "obj"], capture_output=True, text=True)
     assert res.returncode == 0, res.stderr
     png = (out / "grasp_box_squeeze.png").read_bytes()
     assert png[:8] == b"\x89PNG\r\n\x1a\n" and len(png) > 1000

@@ -51,10 +51,15 @@ def eval_main(argv) -> int:
                          "docs/evaluation.md)")
     ap.add_argument("--render", type=int, default=0, metavar="N",
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
+    ap.add_argument("--render-quality", type=float, default=1.0, metavar="Q",
+                    help="the pictures' light-map quality (graspd.render_meshes' quality): below 1 faster and "
+                         "coarser shadows, e.g. 0.3 about 4x faster (default 1)")
     ap.add_argument("--export", default=None, metavar="EXT",
                     help="also write each evaluated grasp's posed hand mesh to DIR as hand_<id>.EXT (obj, ply, glb, stl)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
     args = ap.parse_args(argv)
+    if not (args.render_quality > 0 and args.render_quality < float("inf")):
+        ap.error(f"--render-quality must be a finite number > 0, got {args.render_quality}")
 
     import graspd
     from graspd.report import grasps_csv, summarize, table_csv, table_markdown, top_k
@@ -131,5 +136,5 @@ def _pictures_and_meshes(args, records, out):
             if key in best:
                 mesh = graspd.ExactMesh.from_file(obj["mesh"], obj["scale"])
                 path = out / f"grasp_{safe}.png"
-                render_grasp(hand, mesh, g, str(path))
+                render_grasp(hand, mesh, g, str(path), quality=args.render_quality)
                 print(f"wrote {path}")
