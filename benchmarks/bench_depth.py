@@ -1,6 +1,7 @@
 """Fusion speed: 15 depth images of 640 x 480 (the paper's 3 elevations x 5 turntable angles)
 of the pybullet_data mug into a 256^3 grid, graspd side by side with Open3D's TSDF volume
-(when open3d is installed) in the same run.
+(when open3d is installed) in the same run; and the depth renderer (graspd.depth.render_depth)
+against trimesh's ray caster on the same rays of one view.
 
     python benchmarks/bench_depth.py [--resolution 256]
 
@@ -18,6 +19,23 @@ import numpy as np
 
 import graspd
 from graspd import depth as D
+
+import sys
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from _machine import cpu_model  # noqa: E402
+
+
+def trimesh_view(mesh, K, T, W, H):
+    """One view's z-depth by trimesh's ray caster (first hits of the same pixel rays)."""
+    c, r = np.meshgrid(np.arange(W), np.arange(H))
+    d_cam = np.stack([(c - K[2]) / K[0], (r - K[3]) / K[1], np.ones((H, W))], -1).reshape(-1, 3)
+    d = d_cam @ T[:3, :3].T
+    t = time.perf_counter()
+    loc, ray, _ = mesh.ray.intersects_location(np.repeat(T[:3, 3][None], len(d), 0), d, multiple_hits=False)
+    dt = time.perf_counter() - t
+    z = np.zeros(len(d))
+    z[ray] = (loc - T[:3, 3]) @ T[:3, 2]
+    return z.reshape(H, W), dt
 
 
 def main():
@@ -62,7 +80,17 @@ def main():
         peer = f"{time.perf_counter() - t:.2f} s"
     except ImportError:
         pass
-    print(f"mug, 15 views of 640 x 480 (rendered in {t_render:.1f} s), {args.resolution}^3, {os.cpu_count()} cores\n")
+    t = time.perf_counter()
+    ours = D.render_depth(exact, K, poses[7], 640, 480)
+    t_one = time.perf_counter() - t
+    theirs, t_peer = trimesh_view(true, K, poses[7], 640, 480)
+    agree = np.mean((ours > 0) == (theirs > 0))
+    print(f"{cpu_model()}, {os.cpu_count()} cores; mug, 15 views of 640 x 480, {args.resolution}^3\n")
+    print("| depth renderer, one view of 640 x 480 | graspd render_depth | trimesh ray.intersects_location |")
+    print("|---|---|---|")
+    print(f"| time | {t_one:.3f} s (all 15 views: {t_render:.2f} s) | {t_peer:.2f} s "
+          f"({type(true.ray).__module__.split('.')[-1]}) |")
+    print(f"| hit/miss agreement | {agree:.5f} | |\n")
     print("| | graspd | Open3D UniformTSDFVolume.integrate |")
     print("|---|---|---|")
     print(f"| fusion (TSDF + carving), {args.resolution}^3 nodes | {t_fuse:.2f} s | {peer} |")

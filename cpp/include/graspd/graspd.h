@@ -727,7 +727,7 @@ GRASPD_API graspd_status graspd_sdf_create_from_points(const double* points, con
                                                        graspd_sdf** out);
 /* Render a mesh's depth (H x W) float32 z-depth [m] (0 where rays miss) and optionally its
  * outward unit normals in the camera frame (H x W x 3, or NULL), for a camera with
- * intrinsics (4) and camera-to-object pose (16) as above (exact sphere tracing). */
+ * intrinsics (4) and camera-to-object pose (16) as above (exact ray casts against the triangles). */
 GRASPD_API graspd_status graspd_mesh_render_depth(const graspd_mesh* mesh, int64_t H, int64_t W,
                                                   const double* intrinsics, const double* pose, float* depth,
                                                   float* normals);

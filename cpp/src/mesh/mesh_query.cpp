@@ -124,6 +124,71 @@ MeshQuery::Closest MeshQuery::closest(const Vec3& p) const {
   return best;
 }
 
+namespace {
+
+// Entry parameter of the ray o + t d into the box [lo, hi] within (t_min, t_max), or INFINITY.
+double slab_entry(const Vec3& o, const Vec3& inv_d, const Vec3& lo, const Vec3& hi, double t_min, double t_max) {
+  double t0 = t_min, t1 = t_max;
+  for (int a = 0; a < 3; ++a) {
+    double ta = (lo[a] - o[a]) * inv_d[a], tb = (hi[a] - o[a]) * inv_d[a];
+    if (std::isnan(ta) || std::isnan(tb)) {  // d[a] = 0 with o[a] on a face: inside that slab
+      if (o[a] < lo[a] || o[a] > hi[a]) return INFINITY;
+      continue;
+    }
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+    if (t0 > t1) return INFINITY;
+  }
+  return t0;
+}
+
+// Moller-Trumbore: the ray parameter of the hit with triangle (a, b, c), or INFINITY.
+double ray_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e1 = b - a, e2 = c - a, p = d.cross(e2);
+  const double det = e1.dot(p);
+  if (det == 0) return INFINITY;  // parallel to the triangle's plane
+  const double inv = 1.0 / det;
+  const Vec3 s = o - a;
+  const double u = s.dot(p) * inv;
+  if (u < 0 || u > 1) return INFINITY;
+  const Vec3 q = s.cross(e1);
+  const double v = d.dot(q) * inv;
+  if (v < 0 || u + v > 1) return INFINITY;
+  return e2.dot(q) * inv;
+}
+
+}  // namespace
+
+MeshQuery::Hit MeshQuery::ray(const Vec3& o, const Vec3& d, double t_min, double t_max) const {
+  Hit best{t_max, -1};
+  const Vec3 inv_d = d.cwiseInverse();  // +-inf where d[a] = 0: the slab test handles it
+  int stack[128];
+  int top = 0;
+  if (slab_entry(o, inv_d, nodes_[0].lo, nodes_[0].hi, t_min, best.t) < INFINITY) stack[top++] = 0;
+  while (top > 0) {
+    const Node& n = nodes_[stack[--top]];
+    if (slab_entry(o, inv_d, n.lo, n.hi, t_min, best.t) == INFINITY) continue;
+    if (n.left < 0) {
+      for (int i = n.begin; i < n.end; ++i) {
+        const auto& f = mesh_.faces[order_[i]];
+        const double t = ray_triangle(o, d, mesh_.vertices[f[0]], mesh_.vertices[f[1]], mesh_.vertices[f[2]]);
+        if (t > t_min && t <= best.t && t < INFINITY) best = {t, order_[i]};
+      }
+      continue;
+    }
+    // Visit the child the ray enters first (pushed last).
+    const double tl = slab_entry(o, inv_d, nodes_[n.left].lo, nodes_[n.left].hi, t_min, best.t);
+    const double tr = slab_entry(o, inv_d, nodes_[n.right].lo, nodes_[n.right].hi, t_min, best.t);
+    const int first = tl <= tr ? n.left : n.right, second = tl <= tr ? n.right : n.left;
+    if (std::min(tl, tr) == INFINITY) continue;
+    if (std::max(tl, tr) < INFINITY) stack[top++] = second;
+    stack[top++] = first;
+  }
+  if (best.face < 0) best.t = INFINITY;
+  return best;
+}
+
 double MeshQuery::winding_number(const Vec3& p, double beta) const {
   double w = 0;
   int stack[128];

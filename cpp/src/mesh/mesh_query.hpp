@@ -19,6 +19,14 @@ class MeshQuery {
     int face;      // its triangle
   };
   Closest closest(const Vec3& p) const;
+  struct Hit {
+    double t;  // ray parameter of the hit: the point is o + t d
+    int face;  // its triangle
+  };
+  // The first triangle the ray o + t d meets with t in (t_min, t_max] (any side, any
+  // winding); face -1 when none. Exact (Moller-Trumbore per triangle, the tree's boxes
+  // culled by the slab test).
+  Hit ray(const Vec3& o, const Vec3& d, double t_min, double t_max) const;
   // Winding number: ~1 inside a closed, outward-wound surface, ~0 outside; holes
   // give values in between. beta: far-field acceptance (distance / cluster radius).
   double winding_number(const Vec3& p, double beta = 4.0) const;

@@ -322,49 +322,22 @@ TriMesh field_mesh(const FusedField& F) {
 void render_depth(const MeshQuery& mq, const DepthView& cam, float* depth, float* normals) {
   if (cam.H <= 0 || cam.W <= 0) fail(GRASPD_ERR_INVALID_ARGUMENT, "image size must be positive");
   if (!(cam.fx > 0) || !(cam.fy > 0)) fail(GRASPD_ERR_INVALID_ARGUMENT, "focal lengths must be positive");
-  Vec3 lo, hi;
-  mq.mesh().bounds(lo, hi);
-  const double pad = 1e-6 + 1e-6 * (hi - lo).norm();
-  lo.array() -= pad;
-  hi.array() += pad;
   const Mat3& R = cam.cam_to_obj.R;
   const Vec3& o = cam.cam_to_obj.p;
-  const double tol = 1e-7 + 1e-7 * (hi - lo).norm();
 #pragma omp parallel for schedule(dynamic, 4)
   for (int64_t r = 0; r < cam.H; ++r)
     for (int64_t c = 0; c < cam.W; ++c) {
       const int64_t px = r * cam.W + c;
       depth[px] = 0;
       if (normals) normals[3 * px] = normals[3 * px + 1] = normals[3 * px + 2] = 0;
-      const Vec3 dc((double(c) - cam.cx) / cam.fx, (double(r) - cam.cy) / cam.fy, 1.0);
-      const Vec3 d = R * dc;
-      const double len = d.norm();
-      const Vec3 dn = d / len;
-      // Slab test against the mesh bounds.
-      double t0 = 0, t1 = INFINITY;
-      for (int a = 0; a < 3; ++a) {
-        if (std::abs(dn[a]) < 1e-300) {
-          if (o[a] < lo[a] || o[a] > hi[a]) t0 = INFINITY;
-          continue;
-        }
-        double ta = (lo[a] - o[a]) / dn[a], tb = (hi[a] - o[a]) / dn[a];
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta);
-        t1 = std::min(t1, tb);
-      }
-      if (!(t0 <= t1)) continue;
-      double t = t0;
-      for (int it = 0; it < 400 && t <= t1; ++it) {
-        const MeshQuery::Closest cl = mq.closest(o + t * dn);
-        if (cl.dist < tol) {
-          depth[px] = float(t / len);  // z-depth: the ray's z component is 1 per unit of t / len
-          if (normals) {
-            const Vec3 n = R.transpose() * mq.face_normal(cl.face);
-            for (int a = 0; a < 3; ++a) normals[3 * px + a] = float(n[a]);
-          }
-          break;
-        }
-        t += cl.dist;
+      // The pixel's ray d (camera z = 1 per unit of its parameter): the hit's parameter is its z-depth.
+      const Vec3 d = R * Vec3((double(c) - cam.cx) / cam.fx, (double(r) - cam.cy) / cam.fy, 1.0);
+      const MeshQuery::Hit hit = mq.ray(o, d, 0.0, INFINITY);
+      if (hit.face < 0) continue;
+      depth[px] = float(hit.t);
+      if (normals) {
+        const Vec3 n = R.transpose() * mq.face_normal(hit.face);
+        for (int a = 0; a < 3; ++a) normals[3 * px + a] = float(n[a]);
       }
     }
 }
