@@ -12,16 +12,22 @@ option(GRASPD_BUILD_TESTS "Build the C++ tests (ctest)" ON)
 option(GRASPD_BUILD_CLI "Build graspd_cli" ON)
 option(GRASPD_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(GRASPD_PYTHON "Building the Python wheel (installs the library next to the package)" OFF)
-option(GRASPD_CCACHE "Compile through ccache when it is installed" ON)
-
 # `make test` compiles the library three times (the tests' build, the sanitizer build and the
 # wheel); the wheel's objects are the tests' build's, flag for flag, so ccache serves them.
-if(GRASPD_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+# On by default only where graspd is the top-level project (not under add_subdirectory); a
+# launcher the user set is kept.
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  option(GRASPD_CCACHE "Compile through ccache when it is installed" ON)
+else()
+  option(GRASPD_CCACHE "Compile through ccache when it is installed" OFF)
+endif()
+if(GRASPD_CCACHE)
   find_program(GRASPD_CCACHE_PROGRAM ccache)
-  if(GRASPD_CCACHE_PROGRAM)
-    set(CMAKE_C_COMPILER_LAUNCHER "${GRASPD_CCACHE_PROGRAM}")
-    set(CMAKE_CXX_COMPILER_LAUNCHER "${GRASPD_CCACHE_PROGRAM}")
-  endif()
+  foreach(lang C CXX)
+    if(GRASPD_CCACHE_PROGRAM AND NOT CMAKE_${lang}_COMPILER_LAUNCHER)
+      set(CMAKE_${lang}_COMPILER_LAUNCHER "${GRASPD_CCACHE_PROGRAM}")
+    endif()
+  endforeach()
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

@@ -54,7 +54,7 @@ TEST(winding_number_and_sign) {
 
 // Brute force, by another formula than MeshQuery::ray's: the ray meets the triangle's plane,
 // and the point's barycentric coordinates are all >= 0.
-static double brute_ray(const TriMesh& m, const Vec3& o, const Vec3& d, int* face) {
+static double brute_ray(const TriMesh& m, const Vec3& o, const Vec3& d, int* face, double t_min = 0) {
   double best = INFINITY;
   *face = -1;
   for (size_t i = 0; i < m.faces.size(); ++i) {
@@ -63,7 +63,7 @@ static double brute_ray(const TriMesh& m, const Vec3& o, const Vec3& d, int* fac
     const double den = n.dot(d);
     if (den == 0) continue;
     const double t = n.dot(a - o) / den;
-    if (!(t > 0) || t >= best) continue;
+    if (!(t > t_min) || t >= best) continue;
     const Vec3 x = o + t * d;
     const double nn = n.squaredNorm();
     const double u = (c - b).cross(x - b).dot(n) / nn, v = (a - c).cross(x - c).dot(n) / nn, w = 1 - u - v;
@@ -105,8 +105,10 @@ TEST(ray_matches_brute_force) {
     ++hits, inside += from_inside;
     // A window that ends before the first hit sees nothing; one that starts after it, the next.
     CHECK(Q.ray(o, d, 0.0, 0.999 * want).face < 0);
+    int next_face;
+    const double want_next = brute_ray(m, o, d, &next_face, 1.0001 * want);
     const MeshQuery::Hit next = Q.ray(o, d, 1.0001 * want, INFINITY);
-    CHECK(next.face < 0 || next.t > 1.0001 * want);
+    CHECK(want_next == INFINITY ? next.face < 0 : std::abs(next.t - want_next) * d.norm() < 1e-14);
   }
   std::printf("    %d hits (%d from inside), %d misses, worst distance error %.2e m\n", hits, inside, misses, worst);
   CHECK(hits > 900 && misses > 100 && inside > 300);
@@ -116,6 +118,23 @@ TEST(ray_matches_brute_force) {
   const MeshQuery::Hit x = B.ray(Vec3(-1, 0.01, 0.02), Vec3(1, 0, 0), 0.0, INFINITY);
   CHECK(x.face >= 0 && std::abs(x.t - 0.95) < 1e-15);
   CHECK(B.ray(Vec3(-1, 0.2, 0.0), Vec3(1, 0, 0), 0.0, INFINITY).face < 0);
+  // Origins on the planes of the box's faces (0 * inf in the slab test), and rays through its
+  // edges and corners (shared by two or more triangles): hit, at the exact distance.
+  for (const Vec3& o : {Vec3(0, 0.05, 1), Vec3(0.05, 0.05, 1), Vec3(0.05, 0.0, 1), Vec3(0.05, -0.05, 1), Vec3(0, 0, 1),
+                        Vec3(0.02, 0.03, 1)}) {
+    const MeshQuery::Hit h = B.ray(o, Vec3(0, 0, -1), 0.0, INFINITY);
+    CHECK(h.face >= 0 && std::abs(h.t - 0.95) < 1e-15);
+  }
+  CHECK(B.ray(Vec3(0, 0.0500001, 1), Vec3(0, 0, -1), 0.0, INFINITY).face < 0);
+  // A zero-area triangle is never hit, not even by a ray crossing its line; the mesh's
+  // other triangle is.
+  TriMesh sliver;
+  sliver.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(0, 0, 5), Vec3(1, 0, 5), Vec3(0, 1, 5)};
+  sliver.faces = {{0, 1, 2}, {3, 4, 5}};
+  const MeshQuery S(sliver);
+  CHECK(S.ray(Vec3(0.5, -1, 0), Vec3(0, 1, 0), 0.0, INFINITY).face < 0);
+  const MeshQuery::Hit up = S.ray(Vec3(0.2, 0.2, 0), Vec3(0, 0, 1), 0.0, INFINITY);
+  CHECK(up.face == 1 && std::abs(up.t - 5) < 1e-15);
 }
 
 TEST_MAIN("mesh_query")

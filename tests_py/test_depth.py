@@ -34,7 +34,14 @@ _RENDERS = {}  # the clean images of a scene, rendered once per module (the rend
 
 
 def _key(mesh, *more):
-    return (len(mesh.vertices), float(np.asarray(mesh.vertices).sum()), *more)
+    return (np.asarray(mesh.vertices, dtype=float).tobytes(), np.asarray(mesh.faces).tobytes(), *more)
+
+
+def _frozen(arrays):
+    """The cached arrays read-only, so that no test can change what the next one reads."""
+    for a in (arrays if isinstance(arrays, tuple) else (arrays,)):
+        a.flags.writeable = False
+    return arrays
 
 
 def _views(mesh, center, noise=False, table_z=0.0):
@@ -43,7 +50,7 @@ def _views(mesh, center, noise=False, table_z=0.0):
     key = _key(mesh, tuple(np.asarray(center, dtype=float)), float(table_z))
     if key not in _RENDERS:
         scene = _on_table(mesh, table_z)
-        _RENDERS[key] = [D.render_depth(scene, K, T, W, H, normals=True) for T in poses]
+        _RENDERS[key] = [_frozen(D.render_depth(scene, K, T, W, H, normals=True)) for T in poses]
     imgs = [D.add_sensor_noise(d, n, K, seed=i) if noise else d.copy() for i, (d, n) in enumerate(_RENDERS[key])]
     return np.stack(imgs), K, poses
 
@@ -52,7 +59,7 @@ def _masks(mesh, K, poses):
     """The object's own pixels in each view (segmentation masks), rendered once per module."""
     key = _key(mesh, np.asarray(K, dtype=float).tobytes(), np.asarray(poses, dtype=float).tobytes())
     if key not in _RENDERS:
-        _RENDERS[key] = np.stack([D.render_depth(mesh, K, T, W, H) > 0 for T in poses])
+        _RENDERS[key] = _frozen(np.stack([D.render_depth(mesh, K, T, W, H) > 0 for T in poses]))
     return _RENDERS[key]
 
 

@@ -137,24 +137,28 @@ double slab_entry(const Vec3& o, const Vec3& inv_d, const Vec3& lo, const Vec3& 
     }
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
+    t1 = std::min(t1, tb * (1 + 1e-12));  // widened: a rounded exit must not cull a hit on the box's face
     if (t0 > t1) return INFINITY;
   }
   return t0;
 }
 
-// Moller-Trumbore: the ray parameter of the hit with triangle (a, b, c), or INFINITY.
+// Moller-Trumbore: the ray parameter of the hit with triangle (a, b, c), or INFINITY. The
+// barycentric bounds admit 1e-12 of rounding, so that a ray through an edge shared by two
+// triangles meets at least one; a degenerate (zero-area) triangle, or a ray in its plane, is
+// never hit.
 double ray_triangle(const Vec3& o, const Vec3& d, const Vec3& a, const Vec3& b, const Vec3& c) {
+  constexpr double kEdge = 1e-12;
   const Vec3 e1 = b - a, e2 = c - a, p = d.cross(e2);
   const double det = e1.dot(p);
-  if (det == 0) return INFINITY;  // parallel to the triangle's plane
+  if (!(det * det > 1e-28 * e1.squaredNorm() * e2.squaredNorm() * d.squaredNorm())) return INFINITY;
   const double inv = 1.0 / det;
   const Vec3 s = o - a;
   const double u = s.dot(p) * inv;
-  if (u < 0 || u > 1) return INFINITY;
+  if (u < -kEdge || u > 1 + kEdge) return INFINITY;
   const Vec3 q = s.cross(e1);
   const double v = d.dot(q) * inv;
-  if (v < 0 || u + v > 1) return INFINITY;
+  if (v < -kEdge || u + v > 1 + kEdge) return INFINITY;
   return e2.dot(q) * inv;
 }
 

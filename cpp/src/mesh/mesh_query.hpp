@@ -24,8 +24,9 @@ class MeshQuery {
     int face;  // its triangle
   };
   // The first triangle the ray o + t d meets with t in (t_min, t_max] (any side, any
-  // winding); face -1 when none. Exact (Moller-Trumbore per triangle, the tree's boxes
-  // culled by the slab test).
+  // winding); face -1 and t = INFINITY when none. Exact up to rounding (Moller-Trumbore per
+  // triangle with 1e-12 of slack at its edges, the tree's boxes culled by the slab test);
+  // zero-area triangles are never hit.
   Hit ray(const Vec3& o, const Vec3& d, double t_min, double t_max) const;
   // Winding number: ~1 inside a closed, outward-wound surface, ~0 outside; holes
   // give values in between. beta: far-field acceptance (distance / cluster radius).
