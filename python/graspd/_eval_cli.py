@@ -53,7 +53,7 @@ def eval_main(argv) -> int:
                     help="write PNG pictures of the N best grasps (lowest SD, else file order) to DIR")
     ap.add_argument("--render-quality", type=float, default=1.0, metavar="Q",
                     help="the pictures' light-map quality (graspd.render_meshes' quality): below 1 faster and "
-                         "coarser shadows, e.g. 0.3 about 4x faster (default 1)")
+                         "coarser shadows, e.g. 0.3 about 3x faster (default 1)")
     ap.add_argument("--export", default=None, metavar="EXT",
                     help="also write each evaluated grasp's posed hand mesh to DIR as hand_<id>.EXT (obj, ply, glb, stl)")
     ap.add_argument("-q", "--quiet", action="store_true", help="no progress lines")
