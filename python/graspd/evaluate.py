@@ -132,6 +132,13 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
 
         prepare_object(mesh.vertices, mesh.faces)  # checks mujoco/coacd; CoACD once, before the workers
     n_workers = (os.cpu_count() or 1) if workers == 0 else int(workers)
+    if "hold" in metrics and n_workers > 1 and len(grasps) > 1:
+        from .metrics import prepare_hold_hand
+
+        # once, before the workers (CoACD of each concave link mesh: seconds to minutes, then cached)
+        took = prepare_hold_hand(h, p)
+        if progress and took > 1.0:
+            print(f"  the hand's convex pieces for the hold test: {took:.1f} s (cached from now on)", flush=True)
     records = []
     if n_workers <= 1 or len(grasps) <= 1:
         ctx = _make_context(h, mesh, name, p)

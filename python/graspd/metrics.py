@@ -215,6 +215,29 @@ def _convex_pieces(ctx, i, k):
     return ctx.convex_pieces[(i, k)]
 
 
+def prepare_hold_hand(hand, params):
+    """Decompose the hand's concave link meshes into convex pieces now (CoACD, cached on disk),
+    when the hold test will hold it by them (hold_hand_of): the evaluation's workers then load
+    them instead of each computing them again. Returns the seconds it took (0 when the hand is
+    held by its meshes)."""
+    from types import SimpleNamespace
+
+    links, shapes = {}, {}
+    for i in range(hand.num_links):
+        v, f = hand.link_mesh(i)
+        if len(f):
+            links[i], shapes[i] = ExactMesh(v, f), hand.link_shapes(i)
+    ctx = SimpleNamespace(link_meshes=links, link_shapes=shapes, params=params, convex_pieces=None)
+    if hold_hand_of(ctx) != "convex":
+        return 0.0
+    t = time.perf_counter()
+    for i in links:
+        for k, sh in enumerate(shapes[i]):
+            if sh["type"] != "sphere" and sh["faces"].stop > sh["faces"].start:
+                _convex_pieces(ctx, i, k)
+    return time.perf_counter() - t
+
+
 def _posed(ctx, base, q):
     """Link transforms and the posed hand mesh (object frame)."""
     T = ctx.hand.link_poses_batch(base, q)
