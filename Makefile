@@ -10,10 +10,10 @@ JOBS        ?= $(shell nproc 2>/dev/null || echo 2)
 # ccache tells compilers apart by name, and scikit-build-core takes CC and CXX from Python's
 # sysconfig (g++, where CMake alone would pick c++): build/ and build-asan/ use the same ones
 # (or CC and CXX from the environment, as the wheel's build would).
-SYS_CC      := $(shell $(PYTHON) -c "import sysconfig; print((sysconfig.get_config_var('CC') or 'cc').split()[0])" 2>/dev/null)
-SYS_CXX     := $(shell $(PYTHON) -c "import sysconfig; print((sysconfig.get_config_var('CXX') or 'c++').split()[0])" 2>/dev/null)
-BUILD_CC    := $(if $(filter environment%,$(origin CC)),$(CC),$(or $(SYS_CC),cc))
-BUILD_CXX   := $(if $(filter environment%,$(origin CXX)),$(CXX),$(or $(SYS_CXX),c++))
+# (The words before the first flag, as scikit-build-core keeps them: "ccache gcc -pthread" -> "ccache gcc".)
+SYS_TOOL     = $(shell $(PYTHON) -c "import itertools, shlex, sysconfig;   print(' '.join(itertools.takewhile(lambda w: not w.startswith('-'), shlex.split(sysconfig.get_config_var('$(1)') or '$(2)'))))" 2>/dev/null)
+BUILD_CC    := $(if $(filter default undefined,$(origin CC)),$(or $(call SYS_TOOL,CC,cc),cc),$(CC))
+BUILD_CXX   := $(if $(filter default undefined,$(origin CXX)),$(or $(call SYS_TOOL,CXX,c++),c++),$(CXX))
 DEB_PKGS    := build-essential cmake ninja-build ccache libeigen3-dev libassimp-dev libtinyxml2-dev nlohmann-json3-dev \
                python3-venv chromium
 PY_DEPS     := numpy trimesh manifold3d pybullet scipy rtree pytest pin example-robot-data \
@@ -51,15 +51,15 @@ venv: $(VENV)/.deps-stamp
 
 ## ---- C++ ------------------------------------------------------------------
 build/build.ninja: CMakeLists.txt
-	CC=$(BUILD_CC) CXX=$(BUILD_CXX) cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+	CC='$(BUILD_CC)' CXX='$(BUILD_CXX)' cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
 
 build: deps-debian build/build.ninja
 	cmake --build build -j $(JOBS)
 
 # The sanitizer build at -O1 with line tables only (-g1): stack traces keep their files and
 # lines, and it compiles in half the time of -O2 -g.
-build-asan/build.ninja: CMakeLists.txt
-	CC=$(BUILD_CC) CXX=$(BUILD_CXX) cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+build-asan/build.ninja: CMakeLists.txt Makefile
+	CC='$(BUILD_CC)' CXX='$(BUILD_CXX)' cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
 	  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
 	  -DGRASPD_SANITIZE=ON -DGRASPD_BUILD_CLI=OFF
 

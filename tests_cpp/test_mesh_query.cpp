@@ -126,13 +126,15 @@ TEST(ray_matches_brute_force) {
     CHECK(h.face >= 0 && std::abs(h.t - 0.95) < 1e-15);
   }
   CHECK(B.ray(Vec3(0, 0.0500001, 1), Vec3(0, 0, -1), 0.0, INFINITY).face < 0);
-  // A zero-area triangle is never hit, not even by a ray crossing its line; the mesh's
-  // other triangle is.
+  // A zero-area triangle (exactly collinear, and collinear but for 1e-16 m, where det is
+  // rounding) is never hit, not even by a ray crossing its line; the mesh's other triangle is.
   TriMesh sliver;
-  sliver.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), Vec3(0, 0, 5), Vec3(1, 0, 5), Vec3(0, 1, 5)};
-  sliver.faces = {{0, 1, 2}, {3, 4, 5}};
+  sliver.vertices = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0),     Vec3(0, 0, 5),
+                     Vec3(1, 0, 5), Vec3(0, 1, 5), Vec3(2, 0, 1e-16)};
+  sliver.faces = {{0, 1, 2}, {3, 4, 5}, {0, 1, 6}};
   const MeshQuery S(sliver);
   CHECK(S.ray(Vec3(0.5, -1, 0), Vec3(0, 1, 0), 0.0, INFINITY).face < 0);
+  CHECK(S.ray(Vec3(1.5, -1, 0), Vec3(0, 1, 0), 0.0, INFINITY).face < 0);
   const MeshQuery::Hit up = S.ray(Vec3(0.2, 0.2, 0), Vec3(0, 0, 1), 0.0, INFINITY);
   CHECK(up.face == 1 && std::abs(up.t - 5) < 1e-15);
 }

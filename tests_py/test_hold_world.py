@@ -166,16 +166,14 @@ def test_auto_holds_a_hand_of_many_triangles_by_its_convex_pieces(monkeypatch):
 
 
 def test_workers_share_the_hands_convex_pieces(tmp_path, monkeypatch):
-    # A hand of one concave link (a U of 1 cm walls), held by convex pieces: the evaluation
-    # decomposes it once, before its workers (which then read the disk cache), and the workers'
-    # records equal one process's. The decomposition is a stand-in: what is tested is who runs it.
+    # A hand of one concave link (a U of 1 cm walls around a 4 cm box), held by convex pieces:
+    # the evaluation decomposes it once, before its workers (which then read the disk cache),
+    # and the workers' records equal one process's. The decomposition is a stand-in that counts
+    # its calls in a file (a worker's too, under fork): what is tested is who runs it.
     coacd = pytest.importorskip("coacd")
     import manifold3d as m3
 
-    from graspd import convex
-
-    (tmp_path / "coacd").mkdir()
-    monkeypatch.setattr(convex, "_cache_dir", lambda: tmp_path / "coacd")  # (forked workers inherit it)
+    monkeypatch.setenv("GRASPD_CACHE", str(tmp_path / "cache"))  # workers read it under any start method
     u = m3.Manifold.cube([0.07, 0.06, 0.05], center=True) - m3.Manifold.cube([0.05, 0.08, 0.08], center=True).translate(
         [0.0, 0.0, 0.02])
     mesh = u.to_mesh()
@@ -184,24 +182,27 @@ def test_workers_share_the_hands_convex_pieces(tmp_path, monkeypatch):
         "<robot name='u'><link name='u'><collision><geometry><mesh filename='u.stl'/></geometry></collision>"
         "</link></robot>")
     hand = graspd.Hand.from_urdf(tmp_path / "u.urdf", n_points=0)
-    calls = []
+    calls = tmp_path / "calls.txt"
 
-    def split_in_two(mesh, **settings):  # stands in for CoACD (tens of seconds on this mesh): two halves' hulls
-        calls.append(1)
+    def split_in_two(mesh, **settings):  # two halves' hulls, for CoACD (tens of seconds on this mesh)
+        with open(calls, "a") as fh:
+            fh.write("call\n")
         v = np.asarray(mesh.vertices)
         halves = [v[v[:, 0] <= 0], v[v[:, 0] >= 0]]
         return [[np.asarray(h.vertices), np.asarray(h.faces)] for h in (trimesh.convex.convex_hull(x) for x in halves)]
 
     monkeypatch.setattr(coacd, "run_coacd", split_in_two)
     obj = trimesh.creation.box(extents=[0.04, 0.04, 0.04])
-    g = [grasp_at([0, 0, 0.2]), grasp_at([0, 0, 0.3])]  # clear of the box: quick verdicts
+    g = [grasp_at([0, 0, 0.003]), grasp_at([0, 0, 0.3])]  # the box on the U's floor; clear of it
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         two = graspd.evaluate(g, hand, obj, metrics=("hold",), workers=2, hold_hand="convex")
-    assert len(calls) == 1  # in this process, before the workers
-    assert list((tmp_path / "coacd").glob("*.npz"))
+    assert calls.read_text().count("call") == 1  # before the workers, not in them
+    pieces = sorted(p.name for p in (tmp_path / "cache" / "coacd").glob("*.npz"))
+    assert len(pieces) == 1
     one = graspd.evaluate(g, hand, obj, metrics=("hold",), workers=1, hold_hand="convex")
-    assert len(calls) == 1  # the cache served it
+    assert calls.read_text().count("call") == 1  # the cache served it
+    assert sorted(p.name for p in (tmp_path / "cache" / "coacd").glob("*.npz")) == pieces
     assert [r["hold_by_direction"] for r in two] == [r["hold_by_direction"] for r in one]
     assert two[0]["hold_params"]["hold_hand"] == "convex" and two[1]["hold_passed"] == 0
     assert len(two[0]["hold_by_direction"]) == 6

@@ -215,11 +215,11 @@ def _convex_pieces(ctx, i, k):
     return ctx.convex_pieces[(i, k)]
 
 
-def prepare_hold_hand(hand, params):
-    """Decompose the hand's concave link meshes into convex pieces now (CoACD, cached on disk),
-    when the hold test will hold it by them (hold_hand_of): the evaluation's workers then load
-    them instead of each computing them again. Returns the seconds it took (0 when the hand is
-    held by its meshes)."""
+def prepare_hand_pieces(hand, params, metrics):
+    """Decompose the hand's concave link meshes into convex pieces now (CoACD, cached on disk)
+    where the evaluation will use them: the hold test when it holds the hand by them
+    (hold_hand_of), the MuJoCo judge ("mj_hold") always. The evaluation's workers then load them
+    instead of each computing them again. Returns the seconds it took (0 when none is needed)."""
     from types import SimpleNamespace
 
     links, shapes = {}, {}
@@ -228,12 +228,14 @@ def prepare_hold_hand(hand, params):
         if len(f):
             links[i], shapes[i] = ExactMesh(v, f), hand.link_shapes(i)
     ctx = SimpleNamespace(link_meshes=links, link_shapes=shapes, params=params, convex_pieces=None)
-    if hold_hand_of(ctx) != "convex":
+    hold = "hold" in metrics and hold_hand_of(ctx) == "convex"  # every non-sphere element
+    mj = "mj_hold" in metrics  # the mesh elements (graspd.mj_scene._add_link_geoms)
+    if not (hold or mj):
         return 0.0
     t = time.perf_counter()
     for i in links:
         for k, sh in enumerate(shapes[i]):
-            if sh["type"] != "sphere" and sh["faces"].stop > sh["faces"].start:
+            if sh["faces"].stop > sh["faces"].start and (sh["type"] == "mesh" or (hold and sh["type"] != "sphere")):
                 _convex_pieces(ctx, i, k)
     return time.perf_counter() - t
 

@@ -137,7 +137,7 @@ double slab_entry(const Vec3& o, const Vec3& inv_d, const Vec3& lo, const Vec3& 
     }
     if (ta > tb) std::swap(ta, tb);
     t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb * (1 + 1e-12));  // widened: a rounded exit must not cull a hit on the box's face
+    t1 = std::min(t1, tb + 1e-12 * std::abs(tb));  // widened: a rounded exit must not cull a hit on the box's face
     if (t0 > t1) return INFINITY;
   }
   return t0;
