@@ -20,10 +20,24 @@ examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.p
 `metrics` adds each candidate's SD (the largest of the six gravity directions), contact area and
 Ferrari-Canny epsilon (docs/evaluation.md) to OUT/<object>.metrics.json.
 
+    python examples/finalists_table.py screen OUT
+    python examples/finalists_table.py fractions NAME=OUT ... [--finalists 1]
+
+`fractions` prints, per set, how many grasps hold when the finalists are chosen by the task term
+after another share of the steps (`candidate_fraction`; read off each candidate's history, whose
+terms at step k are the ones synthesis would rank on with screen = k: the runs are the same),
+with what each costs in steps, and how often the task term at that step ranks a holding
+candidate of a grasp before a failing one of the same grasp.
+
+`screen` adds each candidate's Ferrari-Canny epsilon and contact area at the screening step (its
+pose in the run's history, the pose the finalists are chosen on) to OUT/<object>.screen.json.
+
 `table` prints, per set, how many grasps hold when each grasp is the one synthesis returns with 4
 candidates and 1, 2, 3 or 4 finalists, with a single candidate, and with the best of the 4 (the
 oracle: a grasp for which any candidate holds); where `metrics` ran, also the best of the four
-by the largest epsilon and by the smallest SD (all four run to the end).
+by the largest epsilon and by the smallest SD (all four run to the end); where `screen` ran, the
+grasp returned when the finalists are chosen by the largest epsilon at the screening step instead
+of the smallest task term (ties: the task term).
 """
 
 import argparse
@@ -101,6 +115,74 @@ def metrics(args):
         print(out, flush=True)
 
 
+def screen(args):
+    for gp in sorted(glob.glob(os.path.join(args.out, "*.grasps.json"))):
+        out = gp[: -len(".grasps.json")] + ".screen.json"
+        if os.path.exists(out):
+            continue
+        gf = graspd.load_grasps(gp)
+        hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"))
+        early = []
+        for g in gf.grasps:
+            h = g.extra["history"]
+            early.append(graspd.Grasp.from_config(hand, h["base_pose"][0], h["joint_positions"][0], id=g.id))
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            recs = graspd.evaluate(early, hand, gf.object["mesh"], scale=gf.object["scale"],
+                                   metrics=("ca", "epsilon"), workers=2)
+        Path(out).write_text(json.dumps([{"screen_" + k: r.get(k) for k in ("ca_cm2", "epsilon")} for r in recs]))
+        print(out, flush=True)
+
+
+def pick_screen(cands, finalists, candidates=CANDIDATES):
+    """As pick, the finalists chosen by the largest epsilon at the screening step (ties: the
+    smaller screened task term, then the lower index)."""
+    pool = sorted(cands[:candidates], key=lambda r: (-(r["screen_epsilon"] or 0.0), r["task_screen"], r["cand"]))
+    return min(pool[:finalists], key=lambda r: r["losses"]["task"])
+
+
+def with_history(folder):
+    """load(folder), each row with its task term's history (task_hist) from the grasp files."""
+    by = load(folder)
+    for gp in sorted(glob.glob(os.path.join(folder, "*.grasps.json"))):
+        obj = Path(gp).name[: -len(".grasps.json")]
+        rows = json.loads(Path(gp[: -len(".grasps.json")] + ".json").read_text())
+        for row, g in zip(rows, graspd.load_grasps(gp).grasps):
+            h = g.extra["history"]
+            ti = h["terms"].index("task")
+            for r in by.get((obj, row["seed"]), []):
+                if r["cand"] == row["cand"]:
+                    r["task_hist"] = [v[ti] for v in h["values"]]
+    return by
+
+
+def fractions(args):
+    shares = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0)
+    F = args.finalists
+    print("| set | grasps | " + " | ".join(f"{f:g} ({CANDIDATES * f + F * (1 - f):.2f}x)" for f in shares) + " |")
+    print("|---|---|" + "---|" * len(shares))
+    for spec in args.sets:
+        name, _, folder = spec.partition("=")
+        by = with_history(folder)
+        H = len(next(iter(by.values()))[0]["task_hist"])
+        cells, ranks = [], []
+        for f in shares:
+            i = int(round(f * H)) - 1
+            n = good = pairs = 0
+            for c in by.values():
+                pool = sorted(c, key=lambda r: (r["task_hist"][i], r["cand"]))[:F]
+                n += min(pool, key=lambda r: r["losses"]["task"])["hold"]
+                for a in c:  # a holding candidate against a failing one of the same grasp
+                    for b in c:
+                        if a["hold"] and not b["hold"]:
+                            pairs += 1
+                            good += (a["task_hist"][i] < b["task_hist"][i]) + 0.5 * (a["task_hist"][i] == b["task_hist"][i])
+            cells.append(str(n))
+            ranks.append(f"{good / pairs:.2f}" if pairs else "-")
+        print(f"| {name} | {len(by)} | " + " | ".join(cells) + " |")
+        print(f"| {name}: P(holding ranked first) | | " + " | ".join(ranks) + " |")
+
+
 def pick(cands, finalists, candidates=CANDIDATES):
     """The candidate synthesis returns: the `finalists` lowest after screening (ties: the lower
     index) run to the end, the lowest final task term wins (ties: the better screened)."""
@@ -113,13 +195,14 @@ def load(folder, mj=None):
     files in folder), each row's verdict is MuJoCo's instead."""
     by = {}
     for f in sorted(glob.glob(os.path.join(folder, "*.json"))):
-        if f.endswith((".grasps.json", ".metrics.json")):
+        if f.endswith((".grasps.json", ".metrics.json", ".screen.json")):
             continue
         rows = json.loads(Path(f).read_text())
-        mf = f[: -len(".json")] + ".metrics.json"
-        if os.path.exists(mf):
-            for r, m in zip(rows, json.loads(Path(mf).read_text())):
-                r.update(m)
+        for suffix in (".metrics.json", ".screen.json"):
+            mf = f[: -len(".json")] + suffix
+            if os.path.exists(mf):
+                for r, m in zip(rows, json.loads(Path(mf).read_text())):
+                    r.update(m)
         if mj:
             recs = json.loads(Path(mj, Path(f).name).read_text())
             if len(recs) != len(rows):
@@ -136,7 +219,9 @@ def table(sets):
         (f"4, {f} finalist{'s' if f > 1 else ''}", lambda c, f=f: pick(c, f)) for f in range(1, CANDIDATES + 1)] + [
         ("any of the 4 (oracle)", lambda c: max(c, key=lambda r: r["hold"])),
         ("4 to the end, largest epsilon", lambda c: max(c, key=lambda r: r["epsilon"]) if "epsilon" in c[0] else None),
-        ("4 to the end, smallest SD", lambda c: min(c, key=lambda r: r["sd_max_cm"]) if "epsilon" in c[0] else None)]
+        ("4 to the end, smallest SD", lambda c: min(c, key=lambda r: r["sd_max_cm"]) if "epsilon" in c[0] else None)] + [
+        (f"4, {f} by screening epsilon", lambda c, f=f: pick_screen(c, f) if "screen_epsilon" in c[0] else None)
+        for f in (1, 2)]
     print("| set | judge | grasps | " + " | ".join(n for n, _ in cols) + " |")
     print("|---|---|---|" + "---|" * len(cols))
     for spec in sets:
@@ -162,6 +247,11 @@ def main():
     r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
     m = sub.add_parser("metrics")
     m.add_argument("out")
+    s = sub.add_parser("screen")
+    s.add_argument("out")
+    fr = sub.add_parser("fractions")
+    fr.add_argument("sets", nargs="+")
+    fr.add_argument("--finalists", type=int, default=1)
     t = sub.add_parser("table")
     t.add_argument("sets", nargs="+")
     args = ap.parse_args()
@@ -169,6 +259,10 @@ def main():
         run(args)
     elif args.cmd == "metrics":
         metrics(args)
+    elif args.cmd == "fractions":
+        fractions(args)
+    elif args.cmd == "screen":
+        screen(args)
     else:
         table(args.sets)
 

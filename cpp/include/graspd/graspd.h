@@ -635,7 +635,8 @@ typedef struct graspd_synth_options {
   int threads;              /* OpenMP threads of this call (0: the calling thread's default,
                                graspd_set_num_threads) */
   int64_t candidates;       /* candidates started per returned grasp (docs/method.md#candidates) */
-  double candidate_fraction; /* share of the steps every candidate runs before the best goes on */
+  double candidate_fraction; /* share of the steps every candidate runs before the best goes on
+                                (0.25; docs/method.md#candidates) */
   int64_t object_points;    /* object surface points L_inter keeps out of the links (0, the
                                default: none; 2048 measured: docs/method.md#object-points-inside-the-hand) */
   double object_margin;     /* [m] depth inside a link an object point reaches without cost (0.003) */

@@ -29,7 +29,7 @@ struct SynthOptions {
   int64_t history_every = 0;         // record the terms every k steps (0: never)
   int threads = 0;                   // OpenMP threads of this call (0: the calling thread's default)
   int64_t candidates = 4;            // candidates started per returned grasp; the best after screening goes on
-  double candidate_fraction = 0.05;  // share of the steps every candidate runs before the choice
+  double candidate_fraction = 0.25;  // share of the steps every candidate runs before the choice
   int64_t finalists = 1;             // candidates that run to the end; the lowest final score wins
   int64_t object_points = 0;         // object surface points L_inter keeps out of the links (0: none;
                                      // 2048 measured, docs/method.md#object-points-inside-the-hand)
