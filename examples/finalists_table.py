@@ -29,20 +29,22 @@ terms at step k are the ones synthesis would rank on with screen = k: the runs a
 with what each costs in steps, and how often the task term at that step ranks a holding
 candidate of a grasp before a failing one of the same grasp.
 
-`screen` adds each candidate's Ferrari-Canny epsilon and contact area at the screening step (its
-pose in the run's history, the pose the finalists are chosen on) to OUT/<object>.screen.json.
+`screen` adds each candidate's Ferrari-Canny epsilon and contact area at 5% of the steps (the
+run's first history row: the hand after that step) to OUT/<object>.screen.json.
 
 `table` prints, per set, how many grasps hold when each grasp is the one synthesis returns with 4
 candidates and 1, 2, 3 or 4 finalists, with a single candidate, and with the best of the 4 (the
 oracle: a grasp for which any candidate holds); where `metrics` ran, also the best of the four
 by the largest epsilon and by the smallest SD (all four run to the end); where `screen` ran, the
-grasp returned when the finalists are chosen by the largest epsilon at the screening step instead
-of the smallest task term (ties: the task term).
+grasp returned when the finalists are chosen by the largest epsilon at 5% instead of the smallest
+task term (ties: the task term). Its finalist columns screen at 5% (FRACTION), the default of
+before 2026-12-25; `fractions` gives the other shares.
 """
 
 import argparse
 import glob
 import json
+import math
 import os
 import sys
 import time
@@ -137,22 +139,36 @@ def screen(args):
 def pick_screen(cands, finalists, candidates=CANDIDATES):
     """As pick, the finalists chosen by the largest epsilon at the screening step (ties: the
     smaller screened task term, then the lower index)."""
-    pool = sorted(cands[:candidates], key=lambda r: (-(r["screen_epsilon"] or 0.0), r["task_screen"], r["cand"]))
+    pool = sorted(cands[:candidates], key=lambda r: (-(r["screen_epsilon"] or 0.0), _score(r["task_screen"]), r["cand"]))
     return min(pool[:finalists], key=lambda r: r["losses"]["task"])
 
 
+def _score(v):
+    """A screening score as synthesis ranks it: NaN ranks last (synthesize.cpp)."""
+    return math.inf if math.isnan(v) else v
+
+
 def with_history(folder):
-    """load(folder), each row with its task term's history (task_hist) from the grasp files."""
+    """load(folder), each row with the history of the term synthesis ranks on (score_hist: the
+    task term, or the grasp metric for an unrelaxed run; NaN as infinity) and its steps
+    (score_steps) from the grasp files."""
     by = load(folder)
     for gp in sorted(glob.glob(os.path.join(folder, "*.grasps.json"))):
         obj = Path(gp).name[: -len(".grasps.json")]
         rows = json.loads(Path(gp[: -len(".grasps.json")] + ".json").read_text())
-        for row, g in zip(rows, graspd.load_grasps(gp).grasps):
+        grasps = graspd.load_grasps(gp).grasps
+        if len(rows) != len(grasps):
+            raise SystemExit(f"{gp}: {len(grasps)} grasps for {len(rows)} candidates")
+        for row, g in zip(rows, grasps):
+            if g.extra["seed"] != candidate_seed(row["seed"], row["cand"]):
+                raise SystemExit(f"{gp}: grasp {g.id} is not candidate {row['cand']} of seed {row['seed']}")
             h = g.extra["history"]
-            ti = h["terms"].index("task")
+            ti = h["terms"].index("task" if g.extra["synthesis"]["relaxed"] else "grasp")
             for r in by.get((obj, row["seed"]), []):
                 if r["cand"] == row["cand"]:
-                    r["task_hist"] = [v[ti] for v in h["values"]]
+                    r["score_hist"] = [_score(v[ti]) for v in h["values"]]
+                    r["score_steps"] = [int(v[0]) for v in h["values"]]
+                    r["steps"] = g.extra["synthesis"]["steps"]
     return by
 
 
@@ -164,29 +180,32 @@ def fractions(args):
     for spec in args.sets:
         name, _, folder = spec.partition("=")
         by = with_history(folder)
-        H = len(next(iter(by.values()))[0]["task_hist"])
+        first = next(iter(by.values()))[0]
         cells, ranks = [], []
         for f in shares:
-            i = int(round(f * H)) - 1
+            screen = int(round(f * first["steps"]))  # synthesize.cpp: llround(fraction x steps)
+            if screen not in first["score_steps"]:
+                raise SystemExit(f"{folder}: no history row at step {screen} (share {f:g})")
+            i = first["score_steps"].index(screen)  # the terms synthesis ranks on after `screen` steps
             n = good = pairs = 0
             for c in by.values():
-                pool = sorted(c, key=lambda r: (r["task_hist"][i], r["cand"]))[:F]
+                pool = sorted(c, key=lambda r: (r["score_hist"][i], r["cand"]))[:F]
                 n += min(pool, key=lambda r: r["losses"]["task"])["hold"]
                 for a in c:  # a holding candidate against a failing one of the same grasp
                     for b in c:
                         if a["hold"] and not b["hold"]:
                             pairs += 1
-                            good += (a["task_hist"][i] < b["task_hist"][i]) + 0.5 * (a["task_hist"][i] == b["task_hist"][i])
+                            good += (a["score_hist"][i] < b["score_hist"][i]) + 0.5 * (a["score_hist"][i] == b["score_hist"][i])
             cells.append(str(n))
             ranks.append(f"{good / pairs:.2f}" if pairs else "-")
         print(f"| {name} | {len(by)} | " + " | ".join(cells) + " |")
-        print(f"| {name}: P(holding ranked first) | | " + " | ".join(ranks) + " |")
+        print(f"| {name}: P(holding < failing) | | " + " | ".join(ranks) + " |")
 
 
 def pick(cands, finalists, candidates=CANDIDATES):
     """The candidate synthesis returns: the `finalists` lowest after screening (ties: the lower
     index) run to the end, the lowest final task term wins (ties: the better screened)."""
-    pool = sorted(cands[:candidates], key=lambda r: (r["task_screen"], r["cand"]))[:finalists]
+    pool = sorted(cands[:candidates], key=lambda r: (_score(r["task_screen"]), r["cand"]))[:finalists]
     return min(pool, key=lambda r: r["losses"]["task"])
 
 

@@ -31,7 +31,9 @@ def dataset(tmp_path_factory):
     spec = tiny_spec(d, objects=OBJECTS, scales="[1.0]")
     # The screen of before 2026-12-25 (1 of the 20 steps): an accepted grasp of each object and a
     # rejected one, which the report's tests need (the default's screen, 5 steps, accepts one).
-    spec.write_text(spec.read_text().replace("steps = 20\n", "steps = 20\ncandidate_fraction = 0.05\n"))
+    text = spec.read_text()
+    assert "steps = 20\n" in text
+    spec.write_text(text.replace("steps = 20\n", "steps = 20\ncandidate_fraction = 0.05\n"))
     s = ds.run(spec, d / "out", executor=ds.Inline(), quiet=True)
     assert s["completed"] == 2 and s["failed"] == 1
     rows = pq.read_table(d / "out" / "grasps.parquet").to_pylist()
