@@ -102,43 +102,38 @@ def run(args):
               flush=True)
 
 
-def metrics(args):
-    for gp in sorted(glob.glob(os.path.join(args.out, "*.grasps.json"))):
-        out = gp[: -len(".grasps.json")] + ".metrics.json"
+def _evaluate_files(folder, suffix, metrics, keys, poses=lambda hand, grasps: grasps, prefix=""):
+    """For each grasp file of folder without its OUT/<object><suffix>: evaluate the grasps poses()
+    makes of its grasps with metrics, and write each record's keys (named prefix + key) there."""
+    for gp in sorted(glob.glob(os.path.join(folder, "*.grasps.json"))):
+        out = gp[: -len(".grasps.json")] + suffix
         if os.path.exists(out):
             continue
         gf = graspd.load_grasps(gp)
         hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"))
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            recs = graspd.evaluate(gf.grasps, hand, gf.object["mesh"], scale=gf.object["scale"],
-                                   metrics=("sd", "ca", "epsilon"), workers=2)
-        Path(out).write_text(json.dumps([{k: r.get(k) for k in ("sd_max_cm", "ca_cm2", "epsilon")} for r in recs]))
+            recs = graspd.evaluate(poses(hand, gf.grasps), hand, gf.object["mesh"], scale=gf.object["scale"],
+                                   metrics=metrics, workers=2)
+        Path(out).write_text(json.dumps([{prefix + k: r.get(k) for k in keys} for r in recs]))
         print(out, flush=True)
+
+
+def metrics(args):
+    _evaluate_files(args.out, ".metrics.json", ("sd", "ca", "epsilon"), ("sd_max_cm", "ca_cm2", "epsilon"))
 
 
 def screen(args):
-    for gp in sorted(glob.glob(os.path.join(args.out, "*.grasps.json"))):
-        out = gp[: -len(".grasps.json")] + ".screen.json"
-        if os.path.exists(out):
-            continue
-        gf = graspd.load_grasps(gp)
-        hand = graspd.Hand.from_urdf(gf.hand["urdf"], base_link=gf.hand.get("base_link"))
-        early = []
-        for g in gf.grasps:
-            h = g.extra["history"]
-            early.append(graspd.Grasp.from_config(hand, h["base_pose"][0], h["joint_positions"][0], id=g.id))
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            recs = graspd.evaluate(early, hand, gf.object["mesh"], scale=gf.object["scale"],
-                                   metrics=("ca", "epsilon"), workers=2)
-        Path(out).write_text(json.dumps([{"screen_" + k: r.get(k) for k in ("ca_cm2", "epsilon")} for r in recs]))
-        print(out, flush=True)
+    def at_five_percent(hand, grasps):  # the hand after the run's first history row's step
+        return [graspd.Grasp.from_config(hand, g.extra["history"]["base_pose"][0],
+                                         g.extra["history"]["joint_positions"][0], id=g.id) for g in grasps]
+
+    _evaluate_files(args.out, ".screen.json", ("ca", "epsilon"), ("ca_cm2", "epsilon"), at_five_percent, "screen_")
 
 
 def pick_screen(cands, finalists, candidates=CANDIDATES):
-    """As pick, the finalists chosen by the largest epsilon at the screening step (ties: the
-    smaller screened task term, then the lower index)."""
+    """As pick, the finalists chosen by the largest epsilon at 5% of the steps (`screen`; ties:
+    the smaller screened task term, then the lower index)."""
     pool = sorted(cands[:candidates], key=lambda r: (-(r["screen_epsilon"] or 0.0), _score(r["task_screen"]), r["cand"]))
     return min(pool[:finalists], key=lambda r: r["losses"]["task"])
 
@@ -164,11 +159,11 @@ def with_history(folder):
                 raise SystemExit(f"{gp}: grasp {g.id} is not candidate {row['cand']} of seed {row['seed']}")
             h = g.extra["history"]
             ti = h["terms"].index("task" if g.extra["synthesis"]["relaxed"] else "grasp")
-            for r in by.get((obj, row["seed"]), []):
-                if r["cand"] == row["cand"]:
-                    r["score_hist"] = [_score(v[ti]) for v in h["values"]]
-                    r["score_steps"] = [int(v[0]) for v in h["values"]]
-                    r["steps"] = g.extra["synthesis"]["steps"]
+            if (obj, row["seed"]) in by:  # load keeps whole pools, in candidate order
+                r = by[(obj, row["seed"])][row["cand"]]
+                r["score_hist"] = [_score(v[ti]) for v in h["values"]]
+                r["score_steps"] = [int(v[0]) for v in h["values"]]
+                r["steps"] = g.extra["synthesis"]["steps"]
     return by
 
 

@@ -133,25 +133,25 @@ def evaluate(grasp_or_grasps, hand, object_mesh, *, scale=1.0, metrics=METRICS, 
         prepare_object(mesh.vertices, mesh.faces)  # checks mujoco/coacd; CoACD once, before the workers
     n_workers = (os.cpu_count() or 1) if workers == 0 else int(workers)
     records = []
-    if n_workers > 1 and len(grasps) > 1 and getattr(h, "spec", None) is None:
+    parallel = n_workers > 1 and len(grasps) > 1
+    if parallel and getattr(h, "spec", None) is None:
         raise GraspdError("evaluating with workers needs a hand loaded from a URDF file (Hand.from_urdf)")
-    if n_workers > 1 and len(grasps) > 1:
+    if parallel:
         from .metrics import prepare_hand_pieces
 
         # once, before the workers (CoACD of each concave link mesh: seconds to minutes, then cached)
         took = prepare_hand_pieces(h, p, metrics)
         if progress and took > 1.0:
             print(f"  the hand's convex pieces: {took:.1f} s (cached from now on)", flush=True)
-    if n_workers <= 1 or len(grasps) <= 1:
+    if not parallel:
         ctx = _make_context(h, mesh, name, p)
         for i, g in enumerate(grasps):
             records.append(_evaluate_one(ctx, g, metrics))
             if progress:
                 print(f"  evaluated {i + 1}/{len(grasps)} ({records[-1]['seconds']:.2f} s)", flush=True)
     else:
-        spec = h.spec
         with ProcessPoolExecutor(n_workers, initializer=_worker_init,
-                                 initargs=(spec, mesh.__getstate__(), name, p)) as pool:
+                                 initargs=(h.spec, mesh.__getstate__(), name, p)) as pool:
             for i, rec in enumerate(pool.map(_worker_run, [(g, metrics) for g in grasps])):
                 records.append(rec)
                 if progress:
