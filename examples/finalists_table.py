@@ -21,13 +21,14 @@ examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.p
 Ferrari-Canny epsilon (docs/evaluation.md) to OUT/<object>.metrics.json.
 
     python examples/finalists_table.py screen OUT
-    python examples/finalists_table.py fractions NAME=OUT ... [--finalists 1]
+    python examples/finalists_table.py fractions NAME=OUT[:MJ_RECORDS] ... [--finalists 1]
 
 `fractions` prints, per set, how many grasps hold when the finalists are chosen by the task term
 after another share of the steps (`candidate_fraction`; read off each candidate's history, whose
 terms at step k are the ones synthesis would rank on with screen = k: the runs are the same),
 with what each costs in steps, and how often the task term at that step ranks a holding
-candidate of a grasp before a failing one of the same grasp.
+candidate of a grasp before a failing one of the same grasp; with MJ_RECORDS (as `table`'s) the
+verdicts are the MuJoCo judge's.
 
 `screen` adds each candidate's Ferrari-Canny epsilon and contact area at 5% of the steps (the
 run's first history row: the hand after that step) to OUT/<object>.screen.json.
@@ -143,11 +144,11 @@ def _score(v):
     return math.inf if math.isnan(v) else v
 
 
-def with_history(folder):
-    """load(folder), each row with the history of the term synthesis ranks on (score_hist: the
+def with_history(folder, mj=None):
+    """load(folder, mj), each row with the history of the term synthesis ranks on (score_hist: the
     task term, or the grasp metric for an unrelaxed run; NaN as infinity) and its steps
     (score_steps) from the grasp files."""
-    by = load(folder)
+    by = load(folder, mj)
     for gp in sorted(glob.glob(os.path.join(folder, "*.grasps.json"))):
         obj = Path(gp).name[: -len(".grasps.json")]
         rows = json.loads(Path(gp[: -len(".grasps.json")] + ".json").read_text())
@@ -173,8 +174,9 @@ def fractions(args):
     print("| set | grasps | " + " | ".join(f"{f:g} ({CANDIDATES * f + F * (1 - f):.2f}x)" for f in shares) + " |")
     print("|---|---|" + "---|" * len(shares))
     for spec in args.sets:
-        name, _, folder = spec.partition("=")
-        by = with_history(folder)
+        name, _, rest = spec.partition("=")
+        folder, _, mj = rest.partition(":")
+        by = with_history(folder, mj or None)
         first = next(iter(by.values()))[0]
         cells, ranks = [], []
         for f in shares:
