@@ -2,13 +2,14 @@
 run to the end on its own and judged, so that the grasp any setting of `candidates` (up to the
 pool's), `candidate_fraction` and `finalists` would return can be read off exactly.
 
-    python examples/finalists_table.py run HAND OUT [--objects rand20] [--seeds 0,1] [--steps 7000]
+    python examples/finalists_table.py run HAND OUT [--objects rand20] [--seeds 0,1] [--steps 7000] [--first 0]
     python examples/finalists_table.py table NAME=OUT[:MJ_RECORDS] ...
 
 `run` synthesises, for each object of the set (examples/hands_table.py's sets, or `results`: the
 mug, box, cylinder and sphere of examples/results_table.py with the Allegro hand's hand-spec when
 HAND is allegro_r_spec) and each seed s, the candidates c = 0..3 alone (`candidates=1`, seed
-`graspd.synth.candidate_seed(s, c)`), which is bit for bit the run candidate c makes inside a pool
+`graspd.synth.candidate_seed(s, c)`; with --first F the candidates F..F+3, the second part of a
+larger pool kept in another OUT), which is bit for bit the run candidate c makes inside a pool
 (tests_py/test_candidates.py), and judges them with the PyBullet hold test. OUT/<object>.json
 holds one row per candidate: its task term after the screening steps (5% of the steps), its final
 loss terms and its verdict; OUT/<object>.grasps.json the grasps (judge them with
@@ -84,7 +85,8 @@ def run(args):
             obj = (graspd.Object.from_mesh(opath) if scale is None
                    else graspd.Object.from_mesh(opath, scale=scale, resolution=128))
             t0 = time.time()
-            gs = graspd.synthesize(hand, obj, seeds=[candidate_seed(s, c) for s in seeds for c in range(CANDIDATES)],
+            cands = range(args.first, args.first + CANDIDATES)
+            gs = graspd.synthesize(hand, obj, seeds=[candidate_seed(s, c) for s in seeds for c in cands],
                                    steps=args.steps, candidates=1, history_every=screen, hand_spec=spec,
                                    progress=False)
             ts = time.time() - t0
@@ -92,7 +94,7 @@ def run(args):
         rows = []
         for k, (g, r) in enumerate(zip(gs, recs)):
             h = g.extra["history"]
-            rows.append(dict(object=oname, seed=seeds[k // CANDIDATES], cand=k % CANDIDATES,
+            rows.append(dict(object=oname, seed=seeds[k // CANDIDATES], cand=args.first + k % CANDIDATES,
                              task_screen=h["values"][0][h["terms"].index("task")], losses=g.extra["losses"],
                              hold=bool(r["hold"]), hold_passed=r["hold_passed"], iv=r["iv_cm3"]))
         graspd.save_grasps(os.path.join(args.out, f"{oname}.grasps.json"),
@@ -161,7 +163,7 @@ def with_history(folder, mj=None):
             h = g.extra["history"]
             ti = h["terms"].index("task" if g.extra["synthesis"]["relaxed"] else "grasp")
             if (obj, row["seed"]) in by:  # load keeps whole pools, in candidate order
-                r = by[(obj, row["seed"])][row["cand"]]
+                r = next(x for x in by[(obj, row["seed"])] if x["cand"] == row["cand"])
                 r["score_hist"] = [_score(v[ti]) for v in h["values"]]
                 r["score_steps"] = [int(v[0]) for v in h["values"]]
                 r["steps"] = g.extra["synthesis"]["steps"]
@@ -261,6 +263,7 @@ def main():
     r.add_argument("--objects", default="rand20")
     r.add_argument("--seeds", default="0,1")
     r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
+    r.add_argument("--first", type=int, default=0, help="run candidates FIRST..FIRST+3 (a larger pool in parts)")
     m = sub.add_parser("metrics")
     m.add_argument("out")
     s = sub.add_parser("screen")
