@@ -22,6 +22,7 @@ examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.p
 Ferrari-Canny epsilon (docs/evaluation.md) to OUT/<object>.metrics.json.
 
     python examples/finalists_table.py screen OUT
+    python examples/finalists_table.py pools NAME=OUT,OUT2 ...
     python examples/finalists_table.py fractions NAME=OUT[:MJ_RECORDS] ... [--finalists 1]
 
 `fractions` prints, per set, how many grasps hold when the finalists are chosen by the task term
@@ -33,6 +34,10 @@ verdicts are the MuJoCo judge's.
 
 `screen` adds each candidate's Ferrari-Canny epsilon and contact area at 5% of the steps (the
 run's first history row: the hand after that step) to OUT/<object>.screen.json.
+
+`pools` prints, per set, what pools of 4, 6 and 8 candidates return with one finalist at the
+same cost in steps (OUT holds candidates 0-3, OUT2 candidates 4-7 of the same grasps, `run
+--first 4`), and a second draw of the default (candidates 4-7 alone).
 
 `table` prints, per set, how many grasps hold when each grasp is the one synthesis returns with 4
 candidates and 1, 2, 3 or 4 finalists, with a single candidate, and with the best of the 4 (the
@@ -201,6 +206,36 @@ def fractions(args):
         print(f"| {name}: P(holding < failing) | | " + " | ".join(ranks) + " |")
 
 
+POOLS = ((4, 0.25, 0), (4, 0.25, 4), (6, 0.15, 0), (8, 0.1, 0), (8, 0.15, 0), (8, 0.25, 0), (8, 1.0, 0))
+
+
+def pools(args):
+    """Larger pools, one finalist: each set is NAME=OUT,OUT2 (candidates 0-3 and 4-7 of the
+    same grasps: `run ... --first 4` into OUT2); a column (K, share, first) returns the lowest
+    task term after the share's steps among candidates first..first+K-1 (ties: the lower index),
+    so (4, 0.25, 4) is a second draw of the default."""
+    print("| set | grasps | " + " | ".join(f"{k} from {o} at {f:g} ({k * f + 1 - f:.2f}x)" for k, f, o in POOLS)
+          + " | oracle of 4 / of 8 |")
+    print("|---|---|" + "---|" * (len(POOLS) + 1))
+    for spec in args.sets:
+        name, _, folders = spec.partition("=")
+        by = {}
+        for folder in folders.split(","):
+            for key, rows in with_history(folder).items():
+                by.setdefault(key, []).extend(rows)
+        by = {k: sorted(v, key=lambda r: r["cand"]) for k, v in by.items()}
+        if not by or any([r["cand"] for r in v] != list(range(2 * CANDIDATES)) for v in by.values()):
+            raise SystemExit(f"{name}: every grasp needs candidates 0..{2 * CANDIDATES - 1} (run --first {CANDIDATES})")
+        first = next(iter(by.values()))[0]
+        cells = []
+        for k, f, o in POOLS:
+            i = first["score_steps"].index(int(round(f * first["steps"])))
+            cells.append(sum(min(c[o:o + k], key=lambda r: (r["score_hist"][i], r["cand"]))["hold"] for c in by.values()))
+        o4 = sum(any(r["hold"] for r in c[:CANDIDATES]) for c in by.values())
+        o8 = sum(any(r["hold"] for r in c) for c in by.values())
+        print(f"| {name} | {len(by)} | " + " | ".join(map(str, cells)) + f" | {o4} / {o8} |")
+
+
 def pick(cands, finalists, candidates=CANDIDATES):
     """The candidate synthesis returns: the `finalists` lowest after screening (ties: the lower
     index) run to the end, the lowest final task term wins (ties: the better screened)."""
@@ -271,6 +306,8 @@ def main():
     fr = sub.add_parser("fractions")
     fr.add_argument("sets", nargs="+")
     fr.add_argument("--finalists", type=int, default=1)
+    po = sub.add_parser("pools")
+    po.add_argument("sets", nargs="+")
     t = sub.add_parser("table")
     t.add_argument("sets", nargs="+")
     args = ap.parse_args()
@@ -282,6 +319,8 @@ def main():
         fractions(args)
     elif args.cmd == "screen":
         screen(args)
+    elif args.cmd == "pools":
+        pools(args)
     else:
         table(args.sets)
 
