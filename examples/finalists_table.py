@@ -175,26 +175,42 @@ def with_history(folder, mj=None):
     return by
 
 
+def _set_spec(spec):
+    """(name, folder, MuJoCo records folder or None) of a NAME=OUT[:MJ_RECORDS] argument."""
+    name, _, rest = spec.partition("=")
+    folder, _, mj = rest.partition(":")
+    return name, folder, mj or None
+
+
+def _screen_row(first, share, where):
+    """Index of the history row whose terms synthesis ranks on with candidate_fraction = share
+    (after llround(share x steps) steps, as synthesize.cpp rounds)."""
+    screen = int(round(share * first["steps"]))
+    if screen not in first["score_steps"]:
+        raise SystemExit(f"{where}: no history row at step {screen} (share {share:g})")
+    return first["score_steps"].index(screen)
+
+
+def _screened(cands, i, finalists):
+    """The `finalists` candidates with the lowest score at history row i (ties: the lower index)."""
+    return sorted(cands, key=lambda r: (r["score_hist"][i], r["cand"]))[:finalists]
+
+
 def fractions(args):
     shares = (0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.4, 0.5, 0.75, 1.0)
     F = args.finalists
     print("| set | grasps | " + " | ".join(f"{f:g} ({CANDIDATES * f + F * (1 - f):.2f}x)" for f in shares) + " |")
     print("|---|---|" + "---|" * len(shares))
     for spec in args.sets:
-        name, _, rest = spec.partition("=")
-        folder, _, mj = rest.partition(":")
-        by = with_history(folder, mj or None)
+        name, folder, mj = _set_spec(spec)
+        by = with_history(folder, mj)
         first = next(iter(by.values()))[0]
         cells, ranks = [], []
         for f in shares:
-            screen = int(round(f * first["steps"]))  # synthesize.cpp: llround(fraction x steps)
-            if screen not in first["score_steps"]:
-                raise SystemExit(f"{folder}: no history row at step {screen} (share {f:g})")
-            i = first["score_steps"].index(screen)  # the terms synthesis ranks on after `screen` steps
+            i = _screen_row(first, f, folder)
             n = good = pairs = 0
             for c in by.values():
-                pool = sorted(c, key=lambda r: (r["score_hist"][i], r["cand"]))[:F]
-                n += min(pool, key=lambda r: r["losses"]["task"])["hold"]
+                n += min(_screened(c, i, F), key=lambda r: r["losses"]["task"])["hold"]
                 for a in c:  # a holding candidate against a failing one of the same grasp
                     for b in c:
                         if a["hold"] and not b["hold"]:
@@ -229,8 +245,8 @@ def pools(args):
         first = next(iter(by.values()))[0]
         cells = []
         for k, f, o in POOLS:
-            i = first["score_steps"].index(int(round(f * first["steps"])))
-            cells.append(sum(min(c[o:o + k], key=lambda r: (r["score_hist"][i], r["cand"]))["hold"] for c in by.values()))
+            i = _screen_row(first, f, name)
+            cells.append(sum(_screened(c[o:o + k], i, 1)[0]["hold"] for c in by.values()))
         o4 = sum(any(r["hold"] for r in c[:CANDIDATES]) for c in by.values())
         o8 = sum(any(r["hold"] for r in c) for c in by.values())
         print(f"| {name} | {len(by)} | " + " | ".join(map(str, cells)) + f" | {o4} / {o8} |")
@@ -278,9 +294,8 @@ def table(sets):
     print("| set | judge | grasps | " + " | ".join(n for n, _ in cols) + " |")
     print("|---|---|---|" + "---|" * len(cols))
     for spec in sets:
-        name, _, rest = spec.partition("=")
-        folder, _, mj = rest.partition(":")
-        for judge, m in (("PyBullet hold", None), ("MuJoCo hold", mj or None)):
+        name, folder, mj = _set_spec(spec)
+        for judge, m in (("PyBullet hold", None), ("MuJoCo hold", mj)):
             if judge.startswith("MuJoCo") and not m:
                 continue
             by = load(folder, m)
