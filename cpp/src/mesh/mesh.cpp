@@ -48,12 +48,30 @@ TriMesh load_mesh(const std::string& path, const Vec3& scale) {
   aiSetImportPropertyInteger(props, AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, 1);
   aiSetImportPropertyInteger(props, AI_CONFIG_PP_SBP_REMOVE,
                              aiPrimitiveType_POINT | aiPrimitiveType_LINE);
-  const aiScene* scene = aiImportFileExWithProperties(
-      path.c_str(),
-      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
-          aiProcess_SortByPType,
-      nullptr, props);
+  // Read, validate, check what assimp's post-processing assumes, then post-process. A damaged
+  // file (face indices past the vertices, a face of no index) crashed or aborted the process
+  // in assimp's post-processing steps before (tests_py/test_fuzz.py): ValidateDataStructure
+  // refuses the first, the loop below the second.
+  const aiScene* raw = aiImportFileExWithProperties(path.c_str(), aiProcess_ValidateDataStructure, nullptr, props);
   aiReleasePropertyStore(props);
+  if (!raw) fail(GRASPD_ERR_PARSE, "cannot read mesh '", path, "': ", aiGetErrorString());
+  for (unsigned m = 0; m < raw->mNumMeshes; ++m) {
+    const aiMesh* am = raw->mMeshes[m];
+    for (unsigned f = 0; f < am->mNumFaces; ++f) {
+      const aiFace& af = am->mFaces[f];
+      bool bad = af.mNumIndices == 0 || !af.mIndices;
+      for (unsigned k = 0; !bad && k < af.mNumIndices; ++k) bad = af.mIndices[k] >= am->mNumVertices;
+      if (bad) {
+        aiReleaseImport(raw);
+        fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "' is damaged: face ", f, " of mesh ", m,
+             " has no vertex or one past its ", am->mNumVertices, " vertices");
+      }
+    }
+  }
+  // On failure assimp frees the scene itself.
+  const aiScene* scene = aiApplyPostProcessing(
+      raw, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_PreTransformVertices |
+               aiProcess_SortByPType);
   if (!scene) fail(GRASPD_ERR_PARSE, "cannot read mesh '", path, "': ", aiGetErrorString());
   TriMesh out;
   for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
@@ -65,6 +83,12 @@ TriMesh load_mesh(const std::string& path, const Vec3& scale) {
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& af = am->mFaces[f];
       if (af.mNumIndices != 3) continue;
+      for (int k = 0; k < 3; ++k)
+        if (af.mIndices[k] >= am->mNumVertices) {
+          aiReleaseImport(scene);
+          fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "': face ", f, " refers to vertex ", af.mIndices[k],
+               " but its mesh has ", am->mNumVertices, " vertices");
+        }
       out.faces.emplace_back(base + af.mIndices[0], base + af.mIndices[1], base + af.mIndices[2]);
     }
   }
