@@ -172,9 +172,7 @@ def load_grasps(path) -> GraspFile:
     for key in ("hand", "object", "grasps"):
         if key not in d:
             raise GraspdError(f"{path}: missing top-level field '{key}'", "PARSE")
-    hand = dict(d["hand"])
-    if "urdf" not in hand:
-        raise GraspdError(f"{path}: hand needs 'urdf'", "PARSE")
+    hand = _hand_spec(d["hand"], str(path))
     hand["urdf"] = _resolve(hand["urdf"], base)
     hand.setdefault("base_link", None)
     hand.setdefault("geometry", "collision")
@@ -195,12 +193,30 @@ def load_grasps(path) -> GraspFile:
     return GraspFile(hand, obj, grasps, str(path), extra)
 
 
+def _hand_spec(h, where):
+    """The file's "hand" entry, its types checked (the paths resolved by the caller)."""
+    if not isinstance(h, dict) or "urdf" not in h:
+        raise GraspdError(f"{where}: hand must be an object with 'urdf'", "PARSE")
+    if not isinstance(h["urdf"], str) or not h["urdf"]:
+        raise GraspdError(f"{where}: hand.urdf must be a path (a non-empty string)", "PARSE")
+    for key in ("base_link", "geometry"):
+        if h.get(key) is not None and not isinstance(h[key], str):
+            raise GraspdError(f"{where}: hand.{key} must be a string", "PARSE")
+    if "package_dirs" in h and not (isinstance(h["package_dirs"], list)
+                                    and all(isinstance(p, str) for p in h["package_dirs"])):
+        raise GraspdError(f"{where}: hand.package_dirs must be a list of paths (strings)", "PARSE")
+    return dict(h)
+
+
 def _object_spec(o, base, where):
     if not isinstance(o, dict) or "mesh" not in o:
         raise GraspdError(f"{where}: object needs 'mesh'", "PARSE")
-    scale = float(o.get("scale", 1.0))
-    if not math.isfinite(scale) or scale <= 0:
-        raise GraspdError(f"{where}: object scale must be a positive number", "PARSE")
+    if not isinstance(o["mesh"], str) or not o["mesh"]:
+        raise GraspdError(f"{where}: object.mesh must be a path (a non-empty string)", "PARSE")
+    scale = o.get("scale", 1.0)
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
+        raise GraspdError(f"{where}: object scale must be a positive number, got {scale!r}", "PARSE")
+    scale = float(scale)
     out = dict(o)
     out["mesh"] = _resolve(o["mesh"], base)
     out["scale"] = scale
