@@ -1,5 +1,6 @@
 """Damaged input files: every reader either reads a file or refuses it with a GraspdError; none
-raises anything else, crashes or aborts the process (README.md, "Python": nothing crashes the interpreter; the C ABI never aborts its host).
+raises anything else, crashes or aborts the process (README.md, "Python": nothing crashes the
+interpreter; the C ABI never aborts its host).
 
 Deterministic mutations (seeded) of real files: meshes (OBJ, STL, PLY through assimp), URDFs
 (tinyxml2 and our parser) and grasp files (Python). The C readers run in a child process
