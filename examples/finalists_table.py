@@ -3,6 +3,7 @@ run to the end on its own and judged, so that the grasp any setting of `candidat
 pool's), `candidate_fraction` and `finalists` would return can be read off exactly.
 
     python examples/finalists_table.py run HAND OUT [--objects rand20] [--seeds 0,1] [--steps 7000] [--first 0]
+        [--set OPTION=VALUE ...]
     python examples/finalists_table.py table NAME=OUT[:MJ_RECORDS] ...
 
 `run` synthesises, for each object of the set (examples/hands_table.py's sets, or `results`: the
@@ -10,7 +11,8 @@ mug, box, cylinder and sphere of examples/results_table.py with the Allegro hand
 HAND is allegro_r_spec) and each seed s, the candidates c = 0..3 alone (`candidates=1`, seed
 `graspd.synth.candidate_seed(s, c)`; with --first F the candidates F..F+3, the second part of a
 larger pool kept in another OUT), which is bit for bit the run candidate c makes inside a pool
-(tests_py/test_candidates.py), and judges them with the PyBullet hold test. OUT/<object>.json
+(tests_py/test_candidates.py), and judges them with the PyBullet hold test (--set OPTION=VALUE:
+another SynthOptions value for every run, e.g. lr_multiplier=0.04). OUT/<object>.json
 holds one row per candidate: its task term after the screening steps (5% of the steps), its final
 loss terms and its verdict; OUT/<object>.grasps.json the grasps (judge them with
 examples/judge_table.py to add MuJoCo's verdicts: `python examples/judge_table.py NAME=OUT
@@ -49,6 +51,7 @@ before 2026-12-25; `fractions` gives the other shares.
 """
 
 import argparse
+import dataclasses
 import glob
 import json
 import math
@@ -65,6 +68,22 @@ from graspd.synth import candidate_seed  # noqa: E402
 
 CANDIDATES = 4
 FRACTION = 0.05
+
+
+def synth_options(pairs):
+    """{field: value} of `--set OPTION=VALUE` pairs, each a SynthOptions field with a number (not
+    steps, candidates or history_every, which `run` sets itself: --steps)."""
+    fields = {f.name for f in dataclasses.fields(graspd.SynthOptions)} - {"steps", "candidates", "history_every"}
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or key not in fields:
+            sys.exit(f"--set {pair!r}: expected OPTION=VALUE with OPTION one of {', '.join(sorted(fields))}")
+        try:
+            out[key] = json.loads(value)
+        except json.JSONDecodeError:
+            sys.exit(f"--set {pair!r}: the value must be a number")
+    return out
 
 
 def run(args):
@@ -93,6 +112,7 @@ def run(args):
             cands = range(args.first, args.first + CANDIDATES)
             gs = graspd.synthesize(hand, obj, seeds=[candidate_seed(s, c) for s in seeds for c in cands],
                                    steps=args.steps, candidates=1, history_every=screen, hand_spec=spec,
+                                   **synth_options(args.set),
                                    progress=False)
             ts = time.time() - t0
             recs = graspd.evaluate(gs, hand, opath, scale=scale or 1.0, metrics=("iv", "hold"), workers=2)
@@ -314,6 +334,8 @@ def main():
     r.add_argument("--seeds", default="0,1")
     r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
     r.add_argument("--first", type=int, default=0, help="run candidates FIRST..FIRST+3 (a larger pool in parts)")
+    r.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
+                   help="a SynthOptions field for the runs, e.g. lr_multiplier=0.04 (repeatable)")
     m = sub.add_parser("metrics")
     m.add_argument("out")
     s = sub.add_parser("screen")
