@@ -172,7 +172,7 @@ def load_grasps(path) -> GraspFile:
     for key in ("hand", "object", "grasps"):
         if key not in d:
             raise GraspdError(f"{path}: missing top-level field '{key}'", "PARSE")
-    hand = _hand_spec(d["hand"], str(path))
+    hand = _hand_entry(d["hand"], str(path))
     hand["urdf"] = _resolve(hand["urdf"], base)
     hand.setdefault("base_link", None)
     hand.setdefault("geometry", "collision")
@@ -193,7 +193,7 @@ def load_grasps(path) -> GraspFile:
     return GraspFile(hand, obj, grasps, str(path), extra)
 
 
-def _hand_spec(h, where):
+def _hand_entry(h, where):
     """The file's "hand" entry, its types checked (the paths resolved by the caller)."""
     if not isinstance(h, dict) or "urdf" not in h:
         raise GraspdError(f"{where}: hand must be an object with 'urdf'", "PARSE")
