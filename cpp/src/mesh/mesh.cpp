@@ -59,13 +59,17 @@ TriMesh load_mesh(const std::string& path, const Vec3& scale) {
     const aiMesh* am = raw->mMeshes[m];
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& af = am->mFaces[f];
-      bool bad = af.mNumIndices == 0 || !af.mIndices;
-      for (unsigned k = 0; !bad && k < af.mNumIndices; ++k) bad = af.mIndices[k] >= am->mNumVertices;
-      if (bad) {
+      if (af.mNumIndices == 0 || !af.mIndices) {
         aiReleaseImport(raw);
-        fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "' is damaged: face ", f, " of mesh ", m,
-             " has no vertex or one past its ", am->mNumVertices, " vertices");
+        fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "' is damaged: face ", f, " of mesh ", m, " has no vertex");
       }
+      for (unsigned k = 0; k < af.mNumIndices; ++k)
+        if (af.mIndices[k] >= am->mNumVertices) {
+          const unsigned idx = af.mIndices[k], nv = am->mNumVertices;
+          aiReleaseImport(raw);
+          fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "' is damaged: face ", f, " of mesh ", m, " refers to vertex ",
+               idx, " of its ", nv);
+        }
     }
   }
   // On failure assimp frees the scene itself.
