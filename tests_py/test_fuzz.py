@@ -19,6 +19,7 @@ import struct
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -109,7 +110,7 @@ def _child(kind, paths):
 
 def _mutants(src, n, seed, tmp_path, ext):
     rng = random.Random(seed)
-    b0 = open(src, "rb").read()
+    b0 = Path(src).read_bytes()
     paths = []
     for t in range(n):
         b = b0

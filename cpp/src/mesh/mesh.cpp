@@ -86,13 +86,7 @@ TriMesh load_mesh(const std::string& path, const Vec3& scale) {
                                 am->mVertices[v].z * scale.z());
     for (unsigned f = 0; f < am->mNumFaces; ++f) {
       const aiFace& af = am->mFaces[f];
-      if (af.mNumIndices != 3) continue;
-      for (int k = 0; k < 3; ++k)
-        if (af.mIndices[k] >= am->mNumVertices) {
-          aiReleaseImport(scene);
-          fail(GRASPD_ERR_INVALID_MESH, "mesh '", path, "': face ", f, " refers to vertex ", af.mIndices[k],
-               " but its mesh has ", am->mNumVertices, " vertices");
-        }
+      if (af.mNumIndices != 3) continue;  // indices in range: checked on the raw scene above
       out.faces.emplace_back(base + af.mIndices[0], base + af.mIndices[1], base + af.mIndices[2]);
     }
   }
