@@ -90,6 +90,7 @@ def run(args):
     import hands_table as ht
 
     urdf, base, spec = ht.hands()[args.hand]
+    spec = args.hand_spec or spec
     hand = graspd.Hand.from_urdf(urdf, base_link=base, n_points=3000)
     if args.objects == "results":
         import results_table as rt
@@ -334,6 +335,7 @@ def main():
     r.add_argument("--seeds", default="0,1")
     r.add_argument("--steps", type=int, default=graspd.SynthOptions.steps)
     r.add_argument("--first", type=int, default=0, help="run candidates FIRST..FIRST+3 (a larger pool in parts)")
+    r.add_argument("--hand-spec", default=None, help="a hand-spec XML file for every candidate (default: the hand's, if any)")
     r.add_argument("--set", action="append", default=[], metavar="OPTION=VALUE",
                    help="a SynthOptions field for the runs, e.g. lr_multiplier=0.04 (repeatable)")
     m = sub.add_parser("metrics")

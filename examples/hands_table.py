@@ -7,7 +7,9 @@ that fail, fail.
 
 Hands (``--hands``, comma separated): allegro_r_spec (the Allegro right hand with its shipped
 hand-spec), allegro_r, allegro_l, romeo, panda, pr2, baxter, so100, three_finger (tests_py/data,
-made of primitives). Objects (``--objects``): rand20 (20 pybullet_data random_urdfs between 500
+made of primitives), and the primitive hands three_jaw, barrett_like, linkage, palm_on_child;
+checks that are not development hands (nothing is tuned on them; not in ``all``): z1 (the
+Unitree Z1 arm's one-jaw gripper), tiago_pro (TIAGo Pro's right gripper). Objects (``--objects``): rand20 (20 pybullet_data random_urdfs between 500
 and 999 at their URDF scale, 6-12 cm across), mug, prims (box, cylinder, sphere).
 
 Each (hand, object) writes out/hands/<hand>/<object>.json (records) and .grasps.json (grasp
@@ -57,6 +59,15 @@ def hands():
         "barrett_like": (str(ROOT / "tests_py" / "data" / "barrett_like_hand.urdf"), None, None),
         "linkage": (str(ROOT / "tests_py" / "data" / "linkage_gripper.urdf"), None, None),
         "palm_on_child": (str(ROOT / "tests_py" / "data" / "palm_on_child_hand.urdf"), None, None),
+    }
+
+
+def check_hands():
+    """Hands outside the development set (name -> (urdf, base_link, hand_spec)): results on them
+    check the method; nothing is tuned on them."""
+    return {
+        "z1": (_erd("z1_description", "urdf", "z1.urdf"), "gripperStator", None),
+        "tiago_pro": (_erd("tiago_pro_description", "robots", "tiago_pro.urdf"), "gripper_right_base_link", None),
     }
 
 
@@ -222,6 +233,7 @@ def main():
         return 0
     H = hands()
     names = list(H) if args.hands == "all" else args.hands.split(",")
+    H.update(check_hands())
     objs = objects(args.objects.split(","), os.path.join(args.out, "meshes"))
     if args.only:
         objs = {k: v for k, v in objs.items() if k in args.only.split(",")}
