@@ -9,7 +9,8 @@ Hands (``--hands``, comma separated): allegro_r_spec (the Allegro right hand wit
 hand-spec), allegro_r, allegro_l, romeo, panda, pr2, baxter, so100, three_finger (tests_py/data,
 made of primitives), and the primitive hands three_jaw, barrett_like, linkage, palm_on_child;
 checks that are not development hands (nothing is tuned on them; not in ``all``): z1 (the
-Unitree Z1 arm's one-jaw gripper), tiago_pro (TIAGo Pro's right gripper). Objects (``--objects``): rand20 (20 pybullet_data random_urdfs between 500
+Unitree Z1 arm's one-jaw gripper), tiago_pro (TIAGo Pro's right gripper), talos (TALOS's right
+three-jaw gripper), sake (the SAKE gripper of example-robot-data's Alex). Objects (``--objects``): rand20 (20 pybullet_data random_urdfs between 500
 and 999 at their URDF scale, 6-12 cm across), mug, prims (box, cylinder, sphere).
 
 Each (hand, object) writes out/hands/<hand>/<object>.json (records) and .grasps.json (grasp
@@ -68,6 +69,8 @@ def check_hands():
     return {
         "z1": (_erd("z1_description", "urdf", "z1.urdf"), "gripperStator", None),
         "tiago_pro": (_erd("tiago_pro_description", "robots", "tiago_pro.urdf"), "gripper_right_base_link", None),
+        "talos": (_erd("talos_data", "robots", "talos_full_v2.urdf"), "gripper_right_base_link", None),
+        "sake": (_erd("alex_description", "urdf", "alex_sake_hands.urdf"), "RightSakePalmLink", None),
     }
 
 

@@ -255,18 +255,13 @@ TEST(default_hand_frame) {
   CHECK(std::abs(f.normal.dot(f.finger)) < 1e-9);
   CHECK(std::abs(f.normal.norm() - 1) < 1e-12);
   CHECK(f.open_q.size() == 3u);
-  // a closes toward -0.2 (toward the thumb), t toward 0.2, b toward its upper limit 1.5. The
-  // pre-shape would open each 10% in from its far limit (a 1.33, t -1.33, b 0.15), but those
-  // jaws pivot past the included angle a pinch holds (2 atan(mu)), so all three move the same
-  // share s of the way from the closed shape, a multiple of 1/64 below 1.
+  // a closes toward -0.2 (toward the thumb), t toward 0.2: the pre-shape opens both 10% in
+  // from their far limits; b closes toward its upper limit: 10% of [0, 1.5] in from 0.
   CHECK(m.close_sign[0] == -1 && m.close_sign[2] == 1);
+  CHECK_NEAR(f.open_q[0], 1.5 - 0.17, 1e-12);
+  CHECK_NEAR(f.open_q[2], -1.5 + 0.17, 1e-12);
+  CHECK_NEAR(f.open_q[1], 0.15, 1e-15);
   CHECK_NEAR(m.closed_q[0], -0.2, 0.0);
-  CHECK_NEAR(m.closed_q[1], 1.5, 0.0);
-  const double share = (f.open_q[0] - m.closed_q[0]) / (1.5 - 0.17 - m.closed_q[0]);
-  CHECK(share > 0 && share < 1);
-  CHECK_NEAR(share * 64, std::round(share * 64), 1e-9);
-  CHECK_NEAR(f.open_q[2], m.closed_q[2] + share * (-1.5 + 0.17 - m.closed_q[2]), 1e-12);
-  CHECK_NEAR(f.open_q[1], m.closed_q[1] + share * (0.15 - m.closed_q[1]), 1e-12);
   CHECK(std::abs(f.center.z()) < 0.004);  // on the palm box's +z face
 }
 

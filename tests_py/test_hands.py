@@ -269,33 +269,3 @@ def test_a_splayed_finger_still_bends_closed():
     q[index] = 0.5 * (q[index] + m.closed_q[index])
     d = _tip_distances(hand, q, palm, goal)
     assert d.sum() < d0.sum() - 0.005  # the index tip comes toward the grasp region
-
-
-PIVOT_JAWS = """<robot name="pivot_jaws">
-  <link name="palm"><collision><origin xyz="0 0 0.01"/><geometry><box size="0.05 0.03 0.02"/></geometry></collision></link>
-  <link name="left"><collision><origin xyz="0 0 0.03"/><geometry><box size="0.006 0.02 0.06"/></geometry></collision></link>
-  <link name="right"><collision><origin xyz="0 0 0.03"/><geometry><box size="0.006 0.02 0.06"/></geometry></collision></link>
-  <joint name="left_pivot" type="revolute"><parent link="palm"/><child link="left"/><origin xyz="-0.018 0 0.02"/>
-    <axis xyz="0 1 0"/><limit lower="-1.8" upper="0" effort="1" velocity="1"/></joint>
-  <joint name="right_pivot" type="revolute"><parent link="palm"/><child link="right"/><origin xyz="0.018 0 0.02"/>
-    <axis xyz="0 1 0"/><limit lower="0" upper="1.8" effort="1" velocity="1"/><mimic joint="left_pivot" multiplier="-1"/></joint>
-</robot>"""
-
-
-def test_pivoting_jaws_open_no_wider_than_a_pinch_holds():
-    """Two jaws that pivot outward by up to 1.8 rad each (parallel when closed): the open
-    pre-shape used to set them 10% in from that limit (1.62 rad, an included angle of 186
-    degrees); it now opens them to the widest included angle within 2 atan(mu) (mu = 0.8, 77.3
-    degrees), on a grid of 1/64 of the way from the closed shape: |q| in [atan(0.8) - 1.62/64,
-    atan(0.8)]. Sliding jaws keep their opening (the Panda: 10% in from its limit), and so do
-    hands that are not grippers (the Allegro hand's open pose is checked against its hand-spec above)."""
-    hand = graspd.Hand.from_urdf_string(PIVOT_JAWS, n_points=500)
-    m = graspd.InferredHand.of(hand)
-    assert m.gripper and m.roles == ["close"], m
-    q = float(m.frame.open_q[0])
-    assert np.arctan(0.8) - 1.62 / 64 - 1e-9 <= abs(q) <= np.arctan(0.8) + 1e-9, q
-    T = hand.link_poses_batch(np.array([0, 0, 0, 0, 0, 0, 1.0]), m.frame.open_q)
-    jaw = [T[hand.link_names.index(n)][:3, 2] for n in ("left", "right")]  # each jaw's length axis
-    assert _angle(jaw[0], jaw[1]) <= np.degrees(2 * np.arctan(0.8)) + 1e-6
-    panda = graspd.InferredHand.of(_hand("panda"))
-    assert abs(panda.frame.open_q[0] - 0.9 * 0.04) < 1e-9, panda.frame.open_q

@@ -2,10 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <utility>
 
 #include "common/rng.hpp"
-#include "contact/contact.hpp"
 #include "kinematics/fk.hpp"
 
 namespace graspd {
@@ -146,50 +144,6 @@ double hand_size(const HandModel& h, int palm, const Vec3& centre, const std::ve
   for (const Vec3& p : points_about(h, palm, centre, q)) size = std::max(size, p.norm());
   return size > 0 ? size : 0.1;
 }
-
-namespace {
-
-// A gripper's jaws open no wider than a pinch can hold (docs/method.md#hand-model, "Open
-// pre-shape"): two flat jaws at an included angle a squeeze an object out of their mouth unless
-// a/2 < atan(mu), and a jaw that pivots far (the SO-100's pre-shape opened to 124 degrees) leaves
-// the optimiser that mouth. Jaws: pairs of tips on either side of the grasp axis in the opened hand (tips0,
-// across r.finger from r.center); their included angle is the angle between their chains'
-// directions (dirs(q) fills u). When it exceeds 2 atan(mu) at the open pre-shape, the closing
-// dofs are moved together toward the closed shape to the widest opening (a grid of 64 steps)
-// within it. Jaws that slide keep their opening (their directions do not turn), and so does a
-// hand whose jaws exceed it even closed.
-template <class Directions>
-void limit_jaw_opening(HandInference& r, size_t nt, const std::vector<Vec3>& tips0, Directions& dirs,
-                       const std::vector<Vec3>& u) {
-  std::vector<std::pair<size_t, size_t>> jaws;
-  for (size_t a = 0; a < nt; ++a)
-    for (size_t b = a + 1; b < nt; ++b)
-      if ((tips0[a] - r.center).dot(r.finger) * (tips0[b] - r.center).dot(r.finger) < 0) jaws.emplace_back(a, b);
-  if (jaws.empty()) return;
-  const double bound = 2 * std::atan(ContactParams{}.mu);
-  std::vector<Vec3> T;
-  auto included = [&](const std::vector<double>& q) {
-    dirs(q, T);
-    double most = 0;
-    for (const auto& [a, b] : jaws) most = std::max(most, std::acos(std::clamp(u[a].dot(u[b]), -1.0, 1.0)));
-    return most;
-  };
-  const std::vector<double> open = r.open_q;
-  std::vector<double> q = open;
-  auto between = [&](double s) {
-    for (size_t j = 0; j < q.size(); ++j)
-      if (r.role[j] == DofRole::Close && r.close_sign[j]) q[j] = r.closed_q[j] + s * (open[j] - r.closed_q[j]);
-    return q;
-  };
-  if (!(included(open) > bound) || !(included(between(0.0)) <= bound)) return;
-  constexpr int kSteps = 64;
-  double best = 0;
-  for (int g = 1; g < kSteps; ++g)
-    if (included(between(double(g) / kSteps)) <= bound) best = double(g) / kSteps;
-  r.open_q = between(best);
-}
-
-}  // namespace
 
 HandInference infer_hand(const HandModel& h) {
   const int nl = h.num_links(), nd = h.num_dofs();
@@ -525,7 +479,7 @@ HandInference infer_hand(const HandModel& h) {
 
   // Open pre-shape: closing dofs 10% of their range in from the opening limit, spreads
   // neutral; then each thumb opposition dof where its tip stands half of its reach out of
-  // the palm along the normal; then, on a gripper, pivoting jaws no wider than a pinch holds.
+  // the palm along the normal.
   r.open_q = r.neutral_q;
   r.closed_q = r.neutral_q;
   r.size = hand_size(h, r.palm_link, r.center, r.open_q);
@@ -564,7 +518,6 @@ HandInference infer_hand(const HandModel& h) {
     }
     r.open_q[size_t(j)] = r.closed_q[size_t(j)] = vals[pick];
   }
-  if (r.gripper) limit_jaw_opening(r, nt, T0, directions, u);
 
   r.size = hand_size(h, r.palm_link, r.center, r.open_q);
   return r;
