@@ -9,7 +9,7 @@ hand-written adjoints, loaded through a C ABI with ctypes.
 """
 
 from . import assets, depth
-from . import grid_cache
+from . import grid_cache, stats
 from .approach import Approach, ApproachOptions, approach_poses
 from ._capi import GraspdError, GraspdWarning, lib as _lib, library_path
 from .contact import PAPER_INITIAL_VELOCITIES, ContactParams, SimParams, contact_forces, contact_forces_adj, wrench, wrench_adj
