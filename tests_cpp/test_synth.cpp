@@ -312,6 +312,44 @@ TEST(initialisation_faces_the_object) {
   }
 }
 
+// A gripper's initial roll (docs/method.md#initialisation): of kGripperRolls draws, the one whose
+// grasp axis crosses the object over the shortest extent; the approach point and the palm
+// centre are those of a single roll, whose roll is the first draw.
+TEST(gripper_roll_across_the_narrow_side) {
+  auto h = finger(300);
+  CHECK(infer_hand(*h).gripper);
+  const HandFrame f = default_hand_frame(*h);
+  const TriMesh bar = make_box(Vec3(0.12, 0.03, 0.05));  // narrowest along y, widest along x
+  const SdfGrid g = build_sdf(bar, 40, 0.01);
+  const int n = 7 + h->num_dofs();
+  std::vector<double> one(static_cast<size_t>(n), 0.0), four(static_cast<size_t>(n), 0.0);
+  auto axis_width = [&](const double* x, Vec3* centre) {
+    std::vector<Pose> poses(size_t(h->num_links()));
+    fk_link_poses(*h, x, x + 7, poses.data());
+    const Vec3 axis = poses[size_t(f.palm_link)].R * f.finger;
+    if (centre) *centre = poses[size_t(f.palm_link)].apply(f.center);
+    double lo = INFINITY, hi = -INFINITY;
+    for (const Vec3& v : bar.vertices) lo = std::min(lo, v.dot(axis)), hi = std::max(hi, v.dot(axis));
+    return hi - lo;
+  };
+  double sum1 = 0, sum4 = 0;
+  int narrower = 0;
+  for (uint64_t seed = 0; seed < 40; ++seed) {
+    initial_hand_params(*h, g, bar, f, 0.1, seed, one.data(), 1);
+    initial_hand_params(*h, g, bar, f, 0.1, seed, four.data(), kGripperRolls);
+    Vec3 c1, c4;
+    const double w1 = axis_width(one.data(), &c1), w4 = axis_width(four.data(), &c4);
+    CHECK(w4 <= w1 + 1e-12);
+    CHECK((c1 - c4).norm() < 1e-12);
+    narrower += w4 < w1 - 1e-6;
+    sum1 += w1, sum4 += w4;
+  }
+  std::printf("    mean width across the grasp axis: one roll %.4f m, %d rolls %.4f m (%d of 40 narrower)\n", sum1 / 40,
+              kGripperRolls, sum4 / 40, narrower);
+  CHECK(narrower >= 20);
+  CHECK(sum4 < 0.85 * sum1);
+}
+
 // A hand with a continuous joint (infinite limits): the range loss leaves it out (it has no
 // middle; docs/method.md#losses), every term and the gradient stay finite and the gradient
 // matches central differences; the default frame is finite too.

@@ -245,7 +245,8 @@ class GraspEnergy:
 
     def initial_params(self, seeds, frame: HandFrame | None = None, approach_distance=_SO.approach_distance):
         """Parameter vectors (len(seeds), num_params) of the paper's initialisation: joints
-        open, palm against a uniformly sampled surface point, random roll; lambda = 0."""
+        open, palm against a uniformly sampled surface point, random roll (a gripper: the best
+        of 4, its jaws across the object's narrow side; docs/method.md#initialisation); lambda = 0."""
         frame = frame or HandFrame.default(self.hand)
         fc, q = frame._c(self.hand)
         seeds = np.ascontiguousarray(np.atleast_1d(seeds), dtype=np.uint64)

@@ -661,7 +661,9 @@ typedef int (*graspd_progress_fn)(int64_t done, int64_t total, void* user);
 GRASPD_API uint64_t graspd_synth_candidate_seed(uint64_t seed, int64_t c);
 
 /* Initial hand parameters out (N x (7 + num_dofs)): base pose and joints, for seeds (N):
- * appendix A.2 initialisation; out_capacity >= N (7 + num_dofs) elements. */
+ * appendix A.2 initialisation (a gripper: the best of 4 rolls, its jaws across the object's
+ * narrow side; docs/method.md#initialisation), as graspd_synthesize starts its candidates;
+ * out_capacity >= N (7 + num_dofs) elements. */
 GRASPD_API graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sdf,
                                               const graspd_hand_frame* frame, const double* open_q,
                                               double approach_distance, int64_t N, const uint64_t* seeds,

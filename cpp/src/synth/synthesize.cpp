@@ -132,21 +132,34 @@ double closest_distance(const HandModel& h, const SdfGrid& g, const double* base
 }  // namespace
 
 void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
-                         double approach_distance, uint64_t seed, double* params) {
+                         double approach_distance, uint64_t seed, double* params, int rolls) {
   Rng rng(seed);
   Vec3 a, n;
   sample_surface(g, surface, rng, a, n);
-  const double roll = 2 * M_PI * rng.uniform();
   // Palm frame relative to the base at the open pose.
   std::vector<Pose> poses(h.num_links());
   const double id[7] = {0, 0, 0, 0, 0, 0, 1};
   fk_link_poses(h, id, f.open_q.data(), poses.data());
   const Pose& Tp = poses[f.palm_link];
   const Vec3 nb = Tp.R * f.normal, fb = Tp.R * f.finger, cb = Tp.apply(f.center);
-  // Target: palm normal against the surface normal, finger direction rolled about it.
+  // Target: palm normal against the surface normal, finger direction rolled about it; of
+  // several rolls, the one across the object's shortest extent (the grasp axis of a gripper).
   const Vec3 t0 = n.unitOrthogonal();
-  const Vec3 t = std::cos(roll) * t0 + std::sin(roll) * n.cross(t0);
-  const Mat3 R = frame_rotation(nb, fb, -n, t);
+  Mat3 R = Mat3::Identity();
+  double best = INFINITY;
+  for (int k = 0; k < std::max(rolls, 1); ++k) {
+    const double roll = 2 * M_PI * rng.uniform();
+    const Vec3 t = std::cos(roll) * t0 + std::sin(roll) * n.cross(t0);
+    const Mat3 Rk = frame_rotation(nb, fb, -n, t);
+    double width = 0;
+    if (rolls > 1 && !surface.vertices.empty()) {
+      const Vec3 axis = Rk * fb;
+      double lo = INFINITY, hi = -INFINITY;
+      for (const Vec3& v : surface.vertices) lo = std::min(lo, v.dot(axis)), hi = std::max(hi, v.dot(axis));
+      width = hi - lo;
+    }
+    if (k == 0 || width < best) best = width, R = Rk;
+  }
   const double d = approach_distance > 0 ? approach_distance : auto_approach_distance(h, f);
   const Vec3 p = a + d * n - R * cb;
   const Eigen::Quaterniond qr(R);
@@ -174,11 +187,11 @@ struct Run {
 };
 
 void run_init(Run& run, const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
-              const EnergySetup& setup, const SynthOptions& o, uint64_t seed, int64_t hist_n) {
+              const EnergySetup& setup, const SynthOptions& o, uint64_t seed, int64_t hist_n, int rolls) {
   const int n = energy_num_params(h, setup);
   run.x.assign(size_t(n), 0.0);
   run.grad.assign(size_t(n), 0.0);
-  initial_hand_params(h, g, surface, f, o.approach_distance, seed, run.x.data());
+  initial_hand_params(h, g, surface, f, o.approach_distance, seed, run.x.data(), rolls);
   run.r0 = o.coarse_to_fine ? std::max(closest_distance(h, g, run.x.data(), run.x.data() + 7) - o.c2f_margin, 0.0) : 0.0;
   run.s = setup;
   run.base_r = setup.contact.r;
@@ -253,6 +266,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
   if (!(o.candidate_fraction >= 0 && o.candidate_fraction <= 1))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "candidate_fraction must be in [0, 1]");
   if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
+  const int rolls = infer_hand(h).gripper ? kGripperRolls : 1;  // docs/method.md#initialisation
   const int64_t P = o.candidates, F = std::min(o.finalists, o.candidates);
   const int64_t screen = P > 1 ? int64_t(std::llround(o.candidate_fraction * double(o.steps))) : 0;
   const int64_t total = N * (P * screen + F * (o.steps - screen));
@@ -302,7 +316,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
       std::vector<Run> runs(static_cast<size_t>(P));
       std::vector<std::pair<double, int64_t>> ranked;
       for (int64_t c = 0; c < P; ++c) {
-        run_init(runs[size_t(c)], h, g, surface, f, base, o, candidate_seed(seeds[k], c), hist_n);
+        run_init(runs[size_t(c)], h, g, surface, f, base, o, candidate_seed(seeds[k], c), hist_n, rolls);
         run_steps(runs[size_t(c)], h, g, o, lr_dof, 0, screen, c2f_steps, hist_n, tick);
         if (cancelled) return;
         const double sc = P > 1 ? candidate_score(runs[size_t(c)].terms, setup.relaxed) : 0.0;

@@ -63,8 +63,15 @@ double candidate_score(const double* terms, bool relaxed);
 // Initial hand parameters (7 + nd) for one seed: an approach point sampled uniformly (by
 // area) on `surface` (or from the SDF when it has no faces), palm normal against the surface
 // normal there, a uniform roll about it, the palm centre approach_distance out, joints open.
+// rolls > 1 (a gripper: kGripperRolls): that many uniform rolls are drawn and the one whose
+// grasp axis (f.finger) crosses the surface's vertices over the shortest extent is kept, so the
+// jaws tend to close across the object's narrow side (docs/method.md#initialisation); the first
+// draw is the roll of rolls = 1.
 void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& surface, const HandFrame& f,
-                         double approach_distance, uint64_t seed, double* params);
+                         double approach_distance, uint64_t seed, double* params, int rolls = 1);
+
+// Rolls drawn per gripper candidate (initial_hand_params); 1 for a hand.
+constexpr int kGripperRolls = 4;
 
 // progress(steps_done, steps_total) is called about every 1% by whichever worker thread
 // (the calling thread is one of them) passes the mark, one call at a time, and once more at
