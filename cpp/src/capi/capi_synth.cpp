@@ -368,7 +368,7 @@ graspd_status graspd_synth_initial(const graspd_hand* hand, const graspd_sdf* sd
     const int n = 7 + h.num_dofs();
     const std::string shape = "N = " + std::to_string(N) + " x (7 + num_dofs)";
     need_capacity(out, out_capacity, N * n, "out", shape.c_str());
-    const int rolls = graspd::infer_hand(h).gripper ? graspd::kGripperRolls : 1;  // as graspd_synthesize
+    const int rolls = graspd::initial_rolls(h);  // as graspd_synthesize
     for (int64_t k = 0; k < N; ++k)
       graspd::initial_hand_params(h, sdf->grid, sdf->mesh, f, approach_distance, seeds[k], out + n * k, rolls);
   });

@@ -173,6 +173,8 @@ void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& su
   std::copy(f.open_q.begin(), f.open_q.end(), params + 7);
 }
 
+int initial_rolls(const HandModel& h) { return infer_hand(h).gripper ? kGripperRolls : 1; }
+
 namespace {
 
 // One optimisation run (a candidate): its parameters, optimiser and MDMM state, and scratch.
@@ -266,7 +268,7 @@ void synthesize(const HandModel& h, const SdfGrid& g, const TriMesh& surface, co
   if (!(o.candidate_fraction >= 0 && o.candidate_fraction <= 1))
     fail(GRASPD_ERR_INVALID_ARGUMENT, "candidate_fraction must be in [0, 1]");
   if (int(f.open_q.size()) != h.num_dofs()) fail(GRASPD_ERR_INVALID_ARGUMENT, "open pose has the wrong size");
-  const int rolls = infer_hand(h).gripper ? kGripperRolls : 1;  // docs/method.md#initialisation
+  const int rolls = initial_rolls(h);  // docs/method.md#initialisation
   const int64_t P = o.candidates, F = std::min(o.finalists, o.candidates);
   const int64_t screen = P > 1 ? int64_t(std::llround(o.candidate_fraction * double(o.steps))) : 0;
   const int64_t total = N * (P * screen + F * (o.steps - screen));

@@ -73,6 +73,10 @@ void initial_hand_params(const HandModel& h, const SdfGrid& g, const TriMesh& su
 // Rolls drawn per gripper candidate (initial_hand_params); 1 for a hand.
 constexpr int kGripperRolls = 4;
 
+// The rolls initial_hand_params draws for h: kGripperRolls when infer_hand takes it for a
+// gripper, else 1 (a few ms: the hand model is inferred).
+int initial_rolls(const HandModel& h);
+
 // progress(steps_done, steps_total) is called about every 1% by whichever worker thread
 // (the calling thread is one of them) passes the mark, one call at a time, and once more at
 // the end (done == total) from the calling thread; returning false cancels (throws
