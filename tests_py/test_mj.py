@@ -106,6 +106,40 @@ def test_scene_is_the_hand(which, allegro, three_finger):
 
 
 @needs_mujoco
+def test_a_coupled_dof_servo_drives_its_mimic_joints(three_finger):
+    """A dof's servo drives its mimic joints too: its gain is the sum of multiplier^2 x each coupled
+    joint's own gain (tip stiffness x lever^2), and after a step of its target the mimic joints
+    reach theirs as fast as a joint with a servo of its own (one joint's gain and MuJoCo's soft
+    default equality left the distal joints 40-48% short after 0.4 s)."""
+    hand = three_finger
+    judge = MjJudge(hand, BOX.vertices, BOX.faces, hand_meshes="hull")
+    m, d = judge.model, judge.data
+    levers = judge.info["levers"]
+    tip = SCENE_PARAMS["tip_stiffness"]
+    for a in range(m.nu):
+        dof = int(judge.ctrl_dof[a])
+        want = sum((j["multiplier"] if j["mimic"] else 1.0) ** 2
+                   * tip * (1.0 if j["type"] == "prismatic" else max(levers[i], 1e-3) ** 2)
+                   for i, j in enumerate(hand.joints) if j["type"] != "fixed" and j["dof"] == dof)
+        assert m.actuator_gainprm[a, 0] == pytest.approx(want, rel=1e-12)
+        assert m.actuator_biasprm[a, 1] == pytest.approx(-want, rel=1e-12)
+    distal = [i for i, j in enumerate(hand.joints) if j["mimic"] and j["name"].endswith("_distal")]
+    assert len(distal) == 2 and all(m.actuator_gainprm[judge.ctrl_dof == hand.joints[i]["dof"], 0][0]
+                                    > 1.2 * tip * levers[i] ** 2 for i in distal)
+    # A step of the targets, the hand far from the object: 0.4 s (the approach's 100 steps).
+    lo, hi = np.asarray(hand.lower), np.asarray(hand.upper)
+    lo, hi = np.where(np.isfinite(lo), lo, -1.0), np.where(np.isfinite(hi), hi, 1.0)
+    qa, qb = lo + 0.2 * (hi - lo), lo + 0.8 * (hi - lo)
+    judge.reset(np.array([1.0, 1.0, 1.0, 0, 0, 0, 1]), qa)
+    d.ctrl[:] = qb[judge.ctrl_dof]
+    mujoco.mj_step(m, d, nstep=100)
+    va, vb = joint_values(hand, qa), joint_values(hand, qb)
+    for i in distal:
+        left = (d.qpos[judge.joint_qadr[i]] - vb[i]) / (va[i] - vb[i])
+        assert abs(left) < 0.05, (hand.joints[i]["name"], left)
+
+
+@needs_mujoco
 def test_object_mass_and_scene_parameters(three_finger):
     m = MjJudge(three_finger, BOX.vertices, BOX.faces, hand_meshes="hull").model
     assert m.body_mass[m.body("object").id] == pytest.approx(SCENE_PARAMS["object_mass"], rel=1e-12)

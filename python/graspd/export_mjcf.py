@@ -87,7 +87,8 @@ def write_hand_mjcf(hand, path, hand_meshes="coacd", model="hand"):
     if spec.equalities:
         eq = ET.SubElement(root, "equality")
         for e in spec.equalities:
-            ET.SubElement(eq, "joint", joint1=e.name1, joint2=e.name2, polycoef=_num(e.data[:5]))
+            ET.SubElement(eq, "joint", joint1=e.name1, joint2=e.name2, polycoef=_num(e.data[:5]),
+                          solref=_num(e.solref[:2]))
     ET.indent(root)
     path.write_text(ET.tostring(root, encoding="unicode") + "\n")
     return path

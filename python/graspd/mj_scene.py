@@ -30,6 +30,10 @@ SCENE_PARAMS = dict(
     # gives DexGraspBench's Allegro kp of 2 N m/rad on the flexion joints next to the palm.
     tip_stiffness=120.0,  # [N/m]
     damping_time=0.05,  # [s] joint damping = damping_time * kp (their Allegro: 0.1 / 2)
+    # A mimic joint's equality (q_mimic = offset + multiplier q_driver): a time constant of two
+    # time steps, the stiffest MuJoCo's refsafe allows (its default 0.02 s let Romeo's coupled
+    # fingers lag their driver by 0.3-0.6 rad while closing; docs/evaluation.md#coupled-joints).
+    mimic_solref=(0.008, 1.0),
     convex_tolerance=CONVEX_TOLERANCE,  # a mesh element within 1% of its hull's volume is used as its hull
     # [bytes] MuJoCo's arena (constraints and contacts; its own default is sized from the model,
     # 15 MB on Romeo's hand, too small for a penetrating grasp of many CoACD pieces: "Insufficient
@@ -190,6 +194,25 @@ def _tip_stiffness(value):
     return v
 
 
+def servo_gains(hand, levers, tip):
+    """Position gains: (joint_kp (num_joints), dof_kp (num_dofs)). A moving joint's own gain is
+    tip * L^2 [N m/rad] (L = levers[joint] [m]), a prismatic one's tip [N/m]; fixed joints 0.
+    A dof's servo drives its joint and every joint that mimics it, so its gain is the sum of
+    multiplier^2 * joint_kp over them: an error e of the dof is an error multiplier * e at each
+    coupled joint, and the servo's restoring energy equals the sum of each joint's with a servo
+    of its own. (One joint's gain on a dof that moves Romeo's 12 finger joints closes them 8x
+    too weakly and with a 0.4 s lag, docs/evaluation.md#coupled-joints.)"""
+    joint_kp = np.zeros(len(hand.joints))
+    dof_kp = np.zeros(hand.num_dofs)
+    for ji, j in enumerate(hand.joints):
+        if j["type"] == "fixed":
+            continue
+        joint_kp[ji] = tip * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
+        mult = j["multiplier"] if j["mimic"] else 1.0
+        dof_kp[j["dof"]] += mult ** 2 * joint_kp[ji]
+    return joint_kp, dof_kp
+
+
 def add_hand(spec, hand, meshes, names="index", tip_stiffness=None):
     """Add the hand to `spec` under its worldbody (the root link's body at the world origin, no
     free joint): one body per link, hinge / slide joints with limits and damping, a position
@@ -203,6 +226,7 @@ def add_hand(spec, hand, meshes, names="index", tip_stiffness=None):
     tip = _tip_stiffness(tip_stiffness)
     origins = _origins(hand)
     levers = _levers(hand, origins)
+    joint_kp, dof_kp = servo_gains(hand, levers, tip)
     by_child = {j["child"]: (i, j) for i, j in enumerate(hand.joints)}
     if names == "urdf":
         link_name, joint_name = (lambda li: hand.link_names[li]), (lambda ji: hand.joints[ji]["name"])
@@ -228,9 +252,9 @@ def add_hand(spec, hand, meshes, names="index", tip_stiffness=None):
                     jt.range = [j["lower"], j["upper"]]
                 else:
                     jt.limited = mujoco.mjtLimited.mjLIMITED_FALSE
-                kp = tip * (1.0 if j["type"] == "prismatic" else max(levers[ji], 1e-3) ** 2)
-                jt.damping[0] = p["damping_time"] * kp
+                jt.damping[0] = p["damping_time"] * joint_kp[ji]
                 if not j["mimic"]:
+                    kp = dof_kp[j["dof"]]
                     a = spec.add_actuator(name=act_name(ji, j), target=joint_name(ji),
                                           trntype=mujoco.mjtTrn.mjTRN_JOINT)
                     a.gaintype, a.biastype = mujoco.mjtGain.mjGAIN_FIXED, mujoco.mjtBias.mjBIAS_AFFINE
@@ -247,6 +271,7 @@ def add_hand(spec, hand, meshes, names="index", tip_stiffness=None):
             e = spec.add_equality(type=mujoco.mjtEq.mjEQ_JOINT, name1=joint_name(i), name2=joint_name(driver),
                                   objtype=mujoco.mjtObj.mjOBJ_JOINT)
             e.data[:5] = [j["offset"], j["multiplier"], 0, 0, 0]
+            e.solref[:2] = p["mimic_solref"]
     return bodies, levers
 
 
