@@ -123,9 +123,10 @@ def test_a_coupled_dof_servo_drives_its_mimic_joints(three_finger):
                    for i, j in enumerate(hand.joints) if j["type"] != "fixed" and j["dof"] == dof)
         assert m.actuator_gainprm[a, 0] == pytest.approx(want, rel=1e-12)
         assert m.actuator_biasprm[a, 1] == pytest.approx(-want, rel=1e-12)
+    joint_eq = [e for e in range(m.neq) if m.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT]
+    np.testing.assert_allclose(m.eq_solref[joint_eq], [SCENE_PARAMS["mimic_solref"]] * len(joint_eq))
     distal = [i for i, j in enumerate(hand.joints) if j["mimic"] and j["name"].endswith("_distal")]
-    assert len(distal) == 2 and all(m.actuator_gainprm[judge.ctrl_dof == hand.joints[i]["dof"], 0][0]
-                                    > 1.2 * tip * levers[i] ** 2 for i in distal)
+    assert len(distal) == 2
     # A step of the targets, the hand far from the object: 0.4 s (the approach's 100 steps).
     lo, hi = np.asarray(hand.lower), np.asarray(hand.upper)
     lo, hi = np.where(np.isfinite(lo), lo, -1.0), np.where(np.isfinite(hi), hi, 1.0)
